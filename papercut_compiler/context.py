@@ -1,0 +1,95 @@
+"""EvalContext: what a node's evaluation function may know and do besides its own fields."""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
+
+from .errors import Diagnostic, DesignError, SceneError
+
+if TYPE_CHECKING:
+    from .source import PositionMap
+
+
+@dataclass(frozen=True)
+class Sheet:
+    width: float
+    height: float
+    margin: float
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Work refused beyond these, with a scene error rather than exhausting memory."""
+
+    max_vertices: int = 5_000_000
+    max_pixels: int = 64_000_000
+    max_depth: int = 64
+    max_nodes: int = 10_000
+    max_yaml_nodes: int = 200_000
+    max_file_bytes: int = 200_000_000
+
+
+@dataclass
+class EvalContext:
+    """Per-build state shared by every node; `at(loc)` gives the view for one node."""
+
+    sheet: Sheet
+    tolerance: float
+    base_dir: Path
+    positions: PositionMap
+    allowed_dirs: tuple[Path, ...] = ()
+    limits: Limits = field(default_factory=Limits)
+    inputs: dict[str, str] = field(default_factory=dict)
+    loc: tuple = ()
+
+    def at(self, loc: tuple) -> EvalContext:
+        """The same context, positioned at the node whose data path is `loc`."""
+        view = EvalContext.__new__(EvalContext)
+        view.__dict__.update(self.__dict__)
+        view.loc = tuple(loc)
+        return view
+
+    def position(self, *loc: object):
+        return self.positions.lookup(self.loc + loc)
+
+    def fail(self, message: str, *loc: object) -> NoReturn:
+        """A scene error at this node's field `loc` (exit 2)."""
+        raise SceneError([Diagnostic(self.position(*loc), message)])
+
+    def invalid(self, message: str, *loc: object) -> NoReturn:
+        """An invalid design at this node (exit 1)."""
+        raise DesignError([Diagnostic(self.position(*loc), message)])
+
+    def path(self, relpath: str, *loc: object) -> Path:
+        """A file the scene names, relative to the scene's folder; sandboxed, recorded by sha256."""
+        p = Path(relpath)
+        full = (self.base_dir / p).resolve() if not p.is_absolute() else p.resolve()
+        roots = (self.base_dir.resolve(), *(d.resolve() for d in self.allowed_dirs))
+        if not any(full == r or r in full.parents for r in roots):
+            self.fail(
+                f"'{relpath}' is outside the scene's folder; pass --allow-dir to read files there",
+                *loc,
+            )
+        if not full.is_file():
+            self.fail(f"file '{relpath}' does not exist", *loc)
+        size = full.stat().st_size
+        if size > self.limits.max_file_bytes:
+            self.fail(f"file '{relpath}' is {size} bytes, over the limit of {self.limits.max_file_bytes}", *loc)
+        key = self._input_key(full)
+        if key not in self.inputs:
+            self.inputs[key] = hashlib.sha256(full.read_bytes()).hexdigest()
+        return full
+
+    def _input_key(self, full: Path) -> str:
+        base = self.base_dir.resolve()
+        try:
+            return full.relative_to(base).as_posix()
+        except ValueError:
+            return full.name
+
+    def check_vertices(self, count: int, *loc: object) -> None:
+        if count > self.limits.max_vertices:
+            self.fail(f"this node makes {count} vertices, over the limit of {self.limits.max_vertices}", *loc)

@@ -1,0 +1,1 @@
+"""Device profiles (data files beside this module) and the scene's machine settings."""

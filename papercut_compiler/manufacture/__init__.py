@@ -1,0 +1,1 @@
+"""Manufacturability: can the design really be cut (bridges, holes, strips)?"""

@@ -1,0 +1,87 @@
+"""The tables: node kinds (leaves, operators, transforms) and output formats.
+
+Adding a node kind is one new module plus one line in NODE_MODULES. A node module defines its
+pydantic model (the AST node, tagged by `kind`) and registers its evaluation function:
+
+    class Circle(ShapeRole):
+        kind: Literal["circle"]
+        ...
+
+    @node_kind(Circle)
+    def circle(node: Circle, ctx: EvalContext) -> BaseGeometry | Value: ...
+
+    @node_kind(Over, operands=("a", "b"))
+    def over(node: Over, ctx: EvalContext, a: Value, b: Value) -> Value: ...
+
+Operand fields hold a node name or an inline node (or a list of them); the evaluator passes
+their values as keyword arguments of the same names. A leaf may return raw shapely geometry:
+it then becomes paper or holes by the node's `as` field. Node modules import heavy libraries
+(shapely, numpy, OpenCV) inside functions only, so that `papercut check` stays fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Annotated, Any, Union
+
+NODE_MODULES: tuple[str, ...] = (
+    "papercut_compiler.leaves.shapes",
+    "papercut_compiler.leaves.svgpath",
+    "papercut_compiler.operators",
+    "papercut_compiler.transforms",
+)
+"""Every module that defines node kinds, in the order their kinds appear in the schema."""
+
+EMITTERS: dict[str, tuple[str, str]] = {
+    "pdf": ("papercut_compiler.emit.pdf", ".pdf"),
+    "hpgl": ("papercut_compiler.emit.hpgl", ".plt"),
+    "svg": ("papercut_compiler.emit.svg", ".svg"),
+}
+"""Output format name -> (module with `emit(job) -> bytes`, file suffix)."""
+
+
+@dataclass(frozen=True)
+class NodeKind:
+    name: str
+    model: type
+    evaluate: Callable[..., Any]
+    operands: tuple[str, ...]
+
+
+KINDS: dict[str, NodeKind] = {}
+
+
+def node_kind(model: type, operands: tuple[str, ...] = ()) -> Callable[[Callable], Callable]:
+    """Register `fn` as the evaluation of node model `model` (its `kind` literal is the name)."""
+    name = model.model_fields["kind"].annotation.__args__[0]
+
+    def register(fn: Callable) -> Callable:
+        if name in KINDS and KINDS[name].model is not model:
+            raise RuntimeError(f"node kind '{name}' registered twice")
+        KINDS[name] = NodeKind(name, model, fn, operands)
+        return fn
+
+    return register
+
+
+_UNION: Any = None
+
+
+def node_types() -> tuple[Any, Any]:
+    """(Node, Operand): the discriminated union of every node kind, and `str | Node`."""
+    global _UNION
+    if _UNION is None:
+        from pydantic import Field
+
+        for module in NODE_MODULES:
+            importlib.import_module(module)
+        models = tuple(k.model for k in KINDS.values())
+        node = Annotated[Union[models], Field(discriminator="kind")]  # noqa: UP007
+        operand = Union[str, node]  # noqa: UP007
+        namespace = {"Operand": operand, "Node": node}
+        for m in models:
+            m.model_rebuild(_types_namespace=namespace)
+        _UNION = (node, operand)
+    return _UNION

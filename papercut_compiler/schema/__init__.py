@@ -1,0 +1,1 @@
+"""The scene language as pydantic models: the AST. Frozen, no behaviour."""

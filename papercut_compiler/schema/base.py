@@ -1,0 +1,54 @@
+"""Building blocks of every node model: the base class, lengths, angles, points, operands.
+
+Operand fields are annotated with the forward reference `Operand` (a node name, or a node
+written inline); `registry.build_node_union` resolves it once every node kind is known.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
+
+from ..units import ANGLE_PATTERN, LENGTH_PATTERN, parse_angle, parse_length
+
+Length = Annotated[
+    float,
+    BeforeValidator(parse_length),
+    WithJsonSchema(
+        {
+            "anyOf": [{"type": "number"}, {"type": "string", "pattern": LENGTH_PATTERN}],
+            "description": "A length: a number (mm) or a string with a unit: 12mm, 1cm, 0.5in, 10pt.",
+        }
+    ),
+]
+Angle = Annotated[
+    float,
+    BeforeValidator(parse_angle),
+    WithJsonSchema(
+        {
+            "anyOf": [{"type": "number"}, {"type": "string", "pattern": ANGLE_PATTERN}],
+            "description": "An angle in degrees: 30 or 30deg.",
+        }
+    ),
+]
+PositiveLength = Annotated[Length, Field(gt=0)]
+NonNegativeLength = Annotated[Length, Field(ge=0)]
+Point = tuple[Length, Length]
+"""A point [x, y] on the sheet, in mm (y up, origin at the lower left)."""
+
+
+class NodeModel(BaseModel):
+    """Base of every node kind: frozen, unknown keys rejected, `kind` is the tag."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+
+class ShapeRole(NodeModel):
+    """Mixin for leaves that can be paper (a shape) or holes (a pattern to cut from paper)."""
+
+    as_: Literal["paper", "holes"] = Field(
+        "paper",
+        alias="as",
+        description="paper: the shape is paper. holes: the shape is a hole to cut from paper.",
+    )
