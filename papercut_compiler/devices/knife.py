@@ -1,0 +1,82 @@
+"""How a drag knife follows a planned cut: overcut, blade-offset corner loops, multipass.
+
+A drag knife's tip trails its pivot by the blade offset r, so the machine must move the pivot
+ahead of the tip along each segment and swing it round each corner on an arc of radius r
+(the "corner loop" of Inkscape's plot extension and of cutter firmware that does it itself).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..cutplan import Cut
+from .settings import Settings
+
+CORNER_MIN_DEG = 10.0
+"""Turns gentler than this are joined straight: the tip drags round them well enough."""
+ARC_STEP_DEG = 15.0
+
+
+def _closed_walk(points: np.ndarray, overcut: float) -> np.ndarray:
+    """The closed path from its start back to it, then `overcut` mm further along it."""
+    ring = np.vstack([points, points[:1]])
+    if overcut <= 0:
+        return ring
+    seg = np.diff(ring, axis=0)
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    extra, left = [], overcut
+    for i, length in enumerate(lengths):
+        if length <= 0:
+            continue
+        if length >= left:
+            extra.append(ring[i] + seg[i] * (left / length))
+            break
+        extra.append(ring[i + 1])
+        left -= length
+    return np.vstack([ring, np.asarray(extra)]) if extra else ring
+
+
+def _offset_loops(path: np.ndarray, r: float, closed: bool) -> np.ndarray:
+    """The pivot path that makes a tip trailing by `r` cut `path` (corner loops at turns)."""
+    keep = np.r_[True, np.any(np.abs(np.diff(path, axis=0)) > 1e-9, axis=1)]
+    path = path[keep]
+    if r <= 0 or len(path) < 2:
+        return path
+    seg = np.diff(path, axis=0)
+    d = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
+    out = [path[0] + r * d[0]] if not closed else []
+    for i in range(len(seg)):
+        a, b = path[i] + r * d[i], path[i + 1] + r * d[i]
+        if i == 0 and closed:
+            out.append(a)
+        out.append(b)
+        if i + 1 < len(seg):
+            a0 = np.arctan2(d[i, 1], d[i, 0])
+            turn = (np.arctan2(d[i + 1, 1], d[i + 1, 0]) - a0 + np.pi) % (2 * np.pi) - np.pi
+            if abs(np.degrees(turn)) >= CORNER_MIN_DEG:
+                n = max(2, int(np.ceil(abs(np.degrees(turn)) / ARC_STEP_DEG)))
+                for t in np.linspace(a0, a0 + turn, n + 1)[1:]:
+                    out.append(path[i + 1] + r * np.array([np.cos(t), np.sin(t)]))
+    return np.asarray(out)
+
+
+def knife_passes(cut: Cut, s: Settings) -> list[np.ndarray]:
+    """The polylines (mm) the pivot follows for `cut`, one per pass, in cutting order."""
+    base = _closed_walk(cut.points, s.overcut) if cut.closed else np.asarray(cut.points)
+    out = []
+    for k in range(s.passes):
+        path = base[::-1] if (s.reverse_passes and k % 2 == 1) else base
+        out.append(_offset_loops(path, s.blade_offset, cut.closed))
+    return out
+
+
+def to_device(points: np.ndarray, s: Settings, sheet: tuple[float, float]) -> np.ndarray:
+    """Sheet mm (y up, lower left) -> integer device units in the profile's axis order."""
+    p = s.profile
+    x, y = points[:, 0], points[:, 1]
+    if p.origin == "upper-left":
+        y = sheet[1] - y
+    cols = (x, y) if p.axis_order == "xy" else (y, x)
+    dev = np.rint(np.column_stack(cols) * p.units_per_mm).astype(np.int64)
+    # Rounding can push a point on the sheet's edge a unit below zero; devices reject that.
+    return np.maximum(dev, 0)
