@@ -1,0 +1,54 @@
+"""Cells of a tiling or Voronoi diagram -> holes (cells shrunk) or a lattice (edges thickened).
+
+Section 4: "the edges in any tiling can be thickened to produce a valid paper-cut design". Each
+cell shrinks by half the line width, so neighbouring holes are a line width apart; holes keep
+`border` clear of the clip's boundary, so the lattice keeps a rim. The holes are disjoint and
+none has a hole of its own (unless the clip has holes), so the paper left is one piece; the
+caller checks it anyway.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from ..regions import GRID, polygons_of
+
+
+def cell_holes(
+    cells: Sequence[Polygon] | np.ndarray,
+    clip: BaseGeometry,
+    line: float,
+    border: float,
+    min_hole: float,
+) -> list[Polygon]:
+    """The holes: each cell shrunk by line/2, kept `border` inside `clip`, none narrower than
+    `min_hole` (a sliver at the clip's edge could not be cut cleanly, so it stays paper)."""
+    cells = np.asarray(cells, dtype=object)
+    inner = shapely.buffer(clip, -border, join_style="mitre") if border > 0 else clip
+    if inner.is_empty or len(cells) == 0:
+        return []
+    shrunk = shapely.buffer(cells, -line / 2.0, join_style="mitre", mitre_limit=10.0)
+    shrunk = shrunk[~shapely.is_empty(shrunk)]
+    shapely.prepare(inner)
+    inside = shapely.contains_properly(inner, shrunk)
+    edge = shapely.intersection(shrunk[~inside], inner, grid_size=GRID)
+    holes = list(shrunk[inside])
+    for g in edge:
+        holes.extend(polygons_of(g))
+    holes = np.asarray(holes, dtype=object)
+    if min_hole > 0 and len(holes):
+        wide = ~shapely.is_empty(shapely.buffer(holes, -min_hole / 2.0, quad_segs=2))
+        holes = holes[wide]
+    return list(holes)
+
+
+def lattice(clip: BaseGeometry, holes: Sequence[Polygon]) -> BaseGeometry:
+    """The paper left when `holes` are cut from `clip`: the thickened edges and the rim."""
+    if not holes:
+        return clip
+    return shapely.difference(clip, MultiPolygon(list(holes)), grid_size=GRID)
