@@ -1,0 +1,195 @@
+"""Motifs along strokes (Section 4): placement by spacing or count, and skeletal-stroke bending.
+
+A motif lives in the unit frame (x along the stroke, y across, height 1). Each placed copy is
+scaled to `size` mm, jittered from the seed, turned by `angle`, and then bent onto the stroke:
+motif x becomes arc length and y the offset along the normal, as in skeletal strokes (Hsu and
+Lee), so a crescent on a curve curves with it. The paper places motifs with Barla et al.'s
+example-based synthesis; a one-dimensional arrangement by spacing is its simplest case.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+import shapely.affinity
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+
+from ..regions import GRID
+from .motif_library import unit_frame
+from .stroke import Stroke, flatten_path
+
+
+@dataclass(frozen=True)
+class Placement:
+    """How motifs are laid along a stroke; lengths in mm, angles in degrees."""
+
+    size: float
+    stretch: float = 1.0
+    spacing: float | None = None
+    count: int | None = None
+    fit: str = "spaced"
+    offset: float = 0.0
+    angle: float = 0.0
+    alternate: bool = False
+    size_jitter: float = 0.0
+    angle_jitter: float = 0.0
+    spacing_jitter: float = 0.0
+    deform: bool = True
+
+
+@dataclass(frozen=True)
+class Pose:
+    """One placed motif: centre at arc length `s`, scales, turn (degrees), mirrored across."""
+
+    s: float
+    sx: float
+    sy: float
+    angle: float
+    mirrored: bool
+
+
+def motif_length(motif: BaseGeometry) -> float:
+    """The extent of a unit-frame motif along the stroke, in motif heights."""
+    x0, _, x1, _ = motif.bounds
+    return x1 - x0
+
+
+def centres(
+    length: float, closed: bool, item: float, spacing: float | None, count: int | None
+) -> np.ndarray:
+    """Arc lengths of motif centres: evenly spaced, the row centred on an open stroke.
+
+    On an open stroke the first and last motif (of length `item`) end at the stroke's ends;
+    on a closed one the spacing is adjusted so the ring closes evenly.
+    """
+    if closed:
+        n = count if count is not None else max(1, round(length / spacing))
+        return (np.arange(n) + 0.5) * (length / n)
+    room = max(length - item, 0.0)
+    if count is not None:
+        n = count
+        step = room / (n - 1) if n > 1 else 0.0
+    else:
+        n = int(math.floor(room / spacing + 1e-9)) + 1
+        step = spacing
+    start = (length - (n - 1) * step) / 2
+    return start + step * np.arange(n)
+
+
+def poses(
+    stroke: Stroke, motif: BaseGeometry, p: Placement, rng: np.random.Generator
+) -> list[Pose]:
+    """Where each motif goes on `stroke`; draws three numbers per motif from `rng` in order."""
+    item = motif_length(motif) * p.size * p.stretch
+    if p.fit == "stretch":
+        sx = stroke.length / motif_length(motif)
+        return [Pose(stroke.length / 2, sx, p.size, p.angle, False)]
+    spacing = p.spacing if p.spacing is not None else 1.25 * item
+    s = centres(stroke.length, stroke.closed, item, spacing, p.count)
+    jit = rng.uniform(-1.0, 1.0, size=(len(s), 3))
+    step = stroke.length / len(s) if stroke.closed else spacing
+    s = s + jit[:, 2] * p.spacing_jitter * step / 2
+    k = 1.0 + jit[:, 0] * p.size_jitter
+    a = p.angle + jit[:, 1] * p.angle_jitter
+    return [
+        Pose(
+            float(s[i]),
+            p.size * p.stretch * k[i],
+            p.size * k[i],
+            float(a[i]),
+            p.alternate and i % 2 == 1,
+        )
+        for i in range(len(s))
+    ]
+
+
+def bend(
+    stroke: Stroke, motif: BaseGeometry, pose: Pose, p: Placement, tolerance: float
+) -> BaseGeometry:
+    """One motif copy in sheet mm: scaled, turned, then bent along the stroke (or kept rigid)."""
+    g = shapely.affinity.scale(motif, pose.sx, pose.sy, origin=(0, 0))
+    g = shapely.affinity.rotate(g, pose.angle, origin=(0, 0))
+    g = g.simplify(tolerance / 2)
+    sign = -1.0 if pose.mirrored else 1.0
+    if p.deform:
+        # A chord of length c on a bend of radius r strays c^2 / (8 r): keep it within tolerance/2
+        # for bends as tight as the motif is tall (tighter ones fold the motif anyway).
+        g = shapely.segmentize(g, max(math.sqrt(4 * tolerance * pose.sy), tolerance))
+
+        def to_sheet(xy: np.ndarray) -> np.ndarray:
+            return stroke.map(pose.s + xy[:, 0], sign * (xy[:, 1] + p.offset))
+
+    else:
+        at, t, n = stroke.frame(np.array([pose.s]))
+
+        def to_sheet(xy: np.ndarray) -> np.ndarray:
+            return at + xy[:, :1] * t + (sign * (xy[:, 1:2] + p.offset)) * n
+
+    out = shapely.transform(g, to_sheet)
+    return out if out.is_valid else shapely.make_valid(out)
+
+
+def motifs_along(
+    strokes: list[Stroke], motif: BaseGeometry, p: Placement, seed: int, tolerance: float
+) -> BaseGeometry:
+    """Every motif on every stroke, merged (overlapping copies become one shape)."""
+    rng = np.random.default_rng(seed)
+    parts = []
+    for stroke in strokes:
+        fine = stroke.refined(max(p.size / 8, tolerance)) if p.deform else stroke
+        parts.extend(bend(fine, motif, pose, p, tolerance) for pose in poses(stroke, motif, p, rng))
+    polys = [
+        q for g in parts for q in shapely.get_parts(g) if q.geom_type in ("Polygon", "MultiPolygon")
+    ]
+    return shapely.union_all(polys, grid_size=GRID)
+
+
+def fill_even_odd(rings: list[np.ndarray]) -> BaseGeometry:
+    """The area inside an odd number of closed rings (SVG's even-odd fill rule)."""
+    polys = [shapely.make_valid(Polygon(r)) for r in rings if len(r) >= 3]
+    out = shapely.Polygon()
+    for q in polys:
+        out = shapely.symmetric_difference(out, q)
+    return out
+
+
+def motif_from_path(d: str, size: float, tolerance: float) -> BaseGeometry:
+    """A user motif from SVG path data (y up, as in the scene), in the unit frame."""
+    return _path_motif(d, size, tolerance, flip=False)
+
+
+def motif_from_svg(file: str, size: float, tolerance: float) -> BaseGeometry:
+    """A user motif from an SVG file: every filled shape in it (SVG y down), in the unit frame."""
+    from svgelements import SVG, Path, Shape
+
+    shapes = [Path(e) for e in SVG.parse(file).elements() if isinstance(e, Shape)]
+    geoms = [_path_motif(s, size, tolerance, flip=True, frame=False) for s in shapes if len(s) > 0]
+    geoms = [g for g in geoms if not g.is_empty]
+    if not geoms:
+        raise ValueError("the SVG file has no filled shape")
+    return unit_frame(shapely.union_all(geoms))
+
+
+def _path_motif(
+    d: object, size: float, tolerance: float, flip: bool, frame: bool = True
+) -> BaseGeometry:
+    from svgelements import Path
+
+    path = d if isinstance(d, Path) else Path(str(d))
+    box = path.bbox()
+    if box is None:
+        raise ValueError("the motif path is empty")
+    height = box[3] - box[1]
+    if height <= 0:
+        raise ValueError("the motif path has no height")
+    rings = [
+        pts * (1, -1) if flip else pts for pts, _ in flatten_path(path, tolerance * height / size)
+    ]
+    geom = fill_even_odd(rings)
+    if geom.is_empty:
+        raise ValueError("the motif path encloses no area")
+    return unit_frame(geom) if frame else geom
