@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn
 
-from .errors import Diagnostic, DesignError, SceneError
+from .errors import DesignError, Diagnostic, SceneError
 
 if TYPE_CHECKING:
     from .source import PositionMap
@@ -77,7 +77,10 @@ class EvalContext:
             self.fail(f"file '{relpath}' does not exist", *loc)
         size = full.stat().st_size
         if size > self.limits.max_file_bytes:
-            self.fail(f"file '{relpath}' is {size} bytes, over the limit of {self.limits.max_file_bytes}", *loc)
+            self.fail(
+                f"file '{relpath}' is {size} bytes, over the limit of {self.limits.max_file_bytes}",
+                *loc,
+            )
         key = self._input_key(full)
         if key not in self.inputs:
             self.inputs[key] = hashlib.sha256(full.read_bytes()).hexdigest()
@@ -92,4 +95,7 @@ class EvalContext:
 
     def check_vertices(self, count: int, *loc: object) -> None:
         if count > self.limits.max_vertices:
-            self.fail(f"this node makes {count} vertices, over the limit of {self.limits.max_vertices}", *loc)
+            self.fail(
+                f"this node makes {count} vertices, over the limit of {self.limits.max_vertices}",
+                *loc,
+            )

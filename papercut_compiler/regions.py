@@ -57,7 +57,9 @@ def polygons_of(geom: BaseGeometry) -> list[Polygon]:
     import shapely
 
     parts = [g for g in shapely.get_parts(geom) if g.geom_type == "Polygon" and g.area > 0]
-    collections = [g for g in shapely.get_parts(geom) if g.geom_type in ("MultiPolygon", "GeometryCollection")]
+    collections = [
+        g for g in shapely.get_parts(geom) if g.geom_type in ("MultiPolygon", "GeometryCollection")
+    ]
     for c in collections:
         parts.extend(polygons_of(c))
     parts.sort(key=lambda p: (-round(p.area, 9), p.bounds))
@@ -140,7 +142,9 @@ class Pieces:
         import shapely
         from shapely.geometry import Polygon
 
-        return shapely.union_all([Polygon(p.exterior) for p in self.multipolygon.geoms], grid_size=GRID)
+        return shapely.union_all(
+            [Polygon(p.exterior) for p in self.multipolygon.geoms], grid_size=GRID
+        )
 
     def holes(self) -> BaseGeometry:
         import shapely

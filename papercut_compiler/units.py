@@ -24,12 +24,16 @@ def parse_length(value: object) -> float:
     elif isinstance(value, str):
         m = _LENGTH_RE.match(value)
         if not m:
-            raise ValueError(f"'{value}' is not a length; write a number with a unit, e.g. 12mm, 1.5cm, 0.5in, 10pt")
+            raise ValueError(
+                f"'{value}' is not a length; write a number with a unit, e.g. 12mm, 1.5cm, 0.5in, 10pt"
+            )
         number, unit = m.groups()
         if unit and unit not in MM_PER:
             from .errors import did_you_mean
 
-            raise ValueError(f"unknown length unit '{unit}'{did_you_mean(unit, MM_PER)}; use mm, cm, in or pt")
+            raise ValueError(
+                f"unknown length unit '{unit}'{did_you_mean(unit, MM_PER)}; use mm, cm, in or pt"
+            )
         result = float(number) * MM_PER[unit or "mm"]
     else:
         raise ValueError(f"expected a length such as 12mm, got {type(value).__name__}")

@@ -1,0 +1,196 @@
+"""The paper's operators (Section 5) as set formulas (ALGEBRA.md), plus XOR and the unsafe ones.
+
+Each binary operator is one row of the table `FORMULAS`: a function of (A, B, fill(A), fill(B))
+computed on shapely geometry with a fixed grid. Every result is checked to be one piece: for
+seven of the eight the paper's guarantee holds when A ∩ B has positive area; AND, XOR,
+intersect and difference can break it (ALGEBRA.md has the counter-examples), so the check is
+what stands between the user and a design that falls apart.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Literal
+
+from pydantic import Field
+
+from .registry import node_kind
+from .schema.base import NodeModel, PositiveLength
+
+if TYPE_CHECKING:
+    from .context import EvalContext
+    from .regions import Value
+
+SAFE = ("a", "b", "union", "and", "over", "under", "within", "without")
+"""The eight operators of the paper's table, in its order."""
+
+
+def paper_of(value: Value, ctx: EvalContext):
+    """The paper a value stands for: a pattern is its holes cut from the sheet inside its margin."""
+    from shapely.geometry import box
+
+    from .regions import Pattern
+
+    if isinstance(value, Pattern):
+        s = ctx.sheet
+        return value.on(box(s.margin, s.margin, s.width - s.margin, s.height - s.margin))
+    return value.geometry
+
+
+def fill_of(geom):
+    """Every piece with its holes filled in (the paper's A ∪ A_i)."""
+    import shapely
+    from shapely.geometry import Polygon
+
+    from .regions import GRID, polygons_of
+
+    return shapely.union_all([Polygon(p.exterior) for p in polygons_of(geom)], grid_size=GRID)
+
+
+def _formulas():
+    import shapely
+
+    from .regions import GRID
+
+    def union(*gs):
+        return shapely.union_all(gs, grid_size=GRID)
+
+    def inter(first, *rest):
+        for g in rest:
+            first = shapely.intersection(first, g, grid_size=GRID)
+        return first
+
+    def minus(x, y):
+        return shapely.difference(x, y, grid_size=GRID)
+
+    return {
+        "a": lambda A, B, fA, fB: A,
+        "b": lambda A, B, fA, fB: B,
+        "union": lambda A, B, fA, fB: union(A, B),
+        "and": lambda A, B, fA, fB: inter(union(A, B), fA, fB),
+        "over": lambda A, B, fA, fB: minus(union(A, B), minus(fA, A)),
+        "under": lambda A, B, fA, fB: minus(union(A, B), minus(fB, B)),
+        "within": lambda A, B, fA, fB: inter(union(A, B), fB),
+        "without": lambda A, B, fA, fB: inter(union(A, B), fA),
+        "intersect": lambda A, B, fA, fB: inter(A, B),
+        "difference": lambda A, B, fA, fB: minus(A, B),
+    }
+
+
+_FORMULAS = None
+
+
+def combine(op: str, a, b):
+    """The operator `op` on two paper geometries (no check): the table of ALGEBRA.md."""
+    global _FORMULAS
+    if _FORMULAS is None:
+        _FORMULAS = _formulas()
+    return _FORMULAS[op](a, b, fill_of(a), fill_of(b))
+
+
+def _checked(op: str, geom, A, B, ctx: EvalContext):
+    from .regions import NotOnePiece, as_region
+
+    try:
+        return as_region(geom)
+    except NotOnePiece as exc:
+        notes = []
+        if op in SAFE and A.intersection(B).area <= 0:
+            notes.append(
+                "a and b do not overlap; the paper's operators keep one piece only when a ∩ b has positive area"
+            )
+        if op == "and":
+            notes.append("AND can split paper even when both operands are one piece (ALGEBRA.md)")
+        from .errors import DesignError, Diagnostic
+
+        raise DesignError(
+            [Diagnostic(ctx.position(), f"{op}: {exc}", notes=tuple(notes))]
+        ) from None
+
+
+_DOCS = {
+    "a": "A: keeps A (the paper's first row; B is evaluated and ignored).",
+    "b": "B: keeps B.",
+    "union": "A UNION B: all paper of both.",
+    "and": "A AND B: paper of both, inside both outlines. Checked: it can fall apart.",
+    "over": "A OVER B: A's holes cut through B.",
+    "under": "A UNDER B: B's holes cut through A (= B OVER A).",
+    "within": "A WITHIN B: both, kept inside B's outline.",
+    "without": "A WITHOUT B: both, kept inside A's outline (= B WITHIN A).",
+    "intersect": "A ∩ B (unsafe, checked): cuts a pattern of holes B into a shape A.",
+    "difference": "A − B (unsafe, checked): cuts the paper of B out of A.",
+}
+
+
+def _binary(op: str):
+    model = type(
+        f"Op_{op}",
+        (NodeModel,),
+        {
+            "__doc__": _DOCS[op],
+            "__module__": __name__,
+            "__annotations__": {"kind": Literal[op], "a": "Operand", "b": "Operand"},
+        },
+    )
+
+    def evaluate(node, ctx: EvalContext, a: Value, b: Value):
+        A, B = paper_of(a, ctx), paper_of(b, ctx)
+        return _checked(op, combine(op, A, B), A, B, ctx)
+
+    evaluate.__name__ = op
+    node_kind(model, operands=("a", "b"))(evaluate)
+    return model
+
+
+BINARY = {op: _binary(op) for op in (*SAFE, "intersect", "difference")}
+
+
+class Xor(NodeModel):
+    """A XOR B: the overlap is cut away, and the edges of one operand (`thicken`) are kept as
+    lines `width` wide to hold the pieces together (Figure 11). Checked: it can fall apart."""
+
+    kind: Literal["xor"]
+    a: Operand  # noqa: F821
+    b: Operand  # noqa: F821
+    thicken: Literal["a", "b"] = Field("b", description="Whose edges are thickened into paper.")
+    width: PositiveLength = Field(1.0, description="Width of the thickened edges (mm).")
+
+
+def xor_geometry(A, B, thicken: str, width: float):
+    """(A △ B) ∪ (the chosen operand's boundary, `width` wide, inside A ∪ B)."""
+    import shapely
+
+    from .regions import GRID
+
+    edges = (B if thicken == "b" else A).boundary.buffer(width / 2, quad_segs=4)
+    both = shapely.union(A, B, grid_size=GRID)
+    kept = shapely.symmetric_difference(A, B, grid_size=GRID)
+    return shapely.union(kept, shapely.intersection(edges, both, grid_size=GRID), grid_size=GRID)
+
+
+@node_kind(Xor, operands=("a", "b"))
+def xor(node: Xor, ctx: EvalContext, a: Value, b: Value):
+    A, B = paper_of(a, ctx), paper_of(b, ctx)
+    return _checked("xor", xor_geometry(A, B, node.thicken, node.width), A, B, ctx)
+
+
+class Group(NodeModel):
+    """Several nodes taken together without a check: holes with holes make one pattern, paper
+    with paper makes paper in one or several pieces (for an operator to join)."""
+
+    kind: Literal["group"]
+    of: list[Operand] = Field(min_length=1)  # noqa: F821
+
+
+@node_kind(Group, operands=("of",))
+def group(node: Group, ctx: EvalContext, of: list[Value]):
+    import shapely
+
+    from .regions import GRID, Pattern, as_pattern, as_pieces
+
+    holes = [isinstance(v, Pattern) for v in of]
+    if any(holes) and not all(holes):
+        ctx.fail(
+            "a group is all holes or all paper; combine paper and holes with an operator", "of"
+        )
+    geom = shapely.union_all([v.geometry for v in of], grid_size=GRID)
+    return as_pattern(geom) if all(holes) else as_pieces(geom)

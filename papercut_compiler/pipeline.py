@@ -1,0 +1,168 @@
+"""compile_scene(): source -> schema -> resolve -> evaluate -> plan -> emit. One line a stage."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .context import EvalContext, Limits, Sheet
+from .errors import DesignError, Diagnostic, Position, SceneError
+
+
+@dataclass(frozen=True)
+class LoadedScene:
+    path: Path  # the scene file
+    display: str  # how errors name it (as the user gave it)
+    scene: Any  # the Scene model
+    positions: Any  # source.PositionMap
+
+
+@dataclass
+class Build:
+    """What a compiled scene produced: the checked design, its plan, and the files' bytes."""
+
+    loaded: LoadedScene
+    region: Any
+    plan: Any
+    values: dict
+    files: dict[str, bytes] = field(default_factory=dict)
+    inputs: dict[str, str] = field(default_factory=dict)
+
+
+def load_scene(path: str | os.PathLike, limits: Limits | None = None) -> LoadedScene:
+    """Read and validate a scene file: SceneError with every problem, positioned."""
+    from .source import read_yaml
+    from .validate import validate_scene
+
+    limits = limits or Limits()
+    display = os.fspath(path)
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise SceneError(
+            [Diagnostic(Position(display, 1, 1), f"cannot read the scene: {reason}")]
+        ) from None
+    data, positions = read_yaml(text, display, limits.max_yaml_nodes)
+    return LoadedScene(p, display, validate_scene(data, positions), positions)
+
+
+def check_scene(path: str | os.PathLike, limits: Limits | None = None):
+    """Everything short of evaluation: YAML, schema, references, cycles. Fast, for editors."""
+    from .resolve import resolve
+
+    limits = limits or Limits()
+    loaded = load_scene(path, limits)
+    return loaded, resolve(loaded.scene, loaded.positions, limits.max_depth, limits.max_nodes)
+
+
+def _check_on_sheet(region, scene, positions) -> None:
+    s = scene.sheet
+    x0, y0, x1, y1 = region.polygon.bounds
+    over = max(s.margin - x0, s.margin - y0, x1 - (s.width - s.margin), y1 - (s.height - s.margin))
+    if over > 1e-6:
+        raise DesignError(
+            [
+                Diagnostic(
+                    positions.lookup(("design",)),
+                    f"the design reaches {over:.2f} mm beyond the sheet's margin "
+                    f"(design x {x0:.1f}..{x1:.1f}, y {y0:.1f}..{y1:.1f} mm; usable "
+                    f"{s.margin:g}..{s.width - s.margin:g} x {s.margin:g}..{s.height - s.margin:g} mm)",
+                )
+            ]
+        )
+
+
+def evaluate_scene(loaded: LoadedScene, graph, allow_dirs=(), limits: Limits | None = None):
+    """The checked root Region, every node's value, and the inputs read."""
+    from .evaluate import evaluate
+    from .regions import NotOnePiece, Pattern, Region, as_region
+
+    scene = loaded.scene
+    ctx = EvalContext(
+        sheet=Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin),
+        tolerance=scene.tolerance,
+        base_dir=loaded.path.parent,
+        positions=loaded.positions,
+        allowed_dirs=tuple(Path(d) for d in allow_dirs),
+        limits=limits or Limits(),
+    )
+    values = evaluate(graph, ctx)
+    root = values[graph.root]
+    if not isinstance(root, Region):
+        try:
+            if isinstance(root, Pattern):
+                from .operators import paper_of
+
+                root = as_region(paper_of(root, ctx))
+            else:
+                as_region(root.geometry)
+        except NotOnePiece as exc:
+            raise DesignError(
+                [
+                    Diagnostic(
+                        loaded.positions.lookup(("design",)), f"the design is not one piece: {exc}"
+                    )
+                ]
+            ) from None
+    _check_on_sheet(root, scene, loaded.positions)
+    return root, values, ctx.inputs
+
+
+def compile_scene(
+    path: str | os.PathLike, allow_dirs=(), limits: Limits | None = None, formats=None
+) -> Build:
+    """Compile one scene to the bytes of its outputs (nothing is written here)."""
+    from .emit import Job
+    from .emit.report import report, sha256
+    from .plan import plan_cuts
+    from .registry import EMITTERS
+
+    loaded, graph = check_scene(path, limits)
+    scene = loaded.scene
+    region, values, inputs = evaluate_scene(loaded, graph, allow_dirs, limits)
+    sheet = (scene.sheet.width, scene.sheet.height)
+    plan = plan_cuts(region, sheet, scene.machine)
+    job = Job(scene.name, region, plan, sheet, scene.machine)
+    stem = loaded.path.stem
+    files: dict[str, bytes] = {}
+    for fmt in formats or scene.outputs:
+        module, suffix = EMITTERS[fmt]
+        files[stem + suffix] = _emitter(module)(job)
+    inputs = {loaded.path.name: sha256(loaded.path.read_bytes()), **inputs}
+    files[stem + ".json"] = report(job, inputs, files, {"plan": dict(sorted(plan.notes.items()))})
+    return Build(loaded, region, plan, values, files, inputs)
+
+
+def _emitter(module: str):
+    import importlib
+
+    return importlib.import_module(module).emit
+
+
+def write_outputs(out_dir: str | os.PathLike, files: dict[str, bytes]) -> list[Path]:
+    """Write every file atomically: all to temporaries first, then renamed into place."""
+    import tempfile
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    temps: list[tuple[Path, Path]] = []
+    try:
+        for name, data in sorted(files.items()):
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=out)
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.chmod(tmp, 0o644)
+            temps.append((Path(tmp), out / name))
+        for tmp, final in temps:
+            os.replace(tmp, final)
+    finally:
+        for tmp, _ in temps:
+            if tmp.exists():
+                tmp.unlink()
+    return [final for _, final in temps]

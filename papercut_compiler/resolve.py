@@ -1,0 +1,126 @@
+"""Named references -> a node graph: every node by its data path, its operands, no cycles.
+
+A node is identified by where it is written: `("nodes", "disc")` for a named node,
+`("design", "a")` for one written inline. A reference by name points at the named node, so a
+node used twice is one node (the graph is a DAG) and is evaluated once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from .errors import ErrorCollector, did_you_mean
+from .source import PositionMap
+
+Loc = tuple
+
+
+@dataclass(frozen=True)
+class Graph:
+    nodes: dict[Loc, Any]  # loc -> node model
+    operands: dict[Loc, dict[str, Loc | list[Loc]]]  # loc -> field -> operand loc(s)
+    root: Loc
+    order: tuple[Loc, ...]  # operands before the nodes that use them
+
+
+def _operand_fields(node: Any) -> tuple[str, ...]:
+    from .registry import KINDS
+
+    return KINDS[node.kind].operands
+
+
+def resolve(
+    scene: Any, positions: PositionMap, max_depth: int = 64, max_nodes: int = 10_000
+) -> Graph:
+    """Check every reference and the absence of cycles; SceneError lists every problem."""
+    errors = ErrorCollector()
+    names = set(scene.nodes)
+    nodes: dict[Loc, Any] = {}
+    operands: dict[Loc, dict] = {}
+
+    def ref(value: Any, loc: Loc) -> Loc | None:
+        if isinstance(value, str):
+            if value not in names:
+                errors.add(
+                    positions.lookup(loc), f"no node named '{value}'{did_you_mean(value, names)}"
+                )
+                return None
+            return ("nodes", value)
+        visit(value, loc)
+        return loc
+
+    def visit(node: Any, loc: Loc) -> None:
+        nodes[loc] = node
+        if len(nodes) > max_nodes:
+            errors.add(positions.lookup(loc), f"the scene has more than {max_nodes} nodes")
+            errors.raise_if_any()
+        fields: dict = {}
+        for name in _operand_fields(node):
+            value = getattr(node, name)
+            if value is None:
+                continue
+            if isinstance(value, (list, tuple)):
+                fields[name] = [
+                    r for i, v in enumerate(value) if (r := ref(v, loc + (name, i))) is not None
+                ]
+            else:
+                r = ref(value, loc + (name,))
+                if r is not None:
+                    fields[name] = r
+        operands[loc] = fields
+
+    for name in sorted(scene.nodes):
+        visit(scene.nodes[name], ("nodes", name))
+    root = ref(scene.design, ("design",))
+    errors.raise_if_any()
+
+    order: list[Loc] = []
+    state: dict[Loc, int] = {}  # 1 on the stack, 2 done
+
+    def kids(loc: Loc) -> list[Loc]:
+        out: list[Loc] = []
+        for v in operands[loc].values():
+            out.extend(v if isinstance(v, list) else [v])
+        return out
+
+    def dfs(loc: Loc, stack: list[Loc]) -> None:
+        if state.get(loc) == 2:
+            return
+        if state.get(loc) == 1:
+            cycle = stack[stack.index(loc) :] + [loc]
+            shown = " -> ".join(c[1] for c in cycle if c[0] == "nodes" and len(c) == 2)
+            errors.add(positions.lookup(loc), f"cycle: {shown}")
+            return
+        if len(stack) >= max_depth:
+            errors.add(positions.lookup(loc), f"nodes nest more than {max_depth} deep")
+            return
+        state[loc] = 1
+        stack.append(loc)
+        for k in kids(loc):
+            dfs(k, stack)
+            if errors:
+                break
+        stack.pop()
+        state[loc] = 2
+        order.append(loc)
+
+    assert root is not None
+    dfs(root, [])
+    for loc in sorted(nodes, key=repr):
+        if not errors:
+            dfs(loc, [])
+    errors.raise_if_any()
+    reachable = _reachable(root, kids)
+    return Graph(nodes, operands, root, tuple(loc for loc in order if loc in reachable))
+
+
+def _reachable(root: Loc, kids) -> set[Loc]:
+    seen = {root}
+    todo = [root]
+    while todo:
+        for k in kids(todo.pop()):
+            if k not in seen:
+                seen.add(k)
+                todo.append(k)
+    return seen

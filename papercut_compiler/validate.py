@@ -1,0 +1,135 @@
+"""Plain data -> Scene model, with every pydantic error turned into a positioned message."""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from .errors import Diagnostic, SceneError, did_you_mean
+from .source import PositionMap
+
+_INTERNAL_LOC = re.compile(r"^[\w-]+\[.*\]$")
+
+
+def _clean_loc(loc: tuple) -> tuple:
+    """Drop pydantic's union and validator steps from a loc, leaving the data path."""
+    out: list = []
+    skip_tag = False
+    for part in loc:
+        if skip_tag:
+            skip_tag = False
+            continue
+        if isinstance(part, str) and part.startswith("tagged-union["):
+            skip_tag = True
+            continue
+        if isinstance(part, str) and _INTERNAL_LOC.match(part):
+            continue
+        out.append(part)
+    return tuple(out)
+
+
+def _walk(data: Any, loc: tuple) -> Any:
+    for part in loc:
+        try:
+            data = data[part]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return data
+
+
+def _allowed_keys(data: Any, parent: tuple) -> list[str]:
+    """The keys allowed in the mapping at `parent`, found from its `kind` or its place."""
+    from .devices.settings import Machine
+    from .manufacture.settings import Material
+    from .registry import KINDS
+    from .schema.scene import Sheet, scene_model
+
+    mapping = _walk(data, parent)
+    model = None
+    if isinstance(mapping, dict) and mapping.get("kind") in KINDS:
+        model = KINDS[mapping["kind"]].model
+    elif parent == ():
+        model = scene_model()
+    elif len(parent) == 1:
+        model = {"sheet": Sheet, "material": Material, "machine": Machine}.get(parent[0])
+    if model is None:
+        return []
+    return [f.alias or name for name, f in model.model_fields.items()]
+
+
+def _message(err: dict, data: Any) -> tuple[tuple, str, bool]:
+    """(data path, message, position at the key?) for one pydantic error."""
+    loc = _clean_loc(err["loc"])
+    kind = err["type"]
+    ctx = err.get("ctx") or {}
+    if kind == "extra_forbidden":
+        key = loc[-1]
+        hint = did_you_mean(key, _allowed_keys(data, loc[:-1]))
+        where = _walk(data, loc[:-1])
+        owner = f" in {where['kind']}" if isinstance(where, dict) and "kind" in where else ""
+        return loc, f"unknown key '{key}'{owner}{hint}", True
+    if kind == "missing":
+        where = _walk(data, loc[:-1])
+        owner = where["kind"] if isinstance(where, dict) and "kind" in where else "this mapping"
+        return loc[:-1], f"{owner} needs '{loc[-1]}'", False
+    if kind == "union_tag_invalid":
+        from .registry import KINDS
+
+        tag = ctx.get("tag")
+        return loc + ("kind",), f"unknown node kind '{tag}'{did_you_mean(tag, KINDS)}", False
+    if kind == "union_tag_not_found":
+        return loc, "a node needs a 'kind' (for example kind: circle), or write a node name", False
+    if kind == "literal_error":
+        expected = ctx.get("expected", "")
+        choices = re.findall(r"'([^']*)'", expected)
+        got = err.get("input")
+        return (
+            loc,
+            f"'{got}' is not allowed here; expected {expected}{did_you_mean(got, choices)}",
+            False,
+        )
+    msg = err["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, ") :]
+    return loc, msg[0].lower() + msg[1:] if msg else msg, False
+
+
+def _is_str_branch_noise(err: dict) -> bool:
+    """An operand is `name | node`: when a node was written, the `str` branch's complaint is noise."""
+    return (
+        err["type"] == "string_type"
+        and isinstance(err.get("input"), dict)
+        and err["loc"][-1:] == ("str",)
+    )
+
+
+def validate_scene(data: Any, positions: PositionMap) -> Any:
+    """The Scene model for `data`; SceneError with every problem, each at its position."""
+    from pydantic import ValidationError
+
+    from .schema.scene import scene_model
+
+    model = scene_model()
+    if not isinstance(data, dict):
+        raise SceneError(
+            [
+                Diagnostic(
+                    positions.lookup(()),
+                    "a scene is a mapping with keys such as version, sheet, nodes and design",
+                )
+            ]
+        )
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        diags = []
+        seen = set()
+        for err in exc.errors():
+            if _is_str_branch_noise(err):
+                continue
+            loc, message, at_key = _message(err, data)
+            d = Diagnostic(positions.lookup(loc, key=at_key), message)
+            if (d.position, d.message) not in seen:
+                seen.add((d.position, d.message))
+                diags.append(d)
+        raise SceneError(diags) from None
