@@ -2,6 +2,8 @@
 
 Points are in millimetres on the sheet (y up, origin lower left); each emitter converts to its
 device's units and axes. Emitters write only what the plan says: no reordering of their own.
+A knife emitter derives the tool's real path (overcut, corner loops, passes) from each cut with
+`devices.knife.knife_passes`; PDF and SVG draw `points` as they are.
 """
 
 from __future__ import annotations
@@ -13,27 +15,45 @@ import numpy as np
 
 @dataclass(frozen=True, eq=False)
 class Cut:
-    """One cut: a polyline in mm. Closed cuts do not repeat their first point at the end."""
+    """One cut: a polyline in mm. Closed cuts do not repeat their first point at the end.
+
+    `points[0]` is where the tool goes down (the start vertex the planner chose) and the order
+    of the points is the cutting direction.
+    """
 
     points: np.ndarray
     closed: bool = True
     role: str = "hole"  # "hole", "outline", "island", "mark"
     depth: int = 0  # containment depth: the outline is 0, a hole in it 1, an island in that 2
+    parent: int = -1  # index in the plan of the closed cut that encloses this one, or -1
+    source: int = -1  # index of this path in the order the design gave it
 
     @property
     def length(self) -> float:
         pts = np.vstack([self.points, self.points[:1]]) if self.closed else self.points
         return float(np.hypot(*np.diff(pts, axis=0).T).sum())
 
+    @property
+    def end(self) -> np.ndarray:
+        """Where the tool comes up (before overcut): the start again for a closed cut."""
+        return self.points[0] if self.closed else self.points[-1]
+
 
 @dataclass(frozen=True, eq=False)
 class CutPlan:
-    """Cuts in the order they are made, inner first; `travel` is pen-up distance in mm."""
+    """Cuts in the order they are made, inner first; `travel` is pen-up distance in mm.
+
+    `home` is the device origin on the sheet, where travel starts and ends. `notes` holds the
+    figures for the report (travel, cut length with passes, estimated time, profile).
+    """
 
     sheet: tuple[float, float]
     cuts: tuple[Cut, ...]
     travel: float = 0.0
     notes: dict = field(default_factory=dict)
+    home: tuple[float, float] = (0.0, 0.0)
+    sheet_index: int = 0  # which sheet of a split design (0 when not split)
+    offset: tuple[float, float] = (0.0, 0.0)  # where this sheet's origin is in the design (split)
 
     @property
     def cut_length(self) -> float:

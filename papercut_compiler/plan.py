@@ -1,31 +1,406 @@
-"""Region -> CutPlan: which cut comes when.
+"""Region -> CutPlan: which cut comes when, where each starts, and how long it takes.
 
-Inner first: every hole of a one-piece Region lies inside its outline, so holes are cut before
-the outline, which frees the design last.
+Inner first (CUTTERS.md): a closed cut enclosed by another is made before it, at any depth, so
+the paper is still held when a cut frees a part; the outline is last. Within that order the
+travel with the tool up is minimised: greedy nearest neighbour over a KD-tree of every vertex
+(so each closed path is entered at its best vertex), then 2-opt and a re-pick of start vertices.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
 
 from .cutplan import Cut, CutPlan
-from .regions import Region
+
+LIFT_SECONDS = 0.1
+"""Time for one tool lift and drop, added per pass of every cut in the estimate."""
+
+
+class CutAreaError(ValueError):
+    """The sheet or the design does not fit the device's cut area; the message says by how much."""
+
+
+def nesting(rings: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """(parent, depth) of each closed ring: the smallest ring enclosing it (-1) and how many do.
+
+    General over any set of non-crossing rings: islands in holes in outlines, several outlines.
+    """
+    import shapely
+
+    n = len(rings)
+    sizes = [len(r) for r in rings]
+    polys = shapely.polygons(
+        shapely.linearrings(np.vstack(rings), indices=np.repeat(np.arange(n), sizes))
+    )
+    areas = shapely.area(polys)
+    inside = shapely.point_on_surface(polys)
+    tree = shapely.STRtree(polys)
+    pts, hosts = tree.query(inside, predicate="within")
+    keep = (areas[hosts] > areas[pts]) & (pts != hosts)
+    pts, hosts = pts[keep], hosts[keep]
+    parent = np.full(n, -1, dtype=np.int64)
+    depth = np.bincount(pts, minlength=n).astype(np.int64)
+    # The parent is the smallest enclosing ring: sort so it is written last for each point.
+    by = np.lexsort((-areas[hosts], pts))
+    parent[pts[by]] = hosts[by]
+    return parent, depth
 
 
 def _ring_points(ring) -> np.ndarray:
-    pts = np.asarray(ring.coords, dtype=float)
+    pts = np.asarray(ring.coords, dtype=float)[:, :2]
     return pts[:-1] if len(pts) > 1 and np.array_equal(pts[0], pts[-1]) else pts
 
 
-def plan_cuts(region: Region, sheet: tuple[float, float]) -> CutPlan:
-    """Holes (in the order the design gives them) then the outline; travel from the origin."""
-    poly = region.polygon
-    cuts = [Cut(_ring_points(r), True, "hole", 1) for r in poly.interiors]
-    cuts.append(Cut(_ring_points(poly.exterior), True, "outline", 0))
-    pos = np.zeros(2)
-    travel = 0.0
-    for c in cuts:
-        travel += float(np.hypot(*(c.points[0] - pos)))
-        pos = c.points[0]
-    travel += float(np.hypot(*pos))
-    return CutPlan(sheet=sheet, cuts=tuple(cuts), travel=travel)
+def rings_of(geom) -> list[np.ndarray]:
+    """Every boundary ring of a Region, Pieces, Pattern or shapely geometry, outlines first."""
+    from .regions import polygons_of
+
+    geometry = getattr(geom, "geometry", geom)
+    rings = []
+    for poly in polygons_of(geometry):
+        rings.append(_ring_points(poly.exterior))
+        rings.extend(_ring_points(r) for r in poly.interiors)
+    return rings
+
+
+def travel_of(cuts: Sequence[Cut], home: np.ndarray) -> float:
+    """Pen-up distance (mm) from home through every cut in order and back home."""
+    if not cuts:
+        return 0.0
+    return _hops(np.array([c.points[0] for c in cuts]), np.array([c.end for c in cuts]), home)
+
+
+def _hops(starts: np.ndarray, ends: np.ndarray, home: np.ndarray) -> float:
+    hops = np.vstack([starts[:1] - home, starts[1:] - ends[:-1], home - ends[-1:]])
+    return float(np.hypot(hops[:, 0], hops[:, 1]).sum())
+
+
+def _greedy(cand, owner, off, parent, closed, home):
+    """Nearest neighbour over the candidate entry vertices of the cuts inner first allows."""
+    from scipy.spatial import cKDTree
+
+    n = len(off) - 1
+    waiting = np.bincount(parent[parent >= 0], minlength=n)
+    done = np.zeros(n, dtype=bool)
+    order, entry = [], np.zeros(n, dtype=np.int64)
+
+    def build(cuts):
+        ids = np.flatnonzero(np.isin(owner, cuts)) if len(cuts) else np.zeros(0, np.int64)
+        return ids, (cKDTree(cand[ids]) if len(ids) else None)
+
+    ids, tree = build(np.flatnonzero(waiting == 0))
+    pending: set[int] = set()
+    dead, cur = 0, home
+    for _ in range(n):
+        best_d, best = np.inf, -1
+        k = 32
+        while tree is not None:
+            kk = min(k, len(ids))
+            d, j = tree.query(cur, k=kk)
+            d, j = np.atleast_1d(d), np.atleast_1d(j)
+            ok = ~done[owner[ids[j]]]
+            if ok.any():
+                f = int(ok.argmax())
+                best_d, best = d[f], int(ids[j[f]])
+                break
+            if kk == len(ids):
+                break
+            k *= 4
+        if pending:
+            pid = np.concatenate([np.arange(off[c], off[c + 1]) for c in sorted(pending)])
+            dd = np.hypot(*(cand[pid] - cur).T)
+            f = int(dd.argmin())
+            if dd[f] < best_d:
+                best = int(pid[f])
+        c = int(owner[best])
+        done[c] = True
+        order.append(c)
+        entry[c] = best - off[c]
+        if c in pending:
+            pending.discard(c)
+        else:
+            dead += off[c + 1] - off[c]
+        cur = cand[best] if closed[c] else cand[off[c] + off[c + 1] - 1 - best]
+        p = parent[c]
+        if p >= 0:
+            waiting[p] -= 1
+            if waiting[p] == 0:
+                pending.add(int(p))
+        if dead > len(ids) // 3 or len(pending) > 64:
+            alive = np.flatnonzero(~done & (waiting == 0))
+            ids, tree = build(alive)
+            pending, dead = set(), 0
+    return np.array(order, dtype=np.int64), entry
+
+
+def _two_opt(t, E, X, parent, home, rounds=6, k=6):
+    """2-opt over the tour `t` (cut ids), neighbour lists with the gain criterion; a move that
+    would put a parent before its child is refused, so inner first is kept."""
+    from scipy.spatial import cKDTree
+
+    n = len(t)
+    if n < 4:
+        return t
+    hyp = math.hypot
+    t = t.tolist()
+    pos = [0] * n
+    for p, c in enumerate(t):
+        pos[c] = p
+    par = parent.tolist()
+    _, neigh = cKDTree(E).query(E, k=min(k + 1, n))
+    neigh = neigh[:, 1:].tolist()
+    Ex, Ey, Xx, Xy = E[:, 0].tolist(), E[:, 1].tolist(), X[:, 0].tolist(), X[:, 1].tolist()
+    hx, hy = float(home[0]), float(home[1])
+
+    def move(lo: int, hi: int) -> bool:
+        """Reverse t[lo+1..hi] if that shortens the tour and keeps every child first."""
+        if hi <= lo + 1:
+            return False
+        a, b, c, d = (t[lo] if lo >= 0 else -1), t[lo + 1], t[hi], (t[hi + 1] if hi + 1 < n else -1)
+        ax, ay = (Xx[a], Xy[a]) if a >= 0 else (hx, hy)
+        dx, dy = (Ex[d], Ey[d]) if d >= 0 else (hx, hy)
+        old = hyp(ax - Ex[b], ay - Ey[b]) + hyp(Xx[c] - dx, Xy[c] - dy)
+        new = hyp(ax - Xx[c], ay - Xy[c]) + hyp(Xx[b] - dx, Xy[b] - dy)
+        if new >= old - 1e-9:
+            return False
+        seg = t[lo + 1 : hi + 1]
+        for s in seg:
+            if par[s] >= 0 and lo < pos[par[s]] <= hi:
+                return False
+        seg.reverse()
+        t[lo + 1 : hi + 1] = seg
+        for p, s in enumerate(seg, lo + 1):
+            pos[s] = p
+            Ex[s], Xx[s], Ey[s], Xy[s] = Xx[s], Ex[s], Xy[s], Ey[s]
+        return True
+
+    for _ in range(rounds):
+        improved = 0
+        for a in range(n):
+            i = pos[a]
+            succ = t[i + 1] if i + 1 < n else -1
+            pred = t[i - 1] if i > 0 else -1
+            d_succ = (
+                hyp(Xx[a] - Ex[succ], Xy[a] - Ey[succ])
+                if succ >= 0
+                else hyp(Xx[a] - hx, Xy[a] - hy)
+            )
+            d_pred = (
+                hyp(Ex[a] - Xx[pred], Ey[a] - Xy[pred])
+                if pred >= 0
+                else hyp(Ex[a] - hx, Ey[a] - hy)
+            )
+            for c in neigh[a]:
+                g = hyp(Xx[a] - Xx[c], Xy[a] - Xy[c])
+                if g >= d_succ and g >= d_pred:
+                    break
+                i, j = pos[a], pos[c]
+                if g < d_succ and move(min(i, j), max(i, j)):
+                    improved += 1
+                    break
+                i, j = pos[a], pos[c]
+                if g < d_pred and move(min(i, j) - 1, max(i, j) - 1):
+                    improved += 1
+                    break
+        if not improved:
+            break
+    E[:, 0], E[:, 1], X[:, 0], X[:, 1] = Ex, Ey, Xx, Xy
+    return np.array(t, dtype=np.int64)
+
+
+def _repick(t, cand, owner, off, closed, E, X, entry, home):
+    """Re-choose every closed cut's start vertex between its tour neighbours (even positions,
+    then odd, so each choice sees its neighbours' latest)."""
+    n = len(t)
+    pos = np.empty(n, dtype=np.int64)
+    pos[t] = np.arange(n)
+    for parity in (0, 1):
+        prev = np.vstack([home, X[t[:-1]]])[pos]
+        nxt = np.vstack([E[t[1:]], home])[pos]
+        cost = np.hypot(*(cand - prev[owner]).T) + np.hypot(*(cand - nxt[owner]).T)
+        pick = (pos[owner] % 2 == parity) & closed[owner]
+        idx = np.flatnonzero(pick)
+        if not len(idx):
+            continue
+        o = owner[idx]
+        best = idx[np.lexsort((cost[idx], o))]
+        first = np.r_[True, owner[best][1:] != owner[best][:-1]]
+        best = best[first]
+        c = owner[best]
+        entry[c] = best - off[c]
+        E[c] = X[c] = cand[best]
+
+
+def order_paths(rings, closed, parent, home, scale):
+    """(order, start vertex, reversed) per path: inner first, minimal travel in scaled space."""
+    n = len(rings)
+    if n == 0:
+        return [], [], []
+    closed = np.asarray(closed, dtype=bool)
+    rings_s = [np.asarray(r, dtype=float) * scale for r in rings]
+    cand = np.vstack([r if closed[i] else r[[0, -1]] for i, r in enumerate(rings_s)])
+    sizes = np.array([len(r) if closed[i] else 2 for i, r in enumerate(rings_s)])
+    off = np.concatenate([[0], np.cumsum(sizes)])
+    owner = np.repeat(np.arange(n), sizes)
+    home_s = np.asarray(home, dtype=float) * scale
+    t, entry = _greedy(cand, owner, off, parent, closed, home_s)
+    E = cand[off[:-1] + entry]
+    X = np.where(closed[:, None], E, cand[off[1:] - 1 - entry])
+    for rounds in (6, 3):
+        t = _two_opt(t, E, X, parent, home_s, rounds=rounds)
+        _repick(t, cand, owner, off, closed, E, X, entry, home_s)
+    flipped = ~closed & np.all(E != cand[off[:-1]], axis=1)
+    starts = np.where(closed, entry, 0)
+    return t.tolist(), starts.tolist(), flipped.tolist()
+
+
+def _role(depth: int) -> str:
+    return "outline" if depth == 0 else ("hole" if depth % 2 else "island")
+
+
+def check_cut_area(
+    sheet: tuple[float, float], bounds: tuple[float, float, float, float], profile
+) -> None:
+    """Raise CutAreaError when the sheet or the design exceeds the device's cut area."""
+    aw, ah = profile.cut_area
+    problems = []
+    for axis, size, limit in (("width", sheet[0], aw), ("height", sheet[1], ah)):
+        if size > limit + 1e-9:
+            problems.append(f"the sheet's {axis} {size:g} mm exceeds it by {size - limit:g} mm")
+    x0, y0, x1, y1 = bounds
+    if x0 < -1e-9 or y0 < -1e-9 or x1 > sheet[0] + 1e-9 or y1 > sheet[1] + 1e-9:
+        problems.append(
+            f"the design spans x {x0:.2f}..{x1:.2f}, y {y0:.2f}..{y1:.2f} mm, outside the "
+            f"{sheet[0]:g} x {sheet[1]:g} mm sheet"
+        )
+    if problems:
+        raise CutAreaError(
+            f"{profile.name} cuts at most {aw:g} x {ah:g} mm: " + "; ".join(problems)
+        )
+
+
+def estimate_seconds(cut_mm: float, travel_mm: float, lifts: int, settings) -> float:
+    """Cut length at the cutting speed, travel at the profile's travel speed, and the lifts."""
+    return (
+        cut_mm / settings.speed_mm_s
+        + travel_mm / settings.profile.travel_speed
+        + lifts * LIFT_SECONDS
+    )
+
+
+def plan_paths(
+    paths: Sequence[np.ndarray],
+    sheet: tuple[float, float],
+    settings,
+    closed: Sequence[bool] | None = None,
+) -> CutPlan:
+    """Order closed paths (mm) inner first with minimal travel, for the resolved `settings`."""
+    closed = [True] * len(paths) if closed is None else list(closed)
+    rings = [np.asarray(p, dtype=float) for p in paths]
+    closed_idx = [i for i, c in enumerate(closed) if c]
+    parent = np.full(len(rings), -1, dtype=np.int64)
+    depth = np.zeros(len(rings), dtype=np.int64)
+    if closed_idx:
+        par, dep = nesting([rings[i] for i in closed_idx])
+        ci = np.asarray(closed_idx)
+        parent[ci] = np.where(par >= 0, ci[np.maximum(par, 0)], -1)
+        depth[ci] = dep
+    p = settings.profile
+    home = np.array([0.0, sheet[1] if p.origin == "upper-left" else 0.0])
+    scale = np.ones(2)
+    if p.roller_axis in ("x", "y"):
+        scale[0 if p.roller_axis == "x" else 1] = settings.roller_weight
+    if settings.order == "design":
+        order = [i for i in _design_inner_first(parent)]
+        starts = [0] * len(rings)
+        reverse = [False] * len(rings)
+    else:
+        order, starts, reverse = order_paths(rings, closed, parent, home, scale)
+    new_index = {old: k for k, old in enumerate(order)}
+    cuts = []
+    for old in order:
+        pts = rings[old]
+        pts = np.roll(pts, -starts[old], axis=0) if closed[old] else pts
+        if reverse[old]:
+            pts = pts[::-1] if not closed[old] else np.vstack([pts[:1], pts[:0:-1]])
+        par = int(parent[old])
+        cuts.append(
+            Cut(
+                points=pts,
+                closed=closed[old],
+                role=_role(int(depth[old])) if closed[old] else "mark",
+                depth=int(depth[old]),
+                parent=new_index[par] if par >= 0 else -1,
+                source=old,
+            )
+        )
+    travel = travel_of(cuts, home)
+    plan = CutPlan(sheet=tuple(sheet), cuts=tuple(cuts), travel=travel, home=tuple(home))
+    plan.notes.update(_notes(plan, settings, rings, closed, home))
+    return plan
+
+
+def _design_inner_first(parent: np.ndarray) -> list[int]:
+    """The design's order, each cut moved after nothing but before its ancestors (stable)."""
+    n = len(parent)
+    children = [[] for _ in range(n)]
+    for i in range(n):
+        if parent[i] >= 0:
+            children[parent[i]].append(i)
+    out: list[int] = []
+
+    def visit(i: int) -> None:
+        stack = [(i, False)]
+        while stack:
+            node, expanded = stack.pop()
+            if expanded:
+                out.append(node)
+            else:
+                stack.append((node, True))
+                stack.extend((c, False) for c in reversed(children[node]))
+
+    roots = [i for i in range(n) if parent[i] < 0]
+    for r in roots:
+        visit(r)
+    return out
+
+
+def _notes(plan: CutPlan, settings, rings, closed, home) -> dict:
+    cut_mm = plan.cut_length * settings.passes
+    cut_mm += settings.overcut * settings.passes * sum(c.closed for c in plan.cuts)
+    lifts = len(plan.cuts) * settings.passes
+    seconds = estimate_seconds(cut_mm, plan.travel, lifts, settings)
+    return {
+        "profile": settings.profile.name,
+        "cuts": len(plan.cuts),
+        "passes": settings.passes,
+        "travel_mm": round(plan.travel, 3),
+        "travel_design_order_mm": round(
+            _hops(
+                np.array([r[0] for r in rings]),
+                np.array([r[0] if c else r[-1] for r, c in zip(rings, closed, strict=True)]),
+                home,
+            ),
+            3,
+        ),
+        "cut_length_mm": round(cut_mm, 3),
+        "speed_mm_s": settings.speed_mm_s,
+        "estimated_seconds": round(seconds, 1),
+    }
+
+
+def plan_cuts(region, sheet: tuple[float, float], machine=None) -> CutPlan:
+    """Plan the cuts of `region` (a Region, or any geometry) on a sheet for the scene's machine.
+
+    Raises CutAreaError when the sheet or design exceed the profile's cut area.
+    """
+    from .devices.settings import Machine
+
+    machine = machine if machine is not None else Machine()
+    settings = machine.settings()
+    geometry = getattr(region, "geometry", region)
+    check_cut_area(tuple(sheet), tuple(geometry.bounds), settings.profile)
+    return plan_paths(rings_of(region), tuple(sheet), settings)

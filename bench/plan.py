@@ -1,0 +1,115 @@
+"""Cut planning on 5,000 closed paths: design order vs nearest neighbour on start points vs ours.
+
+The design: a 560 x 380 mm outline holding 4,600 small holes (polygons of 6..40 vertices, in
+random order, random start vertices), 200 of them large enough to hold two islands each.
+Target (issue 5): at least 15% less travel than nearest neighbour on start points, inner first
+kept, under 1.5 s.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from papercut_compiler.devices.settings import Machine  # noqa: E402
+from papercut_compiler.plan import nesting, plan_paths  # noqa: E402
+
+
+def ring(rng, cx, cy, r, m, wobble=0.3):
+    """An irregular star-shaped polygon of m vertices, its start vertex at random."""
+    a = (np.arange(m) + rng.uniform(-0.4, 0.4, m)) * (2 * np.pi / m)
+    rr = r * rng.uniform(1 - wobble, 1.0, m)
+    pts = np.column_stack([cx + rr * np.cos(a), cy + rr * np.sin(a)])
+    return np.roll(pts, -int(rng.integers(m)), axis=0)
+
+
+def design(n_paths=5000, n_big=200, seed=5):
+    """An outline, holes on a jittered grid, some holes holding two islands; shuffled."""
+    rng = np.random.default_rng(seed)
+    rings = [np.array([[20.0, 10.0], [580.0, 10.0], [580.0, 390.0], [20.0, 390.0]])]
+    n_cells = n_paths - 1 - 2 * n_big
+    cols = 80
+    rows = int(np.ceil(n_cells / cols))
+    p = min(540 / cols, 360 / rows)
+    cells = [(i, j) for j in range(rows) for i in range(cols)][:n_cells]
+    big = set(rng.choice(len(cells), n_big, replace=False).tolist())
+    for k, (i, j) in enumerate(cells):
+        x, y = 30 + (i + 0.5) * p, 20 + (j + 0.5) * p
+        if k in big:
+            rings.append(ring(rng, x, y, 0.48 * p, int(rng.integers(16, 41)), wobble=0.12))
+            for dx in (-0.2, 0.2):
+                rings.append(ring(rng, x + dx * p, y, 0.1 * p, int(rng.integers(6, 12))))
+        else:
+            rings.append(ring(rng, x, y, 0.45 * p, int(rng.integers(6, 41))))
+    order = rng.permutation(len(rings))
+    return [rings[i] for i in order]
+
+
+def travel(seq, home):
+    pts = np.vstack([home, *seq, home])
+    return float(np.hypot(*np.diff(pts, axis=0).T).sum())
+
+
+def nn_start_points(rings, parent):
+    """Nearest neighbour on each path's given start point, inner first (the baseline)."""
+    n = len(rings)
+    starts = np.array([r[0] for r in rings])
+    waiting = np.bincount(parent[parent >= 0], minlength=n)
+    done = np.zeros(n, bool)
+    cur, seq = np.zeros(2), []
+    tree = cKDTree(starts)
+    for _ in range(n):
+        k = 8
+        while True:
+            _, j = tree.query(cur, k=min(k, n))
+            j = np.atleast_1d(j)
+            ok = ~done[j] & (waiting[j] == 0)
+            if ok.any() or k >= n:
+                break
+            k *= 4
+        if ok.any():
+            c = int(j[np.argmax(ok)])
+        else:
+            free = np.flatnonzero(~done & (waiting == 0))
+            c = int(free[np.argmin(np.hypot(*(starts[free] - cur).T))])
+        done[c] = True
+        seq.append(starts[c])
+        cur = starts[c]
+        if parent[c] >= 0:
+            waiting[parent[c]] -= 1
+    return travel(seq, np.zeros(2))
+
+
+def main() -> None:
+    rings = design()
+    parent, depth = nesting(rings)
+    home = np.zeros(2)
+    design_order = travel([r[0] for r in rings], home)
+    t0 = time.perf_counter()
+    nn = nn_start_points(rings, parent)
+    t_nn = time.perf_counter() - t0
+    settings = Machine().settings()
+    t0 = time.perf_counter()
+    plan = plan_paths(rings, (600.0, 400.0), settings)
+    t_ours = time.perf_counter() - t0
+    pos = {c.source: k for k, c in enumerate(plan.cuts)}
+    inner_first = all(pos[i] < pos[int(p)] for i, p in enumerate(parent) if p >= 0)
+    print(f"paths: {len(rings)} (depths: {np.bincount(depth).tolist()})")
+    print(f"design order (inner first ignored):  {design_order:10.0f} mm")
+    print(f"nearest neighbour on start points:   {nn:10.0f} mm  ({t_nn:.2f} s)")
+    print(f"ours (KD-tree NN, best vertex, 2-opt): {plan.travel:8.0f} mm  ({t_ours:.2f} s)")
+    print(
+        f"ours vs NN on start points: {100 * (1 - plan.travel / nn):.1f}% less travel (target >= 15%)"
+    )
+    print(f"ours vs design order: {100 * (1 - plan.travel / design_order):.1f}% less travel")
+    print(f"inner first kept: {inner_first}; under 1.5 s: {t_ours < 1.5}")
+
+
+if __name__ == "__main__":
+    main()
