@@ -1,0 +1,168 @@
+"""The `motifs` leaf: ornamental motifs placed along a stroke (Section 4, Figures 8 and 9).
+
+The stroke is SVG path data (each subpath one stroke; y up unless `y: down`) or points joined
+by a smooth spline. The motif is a built-in one, SVG path data, or an SVG file. By default the
+motifs are holes (a Pattern, to cut out of a backing shape); `as: paper` gives paper, usually in
+several pieces (Pieces) that an operator joins to something else.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Literal
+
+from pydantic import Field, model_validator
+
+from ..registry import node_kind
+from ..schema.base import Angle, Length, Point, PositiveLength, ShapeRole
+
+if TYPE_CHECKING:
+    from ..context import EvalContext
+
+MotifName = Literal[
+    "crescent", "sawtooth", "water", "fire", "cloud", "petal", "willow_leaf", "dot", "band", "brush"
+]
+"""Built-in motifs (patterns/motif_library.py): Figure 8's seven, and dot, band, brush."""
+
+MAX_MOTIFS = 200_000
+
+
+class Motifs(ShapeRole):
+    """Motifs along a stroke, aligned to its tangent and bent to follow its curvature."""
+
+    kind: Literal["motifs"]
+    as_: Literal["paper", "holes"] = Field(
+        "holes",
+        alias="as",
+        description="holes (default): motifs are holes to cut from paper. paper: motifs are paper.",
+    )
+    stroke: str | None = Field(
+        None, min_length=1, description="SVG path data; each subpath is a stroke."
+    )
+    points: list[Point] | None = Field(
+        None, min_length=2, description="Points the stroke passes through."
+    )
+    smooth: bool = Field(
+        True, description="Join `points` with a Catmull-Rom spline (else straight)."
+    )
+    closed: bool = Field(False, description="`points` form a closed loop.")
+    at: Point = Field(
+        (0.0, 0.0), description="Offset added to the stroke (path or points) after scaling (mm)."
+    )
+    scale: float = Field(1.0, gt=0, description="Millimetres per stroke unit.")
+    y: Literal["up", "down"] = Field(
+        "up", description="down: the stroke's y axis points down, as in SVG files."
+    )
+    motif: MotifName | None = Field(None, description="A built-in motif (default crescent).")
+    motif_path: str | None = Field(
+        None, min_length=1, description="A motif as SVG path data (y up)."
+    )
+    motif_file: str | None = Field(None, min_length=1, description="A motif from an SVG file.")
+    size: PositiveLength = Field(8.0, description="Motif height across the stroke.")
+    stretch: float = Field(1.0, gt=0, description="Extra scale of the motif along the stroke.")
+    spacing: PositiveLength | None = Field(None, description="Distance between motif centres.")
+    count: int | None = Field(None, ge=1, le=MAX_MOTIFS, description="Number of motifs per stroke.")
+    density: float | None = Field(None, gt=0, description="Motifs per centimetre of stroke.")
+    fit: Literal["spaced", "stretch"] = Field(
+        "spaced",
+        description="stretch: one motif stretched along the whole stroke (a skeletal stroke).",
+    )
+    offset: Length = Field(
+        0.0, description="Shift of the motifs off the stroke, along its normal (left)."
+    )
+    angle: Angle = Field(0.0, description="Turn of every motif relative to the tangent.")
+    alternate: bool = Field(False, description="Mirror every other motif across the stroke.")
+    size_jitter: float = Field(0.0, ge=0, le=0.9, description="Random size change, as a fraction.")
+    angle_jitter: Angle = Field(
+        0.0, ge=0, le=180, description="Random turn, up to this many degrees."
+    )
+    spacing_jitter: float = Field(
+        0.0, ge=0, le=1, description="Random shift, as a fraction of the spacing."
+    )
+    deform: bool = Field(True, description="Bend motifs along the stroke (else only turn them).")
+    seed: int = Field(0, description="Seed of the jitter.")
+
+    @model_validator(mode="after")
+    def _one_of_each(self) -> Motifs:
+        if (self.stroke is None) == (self.points is None):
+            raise ValueError("give the stroke as either `stroke` (path data) or `points`, not both")
+        if sum(v is not None for v in (self.motif, self.motif_path, self.motif_file)) > 1:
+            raise ValueError("give one of `motif`, `motif_path` and `motif_file`")
+        if sum(v is not None for v in (self.spacing, self.count, self.density)) > 1:
+            raise ValueError("give one of `spacing`, `count` and `density`")
+        return self
+
+
+def _strokes(node: Motifs, ctx: EvalContext) -> list:
+    import numpy as np
+
+    from ..patterns.stroke import Stroke, stroke_from_points, strokes_from_path
+
+    tol = ctx.tolerance / node.scale
+    if node.points is not None:
+        raw = [
+            stroke_from_points(node.points, smooth=node.smooth, closed=node.closed, tolerance=tol)
+        ]
+    else:
+        try:
+            raw = strokes_from_path(node.stroke, tol)
+        except (ValueError, IndexError) as e:
+            ctx.fail(f"invalid SVG path data in the stroke: {e}", "stroke")
+        if not raw:
+            ctx.fail("the stroke path draws nothing", "stroke")
+    flip = np.array([node.scale, -node.scale if node.y == "down" else node.scale])
+    return [Stroke(s.points * flip + np.asarray(node.at), s.closed) for s in raw]
+
+
+def _motif(node: Motifs, ctx: EvalContext):
+    from ..patterns.motif_library import builtin_motif
+    from ..patterns.motifs import motif_from_path, motif_from_svg
+
+    if node.motif_path is not None:
+        try:
+            return motif_from_path(node.motif_path, node.size, ctx.tolerance)
+        except (ValueError, IndexError) as e:
+            ctx.fail(f"motif_path: {e}", "motif_path")
+    if node.motif_file is not None:
+        file = ctx.path(node.motif_file, "motif_file")
+        try:
+            return motif_from_svg(str(file), node.size, ctx.tolerance)
+        except Exception as e:  # svgelements raises many kinds on a malformed file
+            ctx.fail(f"cannot read a motif from '{node.motif_file}': {e}", "motif_file")
+    return builtin_motif(node.motif or "crescent")
+
+
+@node_kind(Motifs)
+def motifs(node: Motifs, ctx: EvalContext):
+    import shapely
+
+    from ..patterns.motifs import Placement, motifs_along
+    from ..regions import as_pattern, as_pieces
+
+    strokes = _strokes(node, ctx)
+    spacing = 10.0 / node.density if node.density is not None else node.spacing
+    if node.fit == "spaced" and spacing is not None:
+        total = sum(s.length for s in strokes) / spacing
+        if total > MAX_MOTIFS:
+            ctx.fail(
+                f"this spacing places about {total:.0f} motifs, over the limit of {MAX_MOTIFS}",
+                "spacing",
+            )
+    placement = Placement(
+        size=node.size,
+        stretch=node.stretch,
+        spacing=spacing,
+        count=node.count,
+        fit=node.fit,
+        offset=node.offset,
+        angle=node.angle,
+        alternate=node.alternate,
+        size_jitter=node.size_jitter,
+        angle_jitter=node.angle_jitter,
+        spacing_jitter=node.spacing_jitter,
+        deform=node.deform,
+    )
+    geom = motifs_along(strokes, _motif(node, ctx), placement, node.seed, ctx.tolerance)
+    ctx.check_vertices(len(shapely.get_coordinates(geom)))
+    if geom.is_empty:
+        ctx.fail("no motif was placed: the stroke is empty")
+    return as_pattern(geom) if node.as_ == "holes" else as_pieces(geom)
