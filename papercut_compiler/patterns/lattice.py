@@ -10,6 +10,7 @@ caller checks it anyway.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
@@ -17,6 +18,10 @@ from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from ..regions import GRID, polygons_of
+
+if TYPE_CHECKING:
+    from ..context import EvalContext
+    from ..regions import Value
 
 
 def cell_holes(
@@ -52,3 +57,36 @@ def lattice(clip: BaseGeometry, holes: Sequence[Polygon]) -> BaseGeometry:
     if not holes:
         return clip
     return shapely.difference(clip, MultiPolygon(list(holes)), grid_size=GRID)
+
+
+def clip_area(clip: Value | None, ctx: EvalContext) -> BaseGeometry:
+    """The area a lattice fills: the clip's paper (a pattern's holes), or the sheet inside its
+    margin when there is no clip."""
+    if clip is None:
+        m, sheet = ctx.sheet.margin, ctx.sheet
+        return shapely.box(m, m, sheet.width - m, sheet.height - m)
+    return clip.geometry
+
+
+def finish(
+    node: object, ctx: EvalContext, clip: Value | None, area: BaseGeometry, holes: list, noun: str
+) -> Value:
+    """The leaf's value: the holes as a Pattern, or the lattice as paper (checked)."""
+    from ..regions import NotOnePiece, Region, as_pattern, as_pieces, as_region
+
+    if not holes:
+        ctx.fail(
+            f"no {noun} fits inside the clip: make the cells larger or the line thinner", "line"
+        )
+    if getattr(node, "as_", "paper") == "holes":
+        return as_pattern(MultiPolygon(holes))
+    paper = lattice(area, holes)
+    if clip is not None and not isinstance(clip, Region):
+        return as_pieces(paper)
+    try:
+        return as_region(paper)
+    except NotOnePiece as exc:
+        ctx.invalid(
+            f"the {noun} lattice falls apart: {exc}. A {noun} that surrounds a hole of the clip "
+            "cuts the paper around that hole loose; move or resize the pattern, or widen `border`"
+        )

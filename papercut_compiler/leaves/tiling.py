@@ -1,0 +1,116 @@
+"""The `tiling` leaf: one of the 81 isohedral tilings (Section 4), as a lattice of thickened
+edges (paper) or as its tiles shrunk to holes (`as: holes`), clipped to another node."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Literal
+
+from pydantic import Field, model_validator
+
+from ..patterns.presets import PRESETS
+from ..registry import node_kind
+from ..schema.base import Angle, NodeModel, NonNegativeLength, Point, PositiveLength
+
+if TYPE_CHECKING:
+    from ..context import EvalContext
+    from ..regions import Value
+
+IH_TYPES = (
+    "IH01", "IH02", "IH03", "IH04", "IH05", "IH06", "IH07", "IH08", "IH09", "IH10", "IH11",
+    "IH12", "IH13", "IH14", "IH15", "IH16", "IH17", "IH18", "IH20", "IH21", "IH22", "IH23",
+    "IH24", "IH25", "IH26", "IH27", "IH28", "IH29", "IH30", "IH31", "IH32", "IH33", "IH34",
+    "IH36", "IH37", "IH38", "IH39", "IH40", "IH41", "IH42", "IH43", "IH44", "IH45", "IH46",
+    "IH47", "IH49", "IH50", "IH51", "IH52", "IH53", "IH54", "IH55", "IH56", "IH57", "IH58",
+    "IH59", "IH61", "IH62", "IH64", "IH66", "IH67", "IH68", "IH69", "IH71", "IH72", "IH73",
+    "IH74", "IH76", "IH77", "IH78", "IH79", "IH81", "IH82", "IH83", "IH84", "IH85", "IH86",
+    "IH88", "IH90", "IH91", "IH93",
+)  # fmt: skip
+"""The 81 isohedral types with free parameters, as `tactile.tiling_types` numbers them."""
+
+PRESET_NAMES = tuple(sorted(PRESETS))
+
+
+class Tiling(NodeModel):
+    """An isohedral tiling: `type` (or a `preset`), scaled so one tile has area `cell`^2."""
+
+    kind: Literal["tiling"]
+    type: Literal[IH_TYPES] | None = Field(None, description="Isohedral type, IH01 to IH93.")
+    preset: Literal[PRESET_NAMES] | None = Field(
+        None, description="A lattice from Chinese lattice-work; fields given here override it."
+    )
+    params: list[float] | None = Field(
+        None, description="Tiling-vertex parameters (as many as the type has); default: Tactile's."
+    )
+    edges: list[list[tuple[float, float]]] | None = Field(
+        None,
+        description=(
+            "Per edge shape, Bezier control points in the edge's frame, (0,0) to (1,0); [] is "
+            "straight. U and S edges: the first half's points (the rest by symmetry); I: []."
+        ),
+    )
+    cell: PositiveLength = Field(10.0, description="Tile size: each tile has area cell^2.")
+    line: PositiveLength = Field(1.0, description="Width of the paper along each edge.")
+    border: NonNegativeLength | None = Field(
+        None, description="Paper rim kept along the clip's boundary (default: the line width)."
+    )
+    min_hole: NonNegativeLength | None = Field(
+        None, description="Holes narrower than this are left as paper (default: the line width)."
+    )
+    rotation: Angle = 0.0
+    offset: Point = Field((0.0, 0.0), description="Shift of the tiling from the clip's centre.")
+    clip: Operand | None = Field(  # noqa: F821
+        None, description="The area to tile (default: the sheet inside its margin)."
+    )
+    as_: Literal["paper", "holes"] = Field(
+        "paper",
+        alias="as",
+        description="paper: the lattice of thickened edges. holes: the tiles, shrunk, as holes.",
+    )
+
+    @model_validator(mode="after")
+    def _type_or_preset(self) -> Tiling:
+        if self.type is None and self.preset is None:
+            raise ValueError("give a tiling `type` (IH01 to IH93) or a `preset`")
+        return self
+
+
+def _settings(node: Tiling) -> dict:
+    given = {
+        k: getattr(node, k) for k in ("type", "params", "edges") if getattr(node, k) is not None
+    }
+    out = {"params": None, "edges": None, "rotation": node.rotation}
+    if node.preset is not None:
+        out.update(PRESETS[node.preset])
+        if "rotation" in node.model_fields_set:
+            out["rotation"] = node.rotation
+        if "type" in given and given["type"] != out["type"]:
+            out["params"] = out["edges"] = None
+    out.update(given)
+    return out
+
+
+@node_kind(Tiling, operands=("clip",))
+def tiling(node: Tiling, ctx: EvalContext, clip: Value | None = None) -> Value:
+    from ..patterns import tiling as ih
+    from ..patterns.lattice import cell_holes, clip_area, finish
+
+    s = _settings(node)
+    area = clip_area(clip, ctx)
+    number = int(s["type"][2:])
+    try:
+        t = ih.make_tiling(number, s["params"])
+        scale = ih.scale_for(t, node.cell)
+        outline = ih.prototile(t, s["edges"], scale, ctx.tolerance)
+    except ih.TilingProblem as exc:
+        field = exc.field if exc.field in node.model_fields_set or node.preset is None else "preset"
+        ctx.fail(str(exc), field)
+    x0, y0, x1, y1 = area.bounds
+    origin = ((x0 + x1) / 2 + node.offset[0], (y0 + y1) / 2 + node.offset[1])
+    estimate = int(area.area / node.cell**2 * 1.2 + 50) * len(outline)
+    ctx.check_vertices(estimate, "cell")
+    cells = ih.tiles(t, outline, ih.placement(scale, s["rotation"], origin), area.bounds)
+    line = node.line
+    border = line if node.border is None else node.border
+    min_hole = line if node.min_hole is None else node.min_hole
+    holes = cell_holes(cells, area, line, border, min_hole)
+    return finish(node, ctx, clip, area, holes, "tile")
