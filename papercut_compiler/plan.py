@@ -79,60 +79,68 @@ def _hops(starts: np.ndarray, ends: np.ndarray, home: np.ndarray) -> float:
 
 
 def _greedy(cand, owner, off, parent, closed, home):
-    """Nearest neighbour over the candidate entry vertices of the cuts inner first allows."""
-    from scipy.spatial import cKDTree
+    """Nearest neighbour over every candidate entry vertex of the cuts inner first allows.
 
+    Vertices are bucketed on a grid; rings of cells are searched outwards until the nearest
+    vertex found is provably the nearest (closer than the ring's inner radius). A single-point
+    KD-tree query costs far more than this in Python, and the greedy walk is inherently serial.
+    """
     n = len(off) - 1
+    lo = cand.min(axis=0)
+    span = np.maximum(cand.max(axis=0) - lo, 1e-9)
+    h = max(float(np.sqrt(span[0] * span[1] / max(n, 1))), float(span.max()) / 4096, 1e-6)
+    cells: dict[tuple[int, int], list[int]] = {}
+    keys = np.floor((cand - lo) / h).astype(np.int64)
+    for kx, ky, c in sorted(
+        set(zip(keys[:, 0].tolist(), keys[:, 1].tolist(), owner.tolist(), strict=True))
+    ):
+        cells.setdefault((kx, ky), []).append(c)
+    groups = [cand[off[c] : off[c + 1]] for c in range(n)]
     waiting = np.bincount(parent[parent >= 0], minlength=n)
-    done = np.zeros(n, dtype=bool)
+    avail = waiting == 0
+    avail_l = avail.tolist()
     order, entry = [], np.zeros(n, dtype=np.int64)
-
-    def build(cuts):
-        ids = np.flatnonzero(np.isin(owner, cuts)) if len(cuts) else np.zeros(0, np.int64)
-        return ids, (cKDTree(cand[ids]) if len(ids) else None)
-
-    ids, tree = build(np.flatnonzero(waiting == 0))
-    pending: set[int] = set()
-    dead, cur = 0, home
+    cur = np.asarray(home, dtype=float)
+    r_max = 6
     for _ in range(n):
-        best_d, best = np.inf, -1
-        k = 32
-        while tree is not None:
-            kk = min(k, len(ids))
-            d, j = tree.query(cur, k=kk)
-            d, j = np.atleast_1d(d), np.atleast_1d(j)
-            ok = ~done[owner[ids[j]]]
-            if ok.any():
-                f = int(ok.argmax())
-                best_d, best = d[f], int(ids[j[f]])
+        cx, cy = (int(v) for v in np.floor((cur - lo) / h))
+        best_d, best_c, best_v = np.inf, -1, -1
+        for r in range(r_max + 1):
+            found = []
+            for ix in range(cx - r, cx + r + 1):
+                step = 1 if abs(ix - cx) == r else 2 * r
+                for iy in range(cy - r, cy + r + 1, max(step, 1)):
+                    for c in cells.get((ix, iy), ()):
+                        if avail_l[c]:
+                            found.append(c)
+            if found:
+                found = sorted(set(found))
+                pts = np.concatenate([groups[c] for c in found])
+                d = np.hypot(pts[:, 0] - cur[0], pts[:, 1] - cur[1])
+                f = int(d.argmin())
+                if d[f] < best_d:
+                    sizes = np.cumsum([len(groups[c]) for c in found])
+                    k = int(np.searchsorted(sizes, f, side="right"))
+                    best_d, best_c = float(d[f]), found[k]
+                    best_v = f - (int(sizes[k - 1]) if k else 0)
+            if best_d <= r * h:
                 break
-            if kk == len(ids):
-                break
-            k *= 4
-        if pending:
-            pid = np.concatenate([np.arange(off[c], off[c + 1]) for c in sorted(pending)])
-            dd = np.hypot(*(cand[pid] - cur).T)
-            f = int(dd.argmin())
-            if dd[f] < best_d:
-                best = int(pid[f])
-        c = int(owner[best])
-        done[c] = True
+        if best_c < 0 or best_d > r_max * h:
+            mask = avail[owner]
+            ids = np.flatnonzero(mask)
+            d = np.hypot(cand[ids, 0] - cur[0], cand[ids, 1] - cur[1])
+            f = int(ids[d.argmin()])
+            best_c, best_v = int(owner[f]), f - int(off[owner[f]])
+        c = best_c
+        avail[c] = avail_l[c] = False
         order.append(c)
-        entry[c] = best - off[c]
-        if c in pending:
-            pending.discard(c)
-        else:
-            dead += off[c + 1] - off[c]
-        cur = cand[best] if closed[c] else cand[off[c] + off[c + 1] - 1 - best]
+        entry[c] = best_v
+        cur = groups[c][best_v] if closed[c] else groups[c][len(groups[c]) - 1 - best_v]
         p = parent[c]
         if p >= 0:
             waiting[p] -= 1
             if waiting[p] == 0:
-                pending.add(int(p))
-        if dead > len(ids) // 3 or len(pending) > 64:
-            alive = np.flatnonzero(~done & (waiting == 0))
-            ids, tree = build(alive)
-            pending, dead = set(), 0
+                avail[p] = avail_l[p] = True
     return np.array(order, dtype=np.int64), entry
 
 
