@@ -1,0 +1,53 @@
+"""GPGL job file for Silhouette and Graphtec cutters: set-up, `M`/`D` moves, trailer.
+
+Every command ends with the profile's terminator (ETX); coordinates are feed axis first with
+the origin at the top left (the profile's axis order and origin). The firmware keeps one
+command of look-ahead, so the trailer ends with a move that lets the last cut run (CUTTERS.md).
+"""
+
+from __future__ import annotations
+
+from . import Job
+
+
+def _fields(s, sheet: tuple[float, float]) -> dict[str, int]:
+    """Values for the profile's set-up placeholders, in device units where they are lengths."""
+    p = s.profile
+    upm = p.units_per_mm
+    w, h = sheet
+    return {
+        "top": 0,
+        "left": 0,
+        "bottom": round(min(h, p.cut_area[1]) * upm),
+        "right": round(min(w, p.cut_area[0]) * upm),
+        "tool": p.tool,
+        "force": round(s.force),
+        "speed": round(s.speed),
+        "offset": round(s.firmware_offset * upm),
+    }
+
+
+def commands(job: Job) -> list[str]:
+    """The GPGL commands of the job, without terminators."""
+    from ..devices.knife import knife_passes, to_device
+    from ..devices.settings import Machine
+
+    s = (job.machine if job.machine is not None else Machine()).settings("gpgl")
+    values = _fields(s, job.sheet)
+    out = [c.format(**values) for c in s.profile.setup]
+    for cut in job.plan.cuts:
+        for path in knife_passes(cut, s):
+            dev = to_device(path, s, job.sheet)
+            out.append(f"M{dev[0, 0]},{dev[0, 1]}")
+            out.extend(f"D{a},{b}" for a, b in dev[1:].tolist())
+    out.extend(c.format(**values) for c in s.profile.trailer)
+    return out
+
+
+def emit(job: Job) -> bytes:
+    """The job as GPGL bytes: each command followed by the profile's terminator."""
+    from ..devices.settings import Machine
+
+    s = (job.machine if job.machine is not None else Machine()).settings("gpgl")
+    end = s.profile.line_ending
+    return "".join(c + end for c in commands(job)).encode("latin-1")
