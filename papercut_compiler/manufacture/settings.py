@@ -1,14 +1,69 @@
-"""The scene's `material:` section: the limits of paper and blade that checks use."""
+"""The scene's `material:` section: the limits of paper and blade that checks use.
+
+The defaults suit paper (80 to 160 g/m²) on a drag-knife cutter, which holds features of a few
+tenths of a millimetre (ALGEBRA.md, Physical validity); a laser holds finer, a stencil needs more.
+"""
 
 from __future__ import annotations
+
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..schema.base import NonNegativeLength
 
+Rule = Literal["bridge", "strip", "hole", "web"]
+"""The rules whose severity a scene may set; point contacts are always errors."""
+
+Severity = Literal["error", "warning", "off"]
+
+RULES: tuple[str, ...] = ("point_contact", "bridge", "web", "strip", "hole")
+"""Every rule, in the order they are checked and reported."""
+
 
 class Material(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    min_bridge: NonNegativeLength = Field(0.5, description="Narrowest neck of paper that holds two parts together (mm).")
-    min_hole: NonNegativeLength = Field(0.6, description="Smallest hole the blade can cut: its width (mm).")
+    min_bridge: NonNegativeLength = Field(
+        0.5,
+        description="Narrowest neck of paper that holds two parts together (mm); 0 turns the rule off.",
+    )
+    min_hole: NonNegativeLength = Field(
+        0.6,
+        description="Smallest hole the blade can cut: its width, not its area (mm); also the narrowest slit.",
+    )
+    min_strip: NonNegativeLength = Field(
+        0.4,
+        description="Thinnest strip of paper anywhere: a tendril, a thin spot in a loop (mm).",
+    )
+    min_web: NonNegativeLength = Field(
+        0.5,
+        description="Least paper between two holes, and between a hole and the sheet's edge (mm).",
+    )
+    severity: dict[Rule, Severity] = Field(
+        default_factory=dict,
+        description="Per rule (bridge, strip, hole, web): error (the default), warning or off.",
+    )
+    repair: bool = Field(
+        False,
+        description="Repair the design before cutting: widen thin bridges and strips locally, "
+        "push holes apart, fill holes too small to cut, drop specks. The changes are reported.",
+    )
+
+    def severity_of(self, rule: str) -> str:
+        """The severity of `rule`: point contacts are always errors; a zero limit is off."""
+        if rule == "point_contact":
+            return "error"
+        if self.limit_of(rule) <= 0:
+            return "off"
+        return self.severity.get(rule, "error")
+
+    def limit_of(self, rule: str) -> float:
+        """The limit in mm a rule measures against (a point contact needs a bridge)."""
+        return {
+            "point_contact": self.min_bridge,
+            "bridge": self.min_bridge,
+            "strip": self.min_strip,
+            "hole": self.min_hole,
+            "web": self.min_web,
+        }[rule]

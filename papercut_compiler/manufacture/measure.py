@@ -1,0 +1,198 @@
+"""Morphological measurement: what an opening by half a width removes, and how thin it is.
+
+Opening a shape by r (erode by r, dilate by r) keeps exactly the points a disc of radius r can
+reach inside it. What it removes are the parts narrower than 2r: necks, strips, and the tips of
+sharp corners. Each removed part is classified by where it meets the opened shape (its
+contacts) and measured across its narrowest place.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon, box
+from shapely.geometry.base import BaseGeometry
+
+from ..regions import GRID, polygons_of
+
+QUAD_SEGS = 8
+"""Segments per quarter circle in offsets: chord error r·(1 − cos 5.6°), under 0.5% of r."""
+
+BACKEND = "shapely"
+"""shapely's buffer measured faster than manifold3d's offset here (bench/manufacture.py)."""
+
+
+@dataclass(frozen=True)
+class ThinPart:
+    """A connected part that the opening removed, with its measurements."""
+
+    polygon: Polygon
+    contacts: int  # separate places where it meets the opened shape
+    pieces: frozenset[int]  # which pieces of the opened shape it meets
+    reach: float  # how far it extends beyond the opened shape (inf when it meets none)
+    width: float  # narrowest width across it
+    location: tuple[float, float]  # where that width is measured
+
+
+def offset(geom: BaseGeometry, delta: float, backend: str = BACKEND) -> BaseGeometry:
+    """`geom` grown by delta (shrunk when negative), with round joins."""
+    if backend == "manifold":
+        return _offset_manifold(geom, delta)
+    return shapely.buffer(geom, delta, quad_segs=QUAD_SEGS)
+
+
+def opening(geom: BaseGeometry, r: float, backend: str = BACKEND) -> BaseGeometry:
+    """The morphological opening of `geom` by a disc of radius r (erode, then dilate)."""
+    eroded = offset(geom, -r, backend)
+    return eroded if eroded.is_empty else offset(eroded, r, backend)
+
+
+def _offset_manifold(geom: BaseGeometry, delta: float) -> BaseGeometry:
+    import manifold3d as m
+
+    rings = []
+    for p in polygons_of(geom):
+        rings.append(np.asarray(p.exterior.coords)[:-1])
+        rings.extend(np.asarray(h.coords)[:-1] for h in p.interiors)
+    cs = m.CrossSection(rings, m.FillRule.EvenOdd)
+    cs = cs.offset(delta, m.JoinType.Round, 2.0, 4 * QUAD_SEGS)
+    polys = []
+    for part in cs.decompose():
+        contours = [np.asarray(c) for c in part.to_polygons()]
+        # Clipper2 orients outer contours counter-clockwise (positive area), holes clockwise.
+        outer = [c for c in contours if _signed_area(c) > 0]
+        inner = [c for c in contours if _signed_area(c) <= 0]
+        if outer:
+            polys.append(Polygon(outer[0], inner))
+    return MultiPolygon(polys) if polys else Polygon()
+
+
+def _signed_area(c: np.ndarray) -> float:
+    x, y = c[:, 0], c[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+class Segments:
+    """The edges of some rings, one LineString each, in an R-tree; `labels[i]` names edge i's owner."""
+
+    def __init__(self, geoms: list[BaseGeometry]):
+        lines, labels = [], []
+        for label, g in enumerate(geoms):
+            rings = shapely.get_rings(np.array(polygons_of(g)))
+            coords, ring = shapely.get_coordinates(rings, return_index=True)
+            same = ring[:-1] == ring[1:]
+            lines.append(
+                shapely.linestrings(np.stack([coords[:-1][same], coords[1:][same]], axis=1))
+            )
+            labels.append(np.full(int(same.sum()), label))
+        self.lines = np.concatenate(lines) if lines else np.empty(0, dtype=object)
+        self.labels = np.concatenate(labels) if labels else np.empty(0, dtype=int)
+        self.tree = shapely.STRtree(self.lines)
+
+    def near(self, geom: BaseGeometry, distance: float) -> np.ndarray:
+        """Indices of the edges within `distance` of `geom`."""
+        return np.sort(self.tree.query(geom, predicate="dwithin", distance=distance))
+
+    def within(self, geom: BaseGeometry) -> BaseGeometry:
+        """The edges clipped to `geom` and merged into lines."""
+        idx = self.tree.query(geom, predicate="intersects")
+        if len(idx) == 0:
+            return shapely.GeometryCollection()
+        clipped = shapely.intersection(self.lines[np.sort(idx)], geom)
+        return shapely.line_merge(shapely.union_all(clipped))
+
+
+def thin_parts(geom: BaseGeometry, r: float, backend: str = BACKEND) -> list[ThinPart]:
+    """Every part of `geom` narrower than 2r, measured; sorted by position.
+
+    Pieces are the connected parts of the erosion by r (where a disc of radius r can travel);
+    a part narrower than 2r is either outside the opening or where two pieces' dilations
+    overlap (a short waist between two notches, which the opening bridges but no disc passes).
+    """
+    eroded = polygons_of(offset(geom, -r, backend))
+    if backend == "manifold":
+        dilated = [offset(p, r, backend) for p in eroded]
+    else:
+        dilated = list(shapely.buffer(np.array(eroded), r, quad_segs=QUAD_SEGS)) if eroded else []
+    opened = shapely.union_all(dilated) if dilated else Polygon()
+    # The opened boundary lies on the original one wherever the shape is wide; without this
+    # margin their float difference leaves hairline slivers along every edge.
+    eps = max(20 * GRID, 0.02 * r)
+    removed = [shapely.difference(geom, shapely.buffer(opened, eps, quad_segs=2))]
+    removed.extend(_waists(dilated))
+    parts = [p for p in polygons_of(shapely.union_all(removed)) if p.area > 4 * eps * eps]
+    if not parts:
+        return []
+    pieces = Segments(dilated) if dilated else None
+    sides = Segments([geom])
+    result = [_measure(part, pieces, sides, eps, r) for part in parts]
+    result.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
+    return result
+
+
+def _waists(dilated: list[BaseGeometry]) -> list[BaseGeometry]:
+    """Where the dilations of two different pieces overlap."""
+    if len(dilated) < 2:
+        return []
+    tree = shapely.STRtree(dilated)
+    a, b = tree.query(dilated, predicate="intersects")
+    keep = a < b
+    return [shapely.intersection(dilated[i], dilated[j]) for i, j in zip(a[keep], b[keep])]
+
+
+def _measure(
+    part: Polygon, pieces: Segments | None, sides: Segments, eps: float, r: float
+) -> ThinPart:
+    near = pieces.near(part, 3 * eps) if pieces is not None else np.empty(0, dtype=int)
+    if len(near) == 0:
+        width, where = _inscribed(part, r)
+        return ThinPart(part, 0, frozenset(), math.inf, width, where)
+    ids = frozenset(int(i) for i in pieces.labels[near])
+    zone = shapely.buffer(shapely.union_all(pieces.lines[near]), 2 * eps, quad_segs=2)
+    contacts = max(1, len(polygons_of(shapely.intersection(part, zone))))
+    vertices = shapely.points(shapely.get_coordinates(part))
+    _, dist = pieces.tree.query_nearest(vertices, return_distance=True, all_matches=False)
+    reach = float(np.max(dist))
+    width = where = None
+    if contacts >= 2 or len(ids) >= 2:
+        width, where = _across(part, sides, r)
+    if width is None:
+        width, where = _inscribed(part, r)
+    return ThinPart(part, contacts, ids, reach, width, where)
+
+
+def _inscribed(part: Polygon, r: float) -> tuple[float, tuple[float, float]]:
+    """Twice the radius of the largest disc inside `part`, and its centre."""
+    line = shapely.maximum_inscribed_circle(part, tolerance=max(r / 100, GRID))
+    x, y = line.coords[0]
+    return 2 * line.length, (x, y)
+
+
+def _across(part: Polygon, sides: Segments, r: float) -> tuple[float | None, tuple | None]:
+    """The narrowest distance between two sides of a part that joins paper on two sides.
+
+    The sides are the shape's boundary within r of the part: for a neck, its two flanks.
+    """
+    lines = sides.within(shapely.buffer(part, r, quad_segs=QUAD_SEGS))
+    flanks = [s for s in shapely.get_parts(lines) if s.length > 0]
+    if len(flanks) < 2:
+        return None, None
+    best = None
+    for i in range(len(flanks)):
+        for j in range(i + 1, len(flanks)):
+            dist = shapely.distance(flanks[i], flanks[j])
+            if best is None or dist < best[0]:
+                best = (dist, i, j)
+    dist, i, j = best
+    (ax, ay), (bx, by) = shapely.shortest_line(flanks[i], flanks[j]).coords
+    return float(dist), ((ax + bx) / 2, (ay + by) / 2)
+
+
+def cut_area(geom: BaseGeometry, margin: float) -> BaseGeometry:
+    """What the blade cuts away: every hole, and the outside within `margin` of the design."""
+    x0, y0, x1, y1 = geom.bounds
+    frame = box(x0 - margin, y0 - margin, x1 + margin, y1 + margin)
+    return shapely.difference(frame, geom)

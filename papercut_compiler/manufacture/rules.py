@@ -1,0 +1,236 @@
+"""The manufacturability rules, each measured geometrically at the scale the design is cut.
+
+- point_contact: two boundaries of the paper touch (two parts meet at a corner); always an error.
+- bridge: the paper falls into several pieces under erosion by min_bridge/2, so some neck that
+  holds two parts together is narrower than min_bridge.
+- web: two holes closer than min_web, or a hole closer than min_web to the sheet's edge.
+- strip: paper narrower than min_strip that is not just the tip of a corner: a thin spot in a
+  loop, a tendril, or the whole design.
+- hole: a cut narrower than min_hole: a hole (or a notch from outside) that vanishes under
+  opening by min_hole/2, or a slit of a larger hole.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from ..context import Sheet
+from ..regions import GRID, Region
+from .measure import BACKEND, ThinPart, cut_area, thin_parts
+from .settings import RULES, Material
+from .violation import Violation
+
+CONTACT = 10 * GRID
+"""Boundaries closer than this (1 µm) touch: the blade cuts both in one line."""
+
+REACH = 2.0
+"""A thin part counts as a strip (or a slit) when it reaches more than REACH x the limit beyond
+the wide paper; shorter ones are the tips of corners, sharper than about 23 degrees when longer."""
+
+
+def check_manufacturable(
+    region: Region, material: Material, sheet: Sheet, backend: str = BACKEND
+) -> list[Violation]:
+    """Every violation of the material's rules (warnings included, rules set off skipped)."""
+    polygon = region.polygon
+    found: list[Violation] = []
+    for rule in RULES:
+        severity = material.severity_of(rule)
+        if severity != "off":
+            found.extend(CHECKS[rule](polygon, material, sheet, severity, backend))
+    return _distinct(found)
+
+
+def point_contacts(
+    polygon: Polygon, material: Material, sheet: Sheet, severity: str, backend: str
+) -> list[Violation]:
+    """Rings of the paper that touch each other (or themselves) at a point."""
+    rings = np.array([polygon.exterior, *polygon.interiors])
+    out = []
+    for k in np.flatnonzero(~shapely.is_simple(rings)):
+        x, y = rings[k].coords[0]
+        out.append(_contact((x, y), material, severity, "a boundary of the paper touches itself"))
+    tree = shapely.STRtree(rings)
+    a, b = tree.query(rings, predicate="dwithin", distance=CONTACT)
+    for i, j in sorted((int(i), int(j)) for i, j in zip(a, b) if i < j):
+        touch = shapely.shortest_line(rings[i], rings[j])
+        (ax, ay), (bx, by) = touch.coords
+        what = "the outline touches a hole" if i == 0 else "two holes touch"
+        out.append(
+            _contact(((ax + bx) / 2, (ay + by) / 2), material, severity, what, rings[i], rings[j])
+        )
+    return out
+
+
+def _contact(at, material, severity, what, *rings) -> Violation:
+    x, y = at
+    d = material.min_bridge
+    return Violation(
+        "point_contact",
+        0.0,
+        d,
+        (x, y),
+        (x - d, y - d, x + d, y + d),
+        severity,
+        f"point contact: {what}, so two parts meet at a corner and the paper splits there",
+        geometry=shapely.Point(x, y),
+    )
+
+
+def bridges(polygon, material, sheet, severity, backend) -> list[Violation]:
+    """Necks narrower than min_bridge that hold two parts of the paper together."""
+    limit = material.min_bridge
+    parts = [p for p in thin_parts(polygon, limit / 2, backend) if len(p.pieces) >= 2]
+    return [
+        _thin(
+            p, "bridge", limit, severity, f"bridge {p.width:.2f} mm wide holds two parts together"
+        )
+        for p in parts
+    ]
+
+
+def strips(polygon, material, sheet, severity, backend) -> list[Violation]:
+    """Paper narrower than min_strip: thin spots in loops, tendrils, or the whole design."""
+    limit = material.min_strip
+    out = []
+    for p in thin_parts(polygon, limit / 2, backend):
+        if p.contacts == 0:
+            what = f"the whole design is thinner than {limit:g} mm (widest {p.width:.2f} mm)"
+        elif p.contacts >= 2 or len(p.pieces) >= 2:
+            what = f"strip of paper {p.width:.2f} mm wide"
+        elif p.reach > REACH * limit:
+            what = f"strip of paper {p.width:.2f} mm wide, {p.reach:.2f} mm long"
+        else:
+            continue
+        out.append(_thin(p, "strip", limit, severity, what))
+    return out
+
+
+def holes(polygon, material, sheet, severity, backend) -> list[Violation]:
+    """Cuts narrower than min_hole: small holes and notches, and slits of larger ones."""
+    limit = material.min_hole
+    out = []
+    for p in thin_parts(cut_area(polygon, 4 * limit), limit / 2, backend):
+        if p.contacts == 0:
+            what = f"hole {p.width:.2f} mm wide is too small to cut"
+        elif p.contacts >= 2 or len(p.pieces) >= 2 or p.reach > REACH * limit:
+            what = f"slit {p.width:.2f} mm wide is too narrow to cut"
+        else:
+            continue
+        out.append(_thin(p, "hole", limit, severity, what))
+    return out
+
+
+def _thin(p: ThinPart, rule: str, limit: float, severity: str, what: str) -> Violation:
+    return Violation(
+        rule,
+        p.width,
+        limit,
+        p.location,
+        tuple(p.polygon.bounds),
+        severity,
+        f"{what} (min_{rule} {limit:g} mm)",
+        geometry=p.polygon,
+    )
+
+
+def webs(polygon, material, sheet, severity, backend) -> list[Violation]:
+    """Holes closer than min_web to each other or to the sheet's edge."""
+    limit = material.min_web
+    hole_polys = np.array([Polygon(r) for r in polygon.interiors])
+    if len(hole_polys) == 0:
+        return []
+    out = []
+    tree = shapely.STRtree(hole_polys)
+    a, b = tree.query(hole_polys, predicate="dwithin", distance=limit)
+    keep = a < b
+    a, b = a[keep], b[keep]
+    dist = shapely.distance(hole_polys[a], hole_polys[b])
+    for i, j, d in sorted(zip(a.tolist(), b.tolist(), dist.tolist())):
+        if d <= CONTACT:
+            continue  # a point contact, reported as such
+        (ax, ay), (bx, by) = shapely.shortest_line(hole_polys[i], hole_polys[j]).coords
+        pair = shapely.union_all([hole_polys[i], hole_polys[j]])
+        out.append(
+            Violation(
+                "web",
+                d,
+                limit,
+                ((ax + bx) / 2, (ay + by) / 2),
+                (min(ax, bx), min(ay, by), max(ax, bx), max(ay, by)),
+                severity,
+                f"two holes {d:.2f} mm apart (min_web {limit:g} mm)",
+                geometry=pair,
+            )
+        )
+    out.extend(_edge_webs(hole_polys, limit, sheet, severity))
+    return out
+
+
+def _edge_webs(
+    hole_polys: np.ndarray, limit: float, sheet: Sheet, severity: str
+) -> list[Violation]:
+    coords, owner = shapely.get_coordinates(
+        shapely.get_exterior_ring(hole_polys), return_index=True
+    )
+    x, y = coords[:, 0], coords[:, 1]
+    to_edge = np.minimum.reduce([x, y, sheet.width - x, sheet.height - y])
+    out = []
+    for k in np.unique(owner[to_edge < limit]):
+        mine = np.flatnonzero(owner == k)
+        v = mine[np.argmin(to_edge[mine])]
+        d = float(to_edge[v])
+        out.append(
+            Violation(
+                "web",
+                max(d, 0.0),
+                limit,
+                (float(x[v]), float(y[v])),
+                tuple(hole_polys[k].bounds),
+                severity,
+                f"hole {d:.2f} mm from the sheet's edge (min_web {limit:g} mm)",
+                geometry=hole_polys[k],
+            )
+        )
+    return out
+
+
+CHECKS: dict[str, Callable[..., list[Violation]]] = {
+    "point_contact": point_contacts,
+    "bridge": bridges,
+    "web": webs,
+    "strip": strips,
+    "hole": holes,
+}
+"""Rule name -> its check, run in the order of settings.RULES."""
+
+_PAPER = ("point_contact", "bridge", "web", "strip")
+"""Rules about too little paper: one thin place is reported once, by the first rule that finds it."""
+
+
+def _distinct(found: list[Violation]) -> list[Violation]:
+    """Drop a paper violation at a place an earlier rule already reported; sort the rest."""
+    kept: list[Violation] = []
+    for v in found:
+        if v.rule in _PAPER and any(_same_place(v, k) for k in kept if k.rule in _PAPER):
+            continue
+        kept.append(v)
+    order = {r: i for i, r in enumerate(RULES)}
+    kept.sort(key=lambda v: (order[v.rule], round(v.location[1], 4), round(v.location[0], 4)))
+    return kept
+
+
+def _same_place(v: Violation, k: Violation) -> bool:
+    """Whether `v` lies within the limit of the thin part (or the web) `k` reported."""
+    x, y = v.location
+    d = max(k.limit, v.limit)
+    x0, y0, x1, y1 = k.bbox
+    if not (x0 - d <= x <= x1 + d and y0 - d <= y <= y1 + d):
+        return False
+    if k.rule == "web" or k.geometry is None:
+        return True
+    return k.geometry.distance(shapely.Point(x, y)) <= d
