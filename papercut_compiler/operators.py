@@ -123,7 +123,7 @@ _DOCS = {
 
 def _binary(op: str):
     model = type(
-        f"Op_{op}",
+        f"{op.capitalize()}Op",
         (NodeModel,),
         {
             "__doc__": _DOCS[op],

@@ -73,7 +73,6 @@ def resolve(
     for name in sorted(scene.nodes):
         visit(scene.nodes[name], ("nodes", name))
     root = ref(scene.design, ("design",))
-    errors.raise_if_any()
 
     order: list[Loc] = []
     state: dict[Loc, int] = {}  # 1 on the stack, 2 done
@@ -99,17 +98,14 @@ def resolve(
         stack.append(loc)
         for k in kids(loc):
             dfs(k, stack)
-            if errors:
-                break
         stack.pop()
         state[loc] = 2
         order.append(loc)
 
-    assert root is not None
-    dfs(root, [])
+    if root is not None:
+        dfs(root, [])
     for loc in sorted(nodes, key=repr):
-        if not errors:
-            dfs(loc, [])
+        dfs(loc, [])
     errors.raise_if_any()
     reachable = _reachable(root, kids)
     return Graph(nodes, operands, root, tuple(loc for loc in order if loc in reachable))

@@ -11,20 +11,28 @@ from .source import PositionMap
 _INTERNAL_LOC = re.compile(r"^[\w-]+\[.*\]$")
 
 
-def _clean_loc(loc: tuple) -> tuple:
-    """Drop pydantic's union and validator steps from a loc, leaving the data path."""
+def _clean_loc(loc: tuple, data: Any) -> tuple:
+    """The data path of a pydantic loc: union branches, tags and validator steps dropped.
+
+    Guided by the data: a step that names an existing key or index is kept; a step that is a
+    union tag (the `kind` of the mapping we are in) or an internal step is dropped.
+    """
     out: list = []
-    skip_tag = False
+    cur = data
     for part in loc:
-        if skip_tag:
-            skip_tag = False
+        if isinstance(cur, dict) and part in cur:
+            out.append(part)
+            cur = cur[part]
+        elif isinstance(cur, list) and isinstance(part, int) and 0 <= part < len(cur):
+            out.append(part)
+            cur = cur[part]
+        elif isinstance(cur, dict) and cur.get("kind") == part:
             continue
-        if isinstance(part, str) and part.startswith("tagged-union["):
-            skip_tag = True
+        elif isinstance(part, str) and (_INTERNAL_LOC.match(part) or part == "str"):
             continue
-        if isinstance(part, str) and _INTERNAL_LOC.match(part):
-            continue
-        out.append(part)
+        else:
+            out.append(part)
+            cur = None
     return tuple(out)
 
 
@@ -59,7 +67,7 @@ def _allowed_keys(data: Any, parent: tuple) -> list[str]:
 
 def _message(err: dict, data: Any) -> tuple[tuple, str, bool]:
     """(data path, message, position at the key?) for one pydantic error."""
-    loc = _clean_loc(err["loc"])
+    loc = _clean_loc(err["loc"], data)
     kind = err["type"]
     ctx = err.get("ctx") or {}
     if kind == "extra_forbidden":
@@ -70,7 +78,10 @@ def _message(err: dict, data: Any) -> tuple[tuple, str, bool]:
         return loc, f"unknown key '{key}'{owner}{hint}", True
     if kind == "missing":
         where = _walk(data, loc[:-1])
-        owner = where["kind"] if isinstance(where, dict) and "kind" in where else "this mapping"
+        if isinstance(where, dict) and "kind" in where:
+            owner = where["kind"]
+        else:
+            owner = str(loc[-2]) if len(loc) >= 2 and isinstance(loc[-2], str) else "the scene"
         return loc[:-1], f"{owner} needs '{loc[-1]}'", False
     if kind == "union_tag_invalid":
         from .registry import KINDS
@@ -91,7 +102,9 @@ def _message(err: dict, data: Any) -> tuple[tuple, str, bool]:
     msg = err["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]
-    return loc, msg[0].lower() + msg[1:] if msg else msg, False
+    msg = msg[0].lower() + msg[1:] if msg else msg
+    field = next((p for p in reversed(loc) if isinstance(p, str)), None)
+    return loc, f"{field}: {msg}" if field else msg, False
 
 
 def _is_str_branch_noise(err: dict) -> bool:

@@ -1,0 +1,43 @@
+"""Shared test helpers: paths, running the CLI in a subprocess, system tools."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = ROOT / "scenes"
+TEST_SCENES = Path(__file__).resolve().parent / "scenes"
+
+
+def run_cli(*args: str, cwd: Path = ROOT, env: dict | None = None) -> subprocess.CompletedProcess:
+    """`python -m papercut_compiler ARGS` in a fresh process, as a user runs it."""
+    full_env = {**os.environ, **(env or {})}
+    return subprocess.run(
+        [sys.executable, "-m", "papercut_compiler", *args],
+        cwd=cwd,
+        env=full_env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def need_tool(name: str) -> str:
+    """The path of a system tool, or skip the test saying which package brings it."""
+    packages = {
+        "qpdf": "qpdf",
+        "pdftoppm": "poppler-utils",
+        "pdfinfo": "poppler-utils",
+        "hp2xx": "hp2xx",
+        "rsvg-convert": "librsvg2-bin",
+    }
+    path = shutil.which(name)
+    if path is None:
+        pytest.skip(f"{name} is not installed (Debian package {packages.get(name, name)}); .ci/run installs it")
+    return path

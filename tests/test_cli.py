@@ -1,0 +1,149 @@
+"""The CLI as a user meets it: exit codes, atomic outputs, untrusted scenes."""
+
+from __future__ import annotations
+
+import json
+import textwrap
+
+from conftest import ROOT, run_cli
+
+GOOD = textwrap.dedent("""\
+    version: 1
+    name: good
+    sheet: {width: 100mm, height: 80mm, margin: 5mm}
+    nodes:
+      disc: {kind: circle, radius: 30}
+      star: {kind: star, radius: 15, points: 5, as: holes}
+    design: {kind: intersect, a: disc, b: star}
+    """)
+
+
+def _scene(tmp_path, text, name="scene.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_build_writes_all_outputs_and_report(tmp_path):
+    scene = _scene(tmp_path, GOOD)
+    result = run_cli("build", str(scene), "-o", str(tmp_path / "out"))
+    assert result.returncode == 0, result.stderr
+    names = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert names == ["scene.json", "scene.pdf", "scene.plt", "scene.svg"]
+    report = json.loads((tmp_path / "out" / "scene.json").read_text())
+    assert report["valid"] is True and report["pieces"] == 1 and report["holes"] == 1
+    assert set(report["outputs"]) == {"scene.pdf", "scene.plt", "scene.svg"}
+    assert "scene.yaml" in report["inputs"]
+    assert str(tmp_path) not in (tmp_path / "out" / "scene.json").read_text()
+
+
+def test_invalid_design_exits_1_and_writes_nothing(tmp_path):
+    out = tmp_path / "out"
+    result = run_cli("build", "tests/scenes/falls_apart.yaml", "-o", str(out))
+    assert result.returncode == 1
+    assert "falls apart into 2 pieces" in result.stderr
+    assert "tests/scenes/falls_apart.yaml:9:9: error: difference:" in result.stderr
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_failed_build_keeps_previous_outputs_intact(tmp_path):
+    scene = _scene(tmp_path, GOOD)
+    out = tmp_path / "out"
+    assert run_cli("build", str(scene), "-o", str(out)).returncode == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    scene.write_text(GOOD.replace("radius: 30", "radius: 30, radus: 2"))
+    assert run_cli("build", str(scene), "-o", str(out)).returncode == 2
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_check_is_fast_path_and_writes_nothing(tmp_path):
+    scene = _scene(tmp_path, GOOD)
+    result = run_cli("check", str(scene))
+    assert result.returncode == 0 and "ok" in result.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.yaml"]
+
+
+def test_check_design_finds_invalid_designs():
+    assert run_cli("check", "tests/scenes/falls_apart.yaml").returncode == 0
+    assert run_cli("check", "--design", "tests/scenes/falls_apart.yaml").returncode == 1
+
+
+def test_build_folder_builds_every_scene(tmp_path):
+    (tmp_path / "s").mkdir()
+    _scene(tmp_path / "s", GOOD, "one.yaml")
+    _scene(tmp_path / "s", GOOD.replace("name: good", "name: two"), "two.yaml")
+    result = run_cli("build", str(tmp_path / "s"), "-o", str(tmp_path / "out"))
+    assert result.returncode == 0, result.stderr
+    assert {p.stem for p in (tmp_path / "out").iterdir()} == {"one", "two"}
+
+
+def test_missing_scene_file_is_a_scene_error(tmp_path):
+    result = run_cli("build", str(tmp_path / "nope.yaml"), "-o", str(tmp_path / "out"))
+    assert result.returncode == 2
+    assert "nope.yaml:1:1: error: cannot read the scene" in result.stderr
+
+
+def test_design_off_the_sheet_is_invalid(tmp_path):
+    text = GOOD.replace("radius: 30", "radius: 30, center: [90, 40]")
+    scene = _scene(tmp_path, text.replace("design: {kind: intersect, a: disc, b: star}", "design: disc"))
+    result = run_cli("build", str(scene), "-o", str(tmp_path / "out"))
+    assert result.returncode == 1
+    assert "beyond the sheet's margin" in result.stderr
+
+
+def test_python_module_and_schema_command(tmp_path):
+    out = tmp_path / "schema.json"
+    result = run_cli("schema", "-o", str(out))
+    assert result.returncode == 0
+    assert json.loads(out.read_text())["$schema"].endswith("2020-12/schema")
+
+
+def test_yaml_tags_never_run_code(tmp_path):
+    marker = tmp_path / "owned"
+    scene = _scene(tmp_path, GOOD.replace("name: good", f'name: !!python/object/apply:os.system ["touch {marker}"]'))
+    result = run_cli("check", str(scene))
+    assert result.returncode == 2 and not marker.exists()
+
+
+def test_vertex_limit_is_a_scene_error(tmp_path):
+    scene = _scene(tmp_path, GOOD.replace("radius: 30}", "radius: 30}\n  fine: {kind: polygon, radius: 30, sides: 1000}"))
+    from papercut_compiler.context import Limits
+    from papercut_compiler.errors import SceneError
+    from papercut_compiler.pipeline import compile_scene
+
+    text = scene.read_text().replace("design: {kind: intersect, a: disc, b: star}", "design: fine")
+    scene.write_text(text)
+    try:
+        compile_scene(scene, limits=Limits(max_vertices=500))
+    except SceneError as exc:
+        assert "over the limit of 500" in str(exc)
+    else:
+        raise AssertionError("no limit error")
+
+
+def test_files_outside_the_scene_folder_are_refused(tmp_path):
+    from papercut_compiler.context import EvalContext, Sheet
+    from papercut_compiler.errors import SceneError
+    from papercut_compiler.source import PositionMap
+
+    inside = tmp_path / "scene"
+    inside.mkdir()
+    (tmp_path / "secret.png").write_bytes(b"x")
+    (inside / "ok.png").write_bytes(b"y")
+    ctx = EvalContext(Sheet(100, 100, 5), 0.02, inside, PositionMap("s.yaml"))
+    assert ctx.path("ok.png").name == "ok.png"
+    assert "ok.png" in ctx.inputs
+    for bad in ("../secret.png", str(tmp_path / "secret.png")):
+        try:
+            ctx.path(bad)
+        except SceneError as exc:
+            assert "outside the scene's folder" in str(exc)
+        else:
+            raise AssertionError(bad)
+    allowed = EvalContext(Sheet(100, 100, 5), 0.02, inside, PositionMap("s.yaml"), allowed_dirs=(tmp_path,))
+    assert allowed.path("../secret.png").name == "secret.png"
+
+
+def test_readme_examples_exist():
+    readme = (ROOT / "README.md").read_text()
+    assert "papercut build scenes/" in readme
