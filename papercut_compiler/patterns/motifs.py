@@ -115,22 +115,43 @@ def bend(
     g = shapely.affinity.rotate(g, pose.angle, origin=(0, 0))
     g = g.simplify(tolerance / 2)
     sign = -1.0 if pose.mirrored else 1.0
-    if p.deform:
-        # A chord of length c on a bend of radius r strays c^2 / (8 r): keep it within tolerance/2
-        # for bends as tight as the motif is tall (tighter ones fold the motif anyway).
-        g = shapely.segmentize(g, max(math.sqrt(4 * tolerance * pose.sy), tolerance))
-
-        def to_sheet(xy: np.ndarray) -> np.ndarray:
-            return stroke.map(pose.s + xy[:, 0], sign * (xy[:, 1] + p.offset))
-
-    else:
+    if not p.deform:
         at, t, n = stroke.frame(np.array([pose.s]))
 
-        def to_sheet(xy: np.ndarray) -> np.ndarray:
+        def rigid(xy: np.ndarray) -> np.ndarray:
             return at + xy[:, :1] * t + (sign * (xy[:, 1:2] + p.offset)) * n
 
-    out = shapely.transform(g, to_sheet)
-    return out if out.is_valid else shapely.make_valid(out)
+        return shapely.transform(g, rigid)
+
+    def to_sheet(xy: np.ndarray) -> np.ndarray:
+        return stroke.map(pose.s + xy[:, 0], sign * (xy[:, 1] + p.offset))
+
+    # Coarse steps first (so a long straight motif edge bends at all), then split where the
+    # bent edge strays from its chord: round the outside of a tight bend.
+    g = shapely.segmentize(g, max(pose.sy / 4, tolerance))
+    polys = []
+    for q in shapely.get_parts(g):
+        rings = [_bent_ring(np.asarray(r.coords), to_sheet, tolerance) for r in (q.exterior, *q.interiors)]
+        polys.append(Polygon(rings[0], rings[1:]))
+    out = shapely.union_all(polys) if len(polys) > 1 else polys[0]
+    # A motif taller than a bend is tight folds over on the inside; the structure method keeps
+    # every face the outline encloses, so a fold is filled rather than cut out.
+    return out if out.is_valid else shapely.make_valid(out, method="structure")
+
+
+def _bent_ring(xy: np.ndarray, to_sheet, tolerance: float, rounds: int = 10) -> np.ndarray:
+    """`to_sheet` of a ring, with midpoints added wherever a mapped edge strays over tolerance."""
+    out = to_sheet(xy)
+    for _ in range(rounds):
+        mid = (xy[:-1] + xy[1:]) / 2
+        m = to_sheet(mid)
+        bad = np.hypot(*(m - (out[:-1] + out[1:]) / 2).T) > tolerance
+        if not bad.any():
+            break
+        at = np.nonzero(bad)[0] + 1
+        xy = np.insert(xy, at, mid[bad], axis=0)
+        out = np.insert(out, at, m[bad], axis=0)
+    return out
 
 
 def motifs_along(
