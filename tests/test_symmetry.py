@@ -13,8 +13,8 @@ from shapely import affinity
 from papercut_compiler import registry
 from papercut_compiler import symmetry as sym
 from papercut_compiler.context import EvalContext, Sheet
-from papercut_compiler.patterns.symmetry import annulus
 from papercut_compiler.errors import DesignError
+from papercut_compiler.patterns.symmetry import annulus
 from papercut_compiler.regions import Pattern, Pieces, Region, as_pattern, as_pieces, as_region
 from papercut_compiler.source import PositionMap
 
