@@ -265,6 +265,11 @@ def order_paths(rings, closed, parent, home, scale):
     return t.tolist(), starts.tolist(), flipped.tolist()
 
 
+def _signed_area(r: np.ndarray) -> float:
+    x, y = r[:, 0], r[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
 def _role(depth: int) -> str:
     return "outline" if depth == 0 else ("hole" if depth % 2 else "island")
 
@@ -316,6 +321,9 @@ def plan_paths(
         ci = np.asarray(closed_idx)
         parent[ci] = np.where(par >= 0, ci[np.maximum(par, 0)], -1)
         depth[ci] = dep
+    for i in closed_idx:  # paper on the blade's left: outlines counterclockwise, holes clockwise
+        if (_signed_area(rings[i]) > 0) != (depth[i] % 2 == 0):
+            rings[i] = rings[i][::-1]
     p = settings.profile
     home = np.array([0.0, sheet[1] if p.origin == "upper-left" else 0.0])
     scale = np.ones(2)
