@@ -13,23 +13,21 @@ from pathlib import Path
 EXIT_OK, EXIT_INVALID, EXIT_SCENE, EXIT_BUG = 0, 1, 2, 3
 
 
-def scene_files(args: list[str]) -> list[Path]:
-    """Scene files named by files, folders (their *.yaml, sorted) and globs, each once."""
-    found: list[Path] = []
+def scene_files(args: list[str]) -> list[tuple[Path, Path]]:
+    """(scene file, output subfolder) for files, folders (every *.yaml below, sorted; outputs
+    mirror the subfolders) and globs, each scene once."""
+    found: list[tuple[Path, Path]] = []
     for arg in args:
         p = Path(arg)
         if p.is_dir():
-            found.extend(sorted(q for q in p.glob("*.yaml") if q.is_file()))
+            found.extend((q, q.parent.relative_to(p)) for q in sorted(p.rglob("*.yaml")) if q.is_file())
         elif any(c in arg for c in "*?["):
-            found.extend(
-                Path(m)
-                for m in sorted(glob.glob(arg, recursive=True))
-                if m.endswith((".yaml", ".yml"))
-            )
+            matches = sorted(glob.glob(arg, recursive=True))
+            found.extend((Path(m), Path()) for m in matches if m.endswith((".yaml", ".yml")))
         else:
-            found.append(p)
+            found.append((p, Path()))
     seen: set[Path] = set()
-    return [p for p in found if not (p in seen or seen.add(p))]
+    return [(p, sub) for p, sub in found if not (p in seen or seen.add(p))]
 
 
 def _source_lines(path: str, cache: dict) -> list[str] | None:
@@ -82,16 +80,15 @@ def cmd_build(ns: argparse.Namespace) -> int:
         print("papercut: no scene files found", file=sys.stderr)
         return EXIT_SCENE
     worst = EXIT_OK
-    for path in files:
+    for path, sub in files:
         build, code = _run(compile_scene, path, ns.allow_dir, None, ns.format or None)
         if build is not None:
-            written, code = _run(write_outputs, ns.out, build.files)
+            out = Path(ns.out) / sub
+            written, code = _run(write_outputs, out, build.files)
             if written is not None and not ns.quiet:
-                r = build.region.polygon
+                holes = len(build.region.polygon.interiors)
                 names = ", ".join(p.name for p in written)
-                print(
-                    f"{path}: {len(r.interiors)} holes, cut {build.plan.cut_length / 1000:.2f} m -> {ns.out}/ {names}"
-                )
+                print(f"{path}: {holes} holes, cut {build.plan.cut_length / 1000:.2f} m -> {out}/ {names}")
         worst = max(worst, code)
     return worst
 
@@ -104,7 +101,7 @@ def cmd_check(ns: argparse.Namespace) -> int:
         print("papercut: no scene files found", file=sys.stderr)
         return EXIT_SCENE
     worst = EXIT_OK
-    for path in files:
+    for path, _ in files:
         result, code = _run(check_scene, path)
         if result is not None and ns.design:
             _, code = _run(evaluate_scene, *result, ns.allow_dir)

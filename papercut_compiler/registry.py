@@ -29,8 +29,13 @@ from typing import Annotated, Any, Union
 NODE_MODULES: tuple[str, ...] = (
     "papercut_compiler.leaves.shapes",
     "papercut_compiler.leaves.svgpath",
+    "papercut_compiler.leaves.tiling",
+    "papercut_compiler.leaves.voronoi",
+    "papercut_compiler.leaves.motif",
+    "papercut_compiler.leaves.text",
     "papercut_compiler.operators",
     "papercut_compiler.transforms",
+    "papercut_compiler.symmetry",
 )
 """Every module that defines node kinds, in the order their kinds appear in the schema."""
 

@@ -43,6 +43,7 @@ def emit(job: Job) -> bytes:
     )
     canvas.setTitle(job.name)
     canvas.setAuthor("papercut_compiler")
+    canvas.setCreator("papercut_compiler")
     canvas.setSubject(f"paper-cut design, {width:g} x {height:g} mm")
     ops = path_operators(job.plan.cuts)
     canvas.setFillColor(CMYKColor(*PAPER_CMYK))
