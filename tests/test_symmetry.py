@@ -161,3 +161,21 @@ def test_annuli_lists_must_agree():
         annuli(radii=[0, 10, 5], fills=["a", "b"], orders=[1, 2])
     with pytest.raises(ValueError, match="orders"):
         annuli(radii=[0, 10, 15], fills=["a", "b"], orders=[1])
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.integers(2, 24),
+    st.sampled_from(["cyclic", "dihedral"]),
+    st.floats(0, 360),
+    st.floats(0.5, 20),
+)
+def test_folding_a_centred_disc_gives_the_disc_back_whole(order, kind, axis, radius):
+    # The folded pieces meet along every mirror line; they must merge, leaving no hairline.
+    from papercut_compiler.flatten import ellipse_points
+
+    disc = as_pattern(shapely.Polygon(ellipse_points(*C, radius, radius, 0.0, 0.01)))
+    value = sym.rosette(rosette(order=order, symmetry=kind, axis=axis, fold=True), ctx(), of=disc)
+    parts = list(value.geometry.geoms)
+    assert len(parts) == 1 and len(parts[0].interiors) == 0
+    assert parts[0].area == pytest.approx(disc.geometry.area, rel=1e-3)

@@ -111,5 +111,8 @@ def rosette(
     used, as when a folded sheet is cut."""
     if fold and (dihedral or order > 1):
         wedge = fundamental_wedge(center, order, dihedral, axis, _reach(geom, center))
+        # Cut a hair (10 grid steps) past the wedge's sides, so neighbouring pieces overlap
+        # rather than touch: pieces that only touch can part by a grid step when snapped.
+        wedge = shapely.buffer(wedge, 10 * GRID, join_style="mitre")
         geom = shapely.intersection(geom, wedge, grid_size=GRID)
     return shapely.union_all(images(geom, center, order, dihedral, axis), grid_size=GRID)
