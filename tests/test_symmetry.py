@@ -178,4 +178,5 @@ def test_folding_a_centred_disc_gives_the_disc_back_whole(order, kind, axis, rad
     value = sym.rosette(rosette(order=order, symmetry=kind, axis=axis, fold=True), ctx(), of=disc)
     parts = list(value.geometry.geoms)
     assert len(parts) == 1 and len(parts[0].interiors) == 0
-    assert parts[0].area == pytest.approx(disc.geometry.area, rel=5e-3)  # a polygon, re-cut
+    # a polygon re-cut along other lines: equal to within its chord tolerance along the outline
+    assert parts[0].area == pytest.approx(disc.geometry.area, abs=2 * 3.1416 * radius * 0.02)
