@@ -81,7 +81,9 @@ def connect_components(
         from .connect_fast import greedy_connect
 
         flat_free = np.ascontiguousarray(free).ravel().copy()
-        darkness, merges, stuck = greedy_connect(labels, np.ascontiguousarray(cost).ravel(), flat_free, n)
+        darkness, merges, stuck = greedy_connect(
+            labels, np.ascontiguousarray(cost).ravel(), flat_free, n
+        )
         if stuck:
             _stuck(labels, stuck)
         return Connection(labels != 0, int(darkness), n, int(merges))
@@ -97,7 +99,9 @@ def _stuck(labels: np.ndarray, label: int) -> None:
     )
 
 
-def _greedy(labels: np.ndarray, n: int, cost: np.ndarray, free: np.ndarray, window: bool) -> Connection:
+def _greedy(
+    labels: np.ndarray, n: int, cost: np.ndarray, free: np.ndarray, window: bool
+) -> Connection:
     """The paper's loop over labelled components; `window` bounds each search (exactly)."""
     sizes = np.bincount(labels.ravel(), minlength=n + 1).astype(np.int64)
     boxes = np.zeros((n + 1, 4), np.int64)

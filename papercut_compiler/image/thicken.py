@@ -54,7 +54,14 @@ def thicken_path(path: np.ndarray, cost: np.ndarray, free: np.ndarray) -> np.nda
     """
     path = np.asarray(path, dtype=np.int64).reshape(-1, 2)
     box = oriented_box(path)
-    ext = np.array([[box.lo[0], box.lo[1]], [box.lo[0], box.hi[1]], [box.hi[0], box.lo[1]], [box.hi[0], box.hi[1]]])
+    ext = np.array(
+        [
+            [box.lo[0], box.lo[1]],
+            [box.lo[0], box.hi[1]],
+            [box.hi[0], box.lo[1]],
+            [box.hi[0], box.hi[1]],
+        ]
+    )
     world = box.centre + ext @ box.axes
     h, w = cost.shape
     r0 = max(int(np.floor(world[:, 0].min())), 0)

@@ -1,0 +1,34 @@
+"""Clean-up (Section 3.2): two rounds of morphological close fill the small holes that
+thresholding and path-finding leave, without letting the paper fall apart."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from .thicken import CROSS
+
+
+def close_twice(paper: np.ndarray, size: int, allowed: np.ndarray | None = None) -> np.ndarray:
+    """Two morphological closes with a `size` px disc, kept inside `allowed` (the foreground).
+
+    Closing only adds pixels, so the original piece survives whole; anything the closes add
+    that is not 4-connected to it is dropped.
+    """
+    import cv2
+
+    if size <= 1 or not paper.any():
+        return paper
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+    out = paper.astype(np.uint8)
+    for _ in range(2):
+        out = cv2.morphologyEx(out, cv2.MORPH_CLOSE, kernel, borderType=cv2.BORDER_REPLICATE)
+    closed = out > 0
+    if allowed is not None:
+        closed &= allowed
+    closed |= paper
+    labels, n = ndimage.label(closed, structure=CROSS)
+    if n <= 1:
+        return closed
+    keep = np.unique(labels[paper])
+    return np.isin(labels, keep[keep > 0])

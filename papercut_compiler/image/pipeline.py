@@ -1,0 +1,149 @@
+"""The image leaf's steps in the paper's order, from node fields to geometry in mm.
+
+Section 3.1: foreground, blur, value, layers; then polarity; Section 3.2: connectivity,
+two closes, vectorisation. Each failure is a StepError at the field that caused it.
+"""
+
+from __future__ import annotations
+
+import re
+from contextlib import contextmanager
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import StepError
+from .cleanup import close_twice
+from .connect import connect_components
+from .coords import point_px, polygon_mask, rect_mask
+from .edges import canny, difference_of_gaussians
+from .source import read_image, read_mask
+from .threshold import Layer, blur, multilayer_threshold, threshold, value
+from .vectorize import Placement, vectorize
+
+if TYPE_CHECKING:
+    from ..context import EvalContext
+
+
+def pixels(size: float | str, pixel_mm: float) -> float:
+    """A PixelsOrLength field in pixels: `2px` as written, a length in mm divided by the pixel size."""
+    if isinstance(size, str):
+        return float(re.match(r"\s*([-+0-9.eE]+)", size).group(1))
+    return float(size) / pixel_mm
+
+
+def area_pixels(area: float | str, pixel_mm: float) -> int:
+    """An Area field as a count of pixels (mm² by default)."""
+    if isinstance(area, str):
+        number = float(re.match(r"\s*([0-9.]+)", area).group(1))
+        return int(np.ceil(number)) if area.endswith("px") else int(np.ceil(number / pixel_mm**2))
+    return int(np.ceil(float(area) / pixel_mm**2))
+
+
+@contextmanager
+def at(*loc: object):
+    """Prefix the loc of a StepError raised inside with the field it belongs to."""
+    try:
+        yield
+    except StepError as exc:
+        raise StepError(str(exc), *loc, *exc.loc) from exc
+
+
+def foreground(fg: Any, rgb: np.ndarray, ctx: EvalContext, pixel_mm: float) -> np.ndarray | None:
+    """The foreground mask from the node's `foreground` hint, or None (the whole image)."""
+    from .foreground import grabcut, scissors
+
+    if fg is None:
+        return None
+    shape = rgb.shape[:2]
+    if fg.kind == "mask":
+        return read_mask(ctx.path(fg.src, "foreground", "src"), shape, ctx.limits.max_pixels)
+    if fg.kind == "grabcut":
+        rect = None
+        if fg.rect is not None:
+            rect_mask(fg.rect, shape, "rect")
+            rect = (*point_px(fg.rect[0:2], shape), *point_px(fg.rect[2:4], shape))
+        strokes = {
+            name: [
+                [_inside(point_px(p, shape), shape, name, i, j) for j, p in enumerate(s)]
+                for i, s in enumerate(getattr(fg, name))
+            ]
+            for name in ("paper", "background")
+        }
+        width = max(pixels(fg.stroke, pixel_mm), 1.0)
+        mask = grabcut(rgb, rect, strokes["paper"], strokes["background"], width, fg.iterations)
+    else:
+        anchors = [
+            _inside(point_px(p, shape), shape, "anchors", i) for i, p in enumerate(fg.anchors)
+        ]
+        mask = scissors(rgb, anchors)
+    if not mask.any():
+        raise StepError("the foreground is empty")
+    return mask
+
+
+def _inside(pt: tuple[float, float], shape: tuple[int, int], *loc: object) -> tuple[float, float]:
+    if not (0 <= pt[0] <= shape[1] and 0 <= pt[1] <= shape[0]):
+        raise StepError(
+            f"the point [{pt[0]:g}, {pt[1]:g}] px is outside the {shape[1]} x {shape[0]} image",
+            *loc,
+        )
+    return pt
+
+
+def layer(spec: Any, values: np.ndarray, original: np.ndarray, pixel_mm: float) -> Layer:
+    """One layer of the node as a Layer: its paper pixels, its region and its merge."""
+    shape = values.shape
+    region = None
+    if spec.rect is not None:
+        region = rect_mask(spec.rect, shape, "rect")
+    elif spec.polygon is not None:
+        region = polygon_mask(spec.polygon, shape, "polygon")
+    if spec.kind == "threshold":
+        paper = threshold(values, *spec.interval, "interval")
+    elif spec.kind == "canny":
+        paper = canny(original, spec.low, spec.high, pixels(spec.width, pixel_mm))
+    else:
+        sigma = max(pixels(spec.sigma, pixel_mm), 0.3)
+        paper = difference_of_gaussians(
+            original, sigma, spec.k, spec.threshold, pixels(spec.width, pixel_mm)
+        )
+    return Layer(paper, region, spec.merge)
+
+
+def run_image(node: Any, ctx: EvalContext):
+    """Every step of Section 3 for an `image` node; shapely geometry in mm on the sheet."""
+    rgb = read_image(ctx.path(node.src, "src"), ctx.limits.max_pixels)
+    h, w = rgb.shape[:2]
+    if min(h, w) < 2:
+        raise StepError(f"the image is only {w} x {h} pixels", "src")
+    pixel_mm = node.width / w if node.width is not None else node.height / h
+    with at("foreground"):
+        fg = foreground(node.foreground, rgb, ctx, pixel_mm)
+    with at("blur"):
+        values = value(blur(rgb, pixels(node.blur, pixel_mm)), node.value)
+    original = value(rgb, node.value)
+    if fg is not None:
+        # Outside the foreground the image is white: no paper, and no path may cross it.
+        values = np.where(fg, values, 255.0)
+        original = np.where(fg, original, 255.0)
+    layers = []
+    for i, spec in enumerate(node.layers):
+        with at("layers", i):
+            layers.append(layer(spec, values, original, pixel_mm))
+    with at():
+        paper = multilayer_threshold(layers, (h, w))
+    free = fg if fg is not None else np.ones((h, w), bool)
+    level = np.clip(np.rint(values), 0, 255).astype(np.int64)
+    if node.polarity == "negative":
+        paper = ~paper
+        level = 255 - level
+    paper &= free
+    with at("connect"):
+        specks = area_pixels(node.connect.drop_specks_below, pixel_mm)
+        connected = connect_components(paper, level, free, node.connect.strategy, specks)
+    with at("close"):
+        cleaned = close_twice(connected.paper, int(round(pixels(node.close, pixel_mm))), free)
+    tolerance = node.tolerance if node.tolerance is not None else ctx.tolerance
+    place = Placement(node.at[0], node.at[1], pixel_mm, h)
+    return vectorize(cleaned, place, tolerance, pixels(node.smoothing, pixel_mm))

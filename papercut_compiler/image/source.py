@@ -1,0 +1,47 @@
+"""Reading an image source: PNG or JPEG to RGB, refusing images over the pixel limit."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import StepError
+
+
+def read_image(path: Path, max_pixels: int) -> np.ndarray:
+    """The image at `path` as an H x W x 3 uint8 RGB array; transparent pixels become white.
+
+    The pixel count is checked from the header, before anything is decoded.
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as im:
+            w, h = im.size
+            if w * h > max_pixels:
+                raise StepError(
+                    f"'{path.name}' has {w} x {h} = {w * h} pixels, over the limit of {max_pixels}",
+                    "src",
+                )
+            im.load()
+            rgba = np.asarray(im.convert("RGBA"), dtype=np.float32)
+    except (OSError, UnidentifiedImageError, Image.DecompressionBombError, SyntaxError) as exc:
+        raise StepError(f"cannot read '{path.name}' as an image: {exc}", "src") from exc
+    alpha = rgba[..., 3:4] / 255.0
+    rgb = rgba[..., :3] * alpha + 255.0 * (1.0 - alpha)
+    return np.clip(np.rint(rgb), 0, 255).astype(np.uint8)
+
+
+def read_mask(path: Path, shape: tuple[int, int], max_pixels: int) -> np.ndarray:
+    """A foreground mask image (white or opaque = foreground) resized to `shape` (rows, cols)."""
+    import cv2
+
+    rgb = read_image(path, max_pixels)
+    mask = rgb.max(axis=2) >= 128
+    if mask.shape != shape:
+        mask = (
+            cv2.resize(mask.astype(np.uint8), (shape[1], shape[0]), interpolation=cv2.INTER_NEAREST)
+            > 0
+        )
+    return mask

@@ -1,0 +1,232 @@
+"""The `image` leaf: a photograph made into one piece of paper (the paper's Section 3).
+
+    portrait:
+      kind: image
+      src: images/camera.png          # PNG or JPEG, relative to the scene file
+      at: [20, 20]                    # lower-left corner on the sheet (mm)
+      width: 160mm                    # or height; the pixel size follows
+      foreground: {kind: grabcut, rect: [10%, 0%, 90%, 100%]}
+      blur: 1.5px
+      layers:
+        - {kind: threshold, interval: [0, 90]}
+        - {kind: threshold, rect: [30%, 10%, 70%, 45%], interval: [0, 140], merge: or}
+        - {kind: canny, low: 40, high: 120, merge: or}
+      polarity: positive
+      connect: {strategy: fast, drop_specks_below: 4px}
+      close: 3px
+
+Steps run in that order (see papercut_compiler.image). Image coordinates are [x, y] from the
+image's top-left corner, in pixels or percentages; sizes are mm (bare numbers) or `px`.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import TYPE_CHECKING, Annotated, Literal
+
+from pydantic import BeforeValidator, Field, WithJsonSchema, model_validator
+
+from ..image.coords import COORD_PATTERN, parse_coord
+from ..registry import node_kind
+from ..schema.base import NodeModel, NonNegativeLength, Point, PositiveLength
+from ..units import parse_length
+
+if TYPE_CHECKING:
+    from ..context import EvalContext
+
+_PX_RE = re.compile(r"^\s*([-+]?(?:\d+(?:\.\d*)?|\.\d+))\s*px\s*$")
+_AREA_RE = re.compile(r"^\s*((?:\d+(?:\.\d*)?|\.\d+))\s*(px|mm2)?\s*$")
+
+
+def _pixels_or_length(value: object) -> float | str:
+    if isinstance(value, str) and _PX_RE.match(value):
+        if float(_PX_RE.match(value).group(1)) < 0:
+            raise ValueError("a size in pixels cannot be negative")
+        return value.strip()
+    length = parse_length(value)
+    if length < 0:
+        raise ValueError("a size cannot be negative")
+    return length
+
+
+def _area(value: object) -> float | str:
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and value >= 0:
+        return float(value)
+    if isinstance(value, str) and _AREA_RE.match(value):
+        return value.strip()
+    raise ValueError(f"'{value}' is not an area; write mm² as a number or 2mm2, or pixels as 12px")
+
+
+ImageCoord = Annotated[
+    float | str,
+    BeforeValidator(parse_coord),
+    WithJsonSchema(
+        {
+            "anyOf": [{"type": "number"}, {"type": "string", "pattern": COORD_PATTERN}],
+            "description": "Image pixels from the top-left corner (120, 120px) or a percentage of the image (40%).",
+        }
+    ),
+]
+ImagePoint = tuple[ImageCoord, ImageCoord]
+Rect = tuple[ImageCoord, ImageCoord, ImageCoord, ImageCoord]
+PixelsOrLength = Annotated[
+    float | str,
+    BeforeValidator(_pixels_or_length),
+    WithJsonSchema(
+        {
+            "anyOf": [{"type": "number", "minimum": 0}, {"type": "string"}],
+            "description": "A size in image pixels (2px) or a length on the sheet (0.5mm; a bare number is mm).",
+        }
+    ),
+]
+Area = Annotated[
+    float | str,
+    BeforeValidator(_area),
+    WithJsonSchema(
+        {
+            "anyOf": [
+                {"type": "number", "minimum": 0},
+                {"type": "string", "pattern": _AREA_RE.pattern},
+            ],
+            "description": "An area: mm² (a number, or 2mm2) or a count of pixels (12px).",
+        }
+    ),
+]
+Level = Annotated[float, Field(ge=0, le=255)]
+
+
+class MaskForeground(NodeModel):
+    """A mask image the size of the source (or resized to it): white is foreground."""
+
+    kind: Literal["mask"]
+    src: str
+
+
+class GrabCutForeground(NodeModel):
+    """GrabCut from a rectangle around the subject and/or scribbled strokes."""
+
+    kind: Literal["grabcut"]
+    rect: Rect | None = Field(None, description="[x0, y0, x1, y1]: the subject lies inside")
+    paper: list[list[ImagePoint]] = Field(
+        default_factory=list, description="strokes on the subject"
+    )
+    background: list[list[ImagePoint]] = Field(
+        default_factory=list, description="strokes off the subject"
+    )
+    stroke: PixelsOrLength = "5px"
+    iterations: int = Field(5, ge=1, le=50)
+
+    @model_validator(mode="after")
+    def _hints(self):
+        if self.rect is None and not (self.paper and self.background):
+            raise ValueError("grabcut needs a rect, or both paper and background strokes")
+        return self
+
+
+class ScissorsForeground(NodeModel):
+    """Intelligent scissors: the outline snaps to image edges between consecutive anchors."""
+
+    kind: Literal["scissors"]
+    anchors: list[ImagePoint] = Field(min_length=3)
+
+
+Foreground = Annotated[
+    MaskForeground | GrabCutForeground | ScissorsForeground, Field(discriminator="kind")
+]
+
+
+class _Layer(NodeModel):
+    rect: Rect | None = Field(
+        None, description="[x0, y0, x1, y1]: the layer's region (default: the whole image)"
+    )
+    polygon: list[ImagePoint] | None = Field(
+        None, min_length=3, description="the layer's region as a polygon"
+    )
+    merge: Literal["or", "and", "xor"] = "or"
+
+    @model_validator(mode="after")
+    def _one_region(self):
+        if self.rect is not None and self.polygon is not None:
+            raise ValueError("give a layer either rect or polygon, not both")
+        return self
+
+
+class ThresholdLayer(_Layer):
+    """Paper where the value lies in `interval` (inclusive, 0..255)."""
+
+    kind: Literal["threshold"]
+    interval: tuple[Level, Level]
+
+
+class CannyLayer(_Layer):
+    """Canny edges as paper lines (hysteresis thresholds on the gradient)."""
+
+    kind: Literal["canny"]
+    low: float = Field(50, ge=0)
+    high: float = Field(150, ge=0)
+    width: PixelsOrLength = "1px"
+
+
+class DogLayer(_Layer):
+    """Difference-of-Gaussians lines (Gooch et al.): where G(sigma) is darker than G(k sigma)."""
+
+    kind: Literal["dog"]
+    sigma: PixelsOrLength = "1px"
+    k: float = Field(1.6, gt=1)
+    threshold: float = Field(2.0, ge=0)
+    width: PixelsOrLength = "1px"
+
+
+Layer = Annotated[ThresholdLayer | CannyLayer | DogLayer, Field(discriminator="kind")]
+
+
+class Connect(NodeModel):
+    """How the paper is made one 4-connected piece (Section 3.2)."""
+
+    strategy: Literal["fast", "paper"] = "fast"
+    drop_specks_below: Area = 0
+
+
+class Image(NodeModel):
+    """An image made into one piece of paper: foreground, blur, layers, polarity, connect, close."""
+
+    kind: Literal["image"]
+    src: str = Field(description="PNG or JPEG file, relative to the scene file")
+    at: Point = Field(description="[x, y]: the image's lower-left corner on the sheet (mm)")
+    width: PositiveLength | None = None
+    height: PositiveLength | None = None
+    foreground: Foreground | None = None
+    blur: PixelsOrLength = 0.0
+    value: Literal["max", "luminance"] = "max"
+    layers: list[Layer] = Field(
+        default_factory=lambda: [ThresholdLayer(kind="threshold", interval=(0, 127))], min_length=1
+    )
+    polarity: Literal["positive", "negative"] = "positive"
+    connect: Connect = Field(default_factory=Connect)
+    close: PixelsOrLength = "3px"
+    smoothing: PixelsOrLength = Field("1px", description="outline smoothing (Gaussian sigma)")
+    tolerance: NonNegativeLength | None = Field(
+        None, description="vector tolerance (default: the scene's)"
+    )
+
+    @model_validator(mode="after")
+    def _one_size(self):
+        if (self.width is None) == (self.height is None):
+            raise ValueError("give the image's width or its height on the sheet (one of them)")
+        return self
+
+
+@node_kind(Image)
+def image(node: Image, ctx: EvalContext):
+    from ..image import StepError
+    from ..image.pipeline import run_image
+    from ..regions import NotOnePiece, as_region
+
+    try:
+        geom = run_image(node, ctx)
+    except StepError as exc:
+        ctx.fail(str(exc), *exc.loc)
+    try:
+        return as_region(geom)
+    except NotOnePiece as exc:
+        ctx.fail(f"the image did not become one piece of paper: {exc}", "connect")
