@@ -108,54 +108,61 @@ class Segments:
 def thin_parts(geom: BaseGeometry, r: float, backend: str = BACKEND) -> list[ThinPart]:
     """Every part of `geom` narrower than 2r, measured; sorted by position.
 
-    Pieces are the connected parts of the erosion by r (where a disc of radius r can travel);
-    a part narrower than 2r is either outside the opening or where two pieces' dilations
-    overlap (a short waist between two notches, which the opening bridges but no disc passes).
+    Pieces are the connected parts of the erosion by r (where a disc of radius r can travel).
+    A part narrower than 2r lies outside the opening, or where two pieces' dilations overlap
+    (a short waist between two notches, which the opening bridges but no disc passes).
+    Distances to the opening are distances to the erosion less r, so only the erosion is kept.
     """
-    eroded = polygons_of(offset(geom, -r, backend))
-    if backend == "manifold":
-        dilated = [offset(p, r, backend) for p in eroded]
-    else:
-        dilated = list(shapely.buffer(np.array(eroded), r, quad_segs=QUAD_SEGS)) if eroded else []
-    opened = shapely.union_all(dilated) if dilated else Polygon()
+    eroded = offset(geom, -r, backend)
+    pieces = polygons_of(eroded)
     # The opened boundary lies on the original one wherever the shape is wide; without this
     # margin their float difference leaves hairline slivers along every edge.
     eps = max(20 * GRID, 0.02 * r)
-    removed = [shapely.difference(geom, shapely.buffer(opened, eps, quad_segs=2))]
-    removed.extend(_waists(dilated))
+    grown = offset(eroded, r + eps, backend) if pieces else Polygon()
+    removed = [shapely.difference(geom, grown), *_waists(pieces, r)]
     parts = [p for p in polygons_of(shapely.union_all(removed)) if p.area > 4 * eps * eps]
     if not parts:
         return []
-    pieces = Segments(dilated) if dilated else None
+    edges = Segments(pieces) if pieces else None
     sides = Segments([geom])
-    result = [_measure(part, pieces, sides, eps, r) for part in parts]
+    result = [_measure(part, edges, sides, eps, r) for part in parts]
     result.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return result
 
 
-def _waists(dilated: list[BaseGeometry]) -> list[BaseGeometry]:
-    """Where the dilations of two different pieces overlap."""
-    if len(dilated) < 2:
+def _waists(pieces: list[Polygon], r: float) -> list[BaseGeometry]:
+    """Where the dilations by r of two different pieces overlap, worked out locally."""
+    if len(pieces) < 2:
         return []
-    tree = shapely.STRtree(dilated)
-    a, b = tree.query(dilated, predicate="intersects")
-    keep = a < b
-    return [shapely.intersection(dilated[i], dilated[j]) for i, j in zip(a[keep], b[keep])]
+    tree = shapely.STRtree(pieces)
+    a, b = tree.query(pieces, predicate="dwithin", distance=2 * r)
+    out = []
+    for i, j in zip(a.tolist(), b.tolist(), strict=True):
+        if i >= j:
+            continue
+        ax0, ay0, ax1, ay1 = pieces[i].bounds
+        bx0, by0, bx1, by1 = pieces[j].bounds
+        d = 2 * r
+        clip = (max(ax0, bx0) - d, max(ay0, by0) - d, min(ax1, bx1) + d, min(ay1, by1) + d)
+        near_i = shapely.buffer(shapely.clip_by_rect(pieces[i], *clip), r, quad_segs=QUAD_SEGS)
+        near_j = shapely.buffer(shapely.clip_by_rect(pieces[j], *clip), r, quad_segs=QUAD_SEGS)
+        out.append(shapely.intersection(near_i, near_j))
+    return out
 
 
 def _measure(
-    part: Polygon, pieces: Segments | None, sides: Segments, eps: float, r: float
+    part: Polygon, edges: Segments | None, sides: Segments, eps: float, r: float
 ) -> ThinPart:
-    near = pieces.near(part, 3 * eps) if pieces is not None else np.empty(0, dtype=int)
+    near = edges.near(part, r + 3 * eps) if edges is not None else np.empty(0, dtype=int)
     if len(near) == 0:
         width, where = _inscribed(part, r)
         return ThinPart(part, 0, frozenset(), math.inf, width, where)
-    ids = frozenset(int(i) for i in pieces.labels[near])
-    zone = shapely.buffer(shapely.union_all(pieces.lines[near]), 2 * eps, quad_segs=2)
+    ids = frozenset(int(i) for i in edges.labels[near])
+    zone = shapely.buffer(shapely.union_all(edges.lines[near]), r + 3 * eps, quad_segs=QUAD_SEGS)
     contacts = max(1, len(polygons_of(shapely.intersection(part, zone))))
     vertices = shapely.points(shapely.get_coordinates(part))
-    _, dist = pieces.tree.query_nearest(vertices, return_distance=True, all_matches=False)
-    reach = float(np.max(dist))
+    _, dist = edges.tree.query_nearest(vertices, return_distance=True, all_matches=False)
+    reach = max(0.0, float(np.max(dist)) - r)
     width = where = None
     if contacts >= 2 or len(ids) >= 2:
         width, where = _across(part, sides, r)

@@ -56,7 +56,7 @@ def point_contacts(
         out.append(_contact((x, y), material, severity, "a boundary of the paper touches itself"))
     tree = shapely.STRtree(rings)
     a, b = tree.query(rings, predicate="dwithin", distance=CONTACT)
-    for i, j in sorted((int(i), int(j)) for i, j in zip(a, b) if i < j):
+    for i, j in sorted((int(i), int(j)) for i, j in zip(a, b, strict=True) if i < j):
         touch = shapely.shortest_line(rings[i], rings[j])
         (ax, ay), (bx, by) = touch.coords
         what = "the outline touches a hole" if i == 0 else "two holes touch"
@@ -150,7 +150,7 @@ def webs(polygon, material, sheet, severity, backend) -> list[Violation]:
     keep = a < b
     a, b = a[keep], b[keep]
     dist = shapely.distance(hole_polys[a], hole_polys[b])
-    for i, j, d in sorted(zip(a.tolist(), b.tolist(), dist.tolist())):
+    for i, j, d in sorted(zip(a.tolist(), b.tolist(), dist.tolist(), strict=True)):
         if d <= CONTACT:
             continue  # a point contact, reported as such
         (ax, ay), (bx, by) = shapely.shortest_line(hole_polys[i], hole_polys[j]).coords
@@ -184,12 +184,23 @@ def _edge_webs(
         mine = np.flatnonzero(owner == k)
         v = mine[np.argmin(to_edge[mine])]
         d = float(to_edge[v])
+        edge = np.argmin([x[v], y[v], sheet.width - x[v], sheet.height - y[v]])
+        ties = mine[np.abs(to_edge[mine] - d) < 1e-6]
+        side = np.argmin(
+            np.stack([x[ties], y[ties], sheet.width - x[ties], sheet.height - y[ties]]), axis=0
+        )
+        ties = ties[side == edge]
+        # the middle of the nearest stretch of the hole, halfway to the edge
+        at = np.unique(np.stack([x[ties], y[ties]], axis=1), axis=0).mean(axis=0)
+        at[edge % 2] = (
+            at[edge % 2] + (0.0 if edge < 2 else (sheet.width, sheet.height)[edge % 2])
+        ) / 2
         out.append(
             Violation(
                 "web",
                 max(d, 0.0),
                 limit,
-                (float(x[v]), float(y[v])),
+                (float(at[0]), float(at[1])),
                 tuple(hole_polys[k].bounds),
                 severity,
                 f"hole {d:.2f} mm from the sheet's edge (min_web {limit:g} mm)",
