@@ -113,7 +113,6 @@ def bend(
     """One motif copy in sheet mm: scaled, turned, then bent along the stroke (or kept rigid)."""
     g = shapely.affinity.scale(motif, pose.sx, pose.sy, origin=(0, 0))
     g = shapely.affinity.rotate(g, pose.angle, origin=(0, 0))
-    g = g.simplify(tolerance / 2)
     sign = -1.0 if pose.mirrored else 1.0
     if not p.deform:
         at, t, n = stroke.frame(np.array([pose.s]))
@@ -131,7 +130,10 @@ def bend(
     g = shapely.segmentize(g, max(pose.sy / 4, tolerance))
     polys = []
     for q in shapely.get_parts(g):
-        rings = [_bent_ring(np.asarray(r.coords), to_sheet, tolerance) for r in (q.exterior, *q.interiors)]
+        rings = [
+            _bent_ring(np.asarray(r.coords), to_sheet, tolerance)
+            for r in (q.exterior, *q.interiors)
+        ]
         polys.append(Polygon(rings[0], rings[1:]))
     out = shapely.union_all(polys) if len(polys) > 1 else polys[0]
     # A motif taller than a bend is tight folds over on the inside; the structure method keeps
@@ -159,14 +161,39 @@ def motifs_along(
 ) -> BaseGeometry:
     """Every motif on every stroke, merged (overlapping copies become one shape)."""
     rng = np.random.default_rng(seed)
-    parts = []
-    for stroke in strokes:
-        fine = stroke.refined(max(p.size / 8, tolerance)) if p.deform else stroke
-        parts.extend(bend(fine, motif, pose, p, tolerance) for pose in poses(stroke, motif, p, rng))
-    polys = [
-        q for g in parts for q in shapely.get_parts(g) if q.geom_type in ("Polygon", "MultiPolygon")
+    placed = [(stroke, q) for stroke in strokes for q in poses(stroke, motif, p, rng)]
+    if not placed:
+        return shapely.Polygon()
+    # Simplify the fine drawing once, for the largest copy: every copy is then within tolerance.
+    largest = max(max(q.sx, q.sy) for _, q in placed)
+    drawing = motif.simplify(tolerance / 2 / largest)
+    fine = {id(s): s.refined(max(p.size / 8, tolerance)) if p.deform else s for s in strokes}
+    parts = [bend(fine[id(s)], drawing, q, p, tolerance) for s, q in placed]
+    polys = [q for g in parts for q in shapely.get_parts(g) if q.geom_type == "Polygon"]
+    return merge_overlapping(polys)
+
+
+def merge_overlapping(polys: list[Polygon]) -> BaseGeometry:
+    """The union of `polys`, overlaying only those that touch (most motifs stand apart)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    if not polys:
+        return shapely.Polygon()
+    i, j = shapely.STRtree(polys).query(polys, predicate="intersects")
+    n = len(polys)
+    _, label = connected_components(
+        coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)), directed=False
+    )
+    groups: dict[int, list[Polygon]] = {}
+    for k, g in zip(label.tolist(), polys, strict=True):
+        groups.setdefault(k, []).append(g)
+    merged = [
+        g[0] if len(g) == 1 else shapely.union_all(g, grid_size=GRID) for g in groups.values()
     ]
-    return shapely.union_all(polys, grid_size=GRID)
+    return shapely.MultiPolygon(
+        [q for m in merged for q in shapely.get_parts(m) if q.geom_type == "Polygon"]
+    )
 
 
 def fill_even_odd(rings: list[np.ndarray]) -> BaseGeometry:
