@@ -77,17 +77,16 @@ def rect_mask(rect: Sequence[float | str], shape: tuple[int, int], *loc: object)
 def polygon_mask(
     points: Sequence[Sequence[float | str]], shape: tuple[int, int], *loc: object
 ) -> np.ndarray:
-    """Pixels inside the polygon (image coordinates); StepError if it leaves the image."""
-    import cv2
+    """Pixels whose centres lie inside the polygon; StepError if it leaves the image."""
+    from skimage import draw
 
     pts = np.array([point_px(p, shape) for p in points], dtype=np.float64)
     if not _inside(pts, shape):
         raise StepError(f"the polygon leaves the {shape[1]} x {shape[0]} image", *loc)
-    mask = np.zeros(shape, np.uint8)
-    # fillPoly samples pixel centres at integer coordinates: shift by half a pixel.
-    cv2.fillPoly(
-        mask, [np.rint((pts - 0.5) * 16).astype(np.int32)], 1, lineType=cv2.LINE_8, shift=4
-    )
+    # skimage puts pixel centres at integer coordinates; ours are at +0.5.
+    rr, cc = draw.polygon(pts[:, 1] - 0.5, pts[:, 0] - 0.5, shape)
+    mask = np.zeros(shape, bool)
+    mask[rr, cc] = True
     if not mask.any():
         raise StepError("the polygon covers no pixel", *loc)
-    return mask.astype(bool)
+    return mask

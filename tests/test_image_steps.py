@@ -1,0 +1,173 @@
+"""Each step of Section 3.1 and the clean-up/vectorisation of 3.2, on real images."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+from skimage import data
+
+from papercut_compiler.image import StepError
+from papercut_compiler.image.cleanup import close_twice
+from papercut_compiler.image.coords import polygon_mask, rect_mask, to_pixels
+from papercut_compiler.image.edges import canny, difference_of_gaussians
+from papercut_compiler.image.foreground import grabcut, scissors
+from papercut_compiler.image.source import read_image
+from papercut_compiler.image.thicken import CROSS
+from papercut_compiler.image.threshold import Layer, blur, multilayer_threshold, threshold, value
+from papercut_compiler.image.vectorize import Placement, vectorize
+
+
+@pytest.fixture(scope="module")
+def astronaut():
+    return data.astronaut()
+
+
+@pytest.fixture(scope="module")
+def camera():
+    return data.camera()
+
+
+def test_value_is_max_of_rgb_by_default_or_luminance(astronaut):
+    v = value(astronaut)
+    assert np.array_equal(v, astronaut.max(axis=2))
+    lum = value(astronaut, "luminance")
+    r, g, b = (astronaut[..., i].astype(float) for i in range(3))
+    assert np.allclose(lum, 0.299 * r + 0.587 * g + 0.114 * b, atol=1e-3)
+    assert (lum <= v + 1e-3).all()
+
+
+def test_blur_removes_high_frequencies(camera):
+    soft = blur(camera, 2.0)
+    assert (
+        np.abs(np.diff(soft, axis=1)).mean()
+        < 0.5 * np.abs(np.diff(camera.astype(float), axis=1)).mean()
+    )
+    assert abs(soft.mean() - camera.mean()) < 1.0
+    assert np.array_equal(blur(camera, 0), camera.astype(np.float32))
+
+
+def test_threshold_interval_and_empty_interval(camera):
+    paper = threshold(camera, 0, 60)
+    assert paper.any() and (camera[paper] <= 60).all() and (camera[~paper] > 60).all()
+    with pytest.raises(StepError, match="empty") as err:
+        threshold(camera, 100, 50, "interval")
+    assert err.value.loc == ("interval",)
+
+
+def test_regions_in_pixels_and_percentages(camera):
+    shape = camera.shape
+    assert to_pixels("50%", 512) == 256 and to_pixels("12px", 512) == 12 and to_pixels(7, 512) == 7
+    a = rect_mask(["25%", "0%", "50%", "100%"], shape)
+    b = rect_mask([128, 0, 256, 512], shape)
+    assert np.array_equal(a, b) and a.sum() == 128 * 512
+    tri = polygon_mask([[0, 0], [512, 0], [0, 512]], shape)
+    assert abs(tri.sum() - 512 * 512 / 2) < 600
+    with pytest.raises(StepError, match="leaves") as err:
+        rect_mask([0, 0, "120%", 10], shape, "layers", 1, "rect")
+    assert err.value.loc == ("layers", 1, "rect")
+    with pytest.raises(StepError, match="leaves"):
+        polygon_mask([[0, 0], [600, 0], [0, 10]], shape)
+
+
+def test_layers_merge_in_order_inside_their_regions(camera):
+    shape = camera.shape
+    dark = threshold(camera, 0, 60)
+    mid = threshold(camera, 0, 140)
+    top = rect_mask([0, 0, "100%", "50%"], shape)
+    merged = multilayer_threshold([Layer(dark), Layer(mid, top, "or")], shape)
+    assert np.array_equal(merged, dark | (mid & top))
+    anded = multilayer_threshold([Layer(mid), Layer(dark, top, "and")], shape)
+    assert np.array_equal(anded[top], (mid & dark)[top]) and np.array_equal(anded[~top], mid[~top])
+    xored = multilayer_threshold([Layer(mid), Layer(dark, None, "xor")], shape)
+    assert np.array_equal(xored, mid ^ dark)
+    with pytest.raises(StepError, match="first layer"):
+        multilayer_threshold([Layer(dark, None, "and")], shape)
+
+
+def test_edge_layers_find_the_outlines(camera):
+    edges = canny(camera.astype(float), 50, 150)
+    assert 0.01 < edges.mean() < 0.2
+    gy, gx = np.gradient(ndimage.gaussian_filter(camera.astype(float), 1.5))
+    strong = np.hypot(gx, gy)
+    assert strong[edges].mean() > 2 * strong.mean()  # edges sit where the image changes
+    assert canny(camera.astype(float), 50, 150, width=3).sum() > 2 * edges.sum()
+    dog = difference_of_gaussians(camera.astype(float), 1.0, 1.6, 2.0)
+    assert 0.01 < dog.mean() < 0.4 and strong[dog].mean() > 2 * strong.mean()
+
+
+def test_grabcut_rectangle_finds_the_astronaut(astronaut):
+    fg = grabcut(astronaut, rect=(150, 20, 360, 330), iterations=3)
+    assert fg[110, 220]  # her face
+    assert not fg[5, 5] and not fg[500, 500]
+    assert 0.05 < fg.mean() < 0.4
+
+
+def test_grabcut_scribbles(astronaut):
+    fg = grabcut(
+        astronaut,
+        paper=[[(200, 80), (240, 140)]],
+        background=[[(20, 20), (20, 300)], [(480, 20), (480, 100)]],
+        iterations=3,
+    )
+    assert fg[110, 220] and not fg[20, 20]
+
+
+def test_intelligent_scissors_through_anchors(camera):
+    rgb = np.dstack([camera] * 3)
+    fg = scissors(rgb, [(230, 60), (340, 110), (330, 420), (170, 440), (150, 200)])
+    assert fg[200, 250]  # the cameraman's coat
+    assert not fg[30, 30] and 0.05 < fg.mean() < 0.6
+    with pytest.raises(StepError, match="at least 3"):
+        scissors(rgb, [(1, 1), (2, 2)])
+
+
+def test_two_closes_fill_small_holes_and_keep_one_piece(camera):
+    paper = np.zeros((60, 60), bool)
+    paper[10:50, 10:50] = True
+    paper[20, 20] = paper[30, 31] = paper[40, 40:42] = False  # pin holes
+    paper[25:35, 5:10] = False
+    closed = close_twice(paper, 3)
+    assert closed[20, 20] and closed[30, 31] and closed[40, 41]
+    assert ndimage.label(closed, structure=CROSS)[1] == 1 and not (paper & ~closed).any()
+    allowed = np.ones_like(paper)
+    allowed[30, 31] = False
+    assert not close_twice(paper, 3, allowed)[30, 31]
+
+
+def test_reading_images(tmp_path):
+    from PIL import Image
+
+    Image.fromarray(data.coffee()).save(tmp_path / "coffee.jpg", quality=90)
+    rgb = read_image(tmp_path / "coffee.jpg", 10**7)
+    assert rgb.shape == (400, 600, 3) and rgb.dtype == np.uint8
+    with pytest.raises(StepError, match="over the limit") as err:
+        read_image(tmp_path / "coffee.jpg", 1000)
+    assert err.value.loc == ("src",)
+    (tmp_path / "bad.png").write_bytes(b"not an image")
+    with pytest.raises(StepError, match="cannot read"):
+        read_image(tmp_path / "bad.png", 10**7)
+    rgba = np.zeros((4, 4, 4), np.uint8)
+    Image.fromarray(rgba, "RGBA").save(tmp_path / "clear.png")
+    assert (read_image(tmp_path / "clear.png", 100) == 255).all()  # transparent reads as white
+
+
+def test_vectorize_is_smooth_subpixel_and_in_mm():
+    yy, xx = np.mgrid[0:80, 0:100]
+    disc = (yy - 40) ** 2 + (xx - 50) ** 2 < 30**2
+    disc[35:45, 45:55] = False
+    place = Placement(10.0, 20.0, 0.5, 80)
+    shape = vectorize(disc, place, tolerance=0.02)
+    assert shape.geom_type == "Polygon" and len(shape.interiors) == 1
+    x0, y0, x1, y1 = shape.bounds
+    assert (
+        abs((x0 + x1) / 2 - (10 + 50.5 * 0.5)) < 0.3
+        and abs((y0 + y1) / 2 - (20 + (80 - 40.5) * 0.5)) < 0.3
+    )
+    assert abs(shape.area - disc.sum() * 0.25) < 0.02 * disc.sum() * 0.25
+    ring = np.asarray(shape.exterior.coords)
+    seg = np.diff(ring, axis=0)
+    axis_aligned = np.mean((np.abs(seg[:, 0]) < 1e-9) | (np.abs(seg[:, 1]) < 1e-9))
+    assert axis_aligned < 0.1  # no pixel staircase
+    r = np.hypot(ring[:, 0] - (10 + 50.5 * 0.5), ring[:, 1] - (20 + 39.5 * 0.5))
+    assert r.std() < 0.1  # a circle, not a staircase around one
