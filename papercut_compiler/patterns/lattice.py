@@ -41,7 +41,8 @@ def cell_holes(
     shrunk = shrunk[~shapely.is_empty(shrunk)]
     shapely.prepare(inner)
     inside = shapely.contains_properly(inner, shrunk)
-    edge = shapely.intersection(shrunk[~inside], inner, grid_size=GRID)
+    crossing = ~inside & shapely.intersects(inner, shrunk)
+    edge = shapely.intersection(shrunk[crossing], inner, grid_size=GRID)
     holes = list(shrunk[inside])
     for g in edge:
         holes.extend(polygons_of(g))

@@ -91,7 +91,9 @@ def lloyd(sites: np.ndarray, area: BaseGeometry, iterations: int) -> np.ndarray:
     """Move each site to the centroid of its cell within `area`, `iterations` times."""
     shapely.prepare(area)
     for _ in range(iterations):
-        cells = shapely.intersection(voronoi_cells(sites, area), area)
+        cells = voronoi_cells(sites, area)
+        cut = ~shapely.contains_properly(area, cells)  # only cells at the edge need clipping
+        cells[cut] = shapely.intersection(cells[cut], area)
         keep = ~shapely.is_empty(cells)
         sites = shapely.get_coordinates(shapely.centroid(cells[keep]))
     return sites
