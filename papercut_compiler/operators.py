@@ -36,6 +36,12 @@ def paper_of(value: Value, ctx: EvalContext):
     return value.geometry
 
 
+def _on_backing(geom, ctx: EvalContext) -> bool:
+    s = ctx.sheet
+    x0, y0, x1, y1 = geom.bounds
+    return x0 >= s.margin and y0 >= s.margin and x1 <= s.width - s.margin and y1 <= s.height - s.margin
+
+
 def fill_of(geom):
     """Every piece with its holes filled in (the paper's A ∪ A_i)."""
     import shapely
@@ -51,8 +57,8 @@ def _formulas():
 
     from .regions import GRID
 
-    def union(*gs):
-        return shapely.union_all(gs, grid_size=GRID)
+    def union(a, b):
+        return shapely.union(a, b, grid_size=GRID)
 
     def inter(first, *rest):
         for g in rest:
@@ -62,15 +68,17 @@ def _formulas():
     def minus(x, y):
         return shapely.difference(x, y, grid_size=GRID)
 
+    # Each row is the cell table of ALGEBRA.md rewritten so that a large operand meets only one
+    # overlay: A OVER B keeps A and the part of B outside fill(A), and so on.
     return {
         "a": lambda A, B, fA, fB: A,
         "b": lambda A, B, fA, fB: B,
         "union": lambda A, B, fA, fB: union(A, B),
-        "and": lambda A, B, fA, fB: inter(union(A, B), fA, fB),
-        "over": lambda A, B, fA, fB: minus(union(A, B), minus(fA, A)),
-        "under": lambda A, B, fA, fB: minus(union(A, B), minus(fB, B)),
-        "within": lambda A, B, fA, fB: inter(union(A, B), fB),
-        "without": lambda A, B, fA, fB: inter(union(A, B), fA),
+        "and": lambda A, B, fA, fB: union(inter(A, fB), inter(B, fA)),
+        "over": lambda A, B, fA, fB: union(A, minus(B, fA)),
+        "under": lambda A, B, fA, fB: union(B, minus(A, fB)),
+        "within": lambda A, B, fA, fB: union(inter(A, fB), B),
+        "without": lambda A, B, fA, fB: union(A, inter(B, fA)),
         "intersect": lambda A, B, fA, fB: inter(A, B),
         "difference": lambda A, B, fA, fB: minus(A, B),
     }
@@ -133,6 +141,13 @@ def _binary(op: str):
     )
 
     def evaluate(node, ctx: EvalContext, a: Value, b: Value):
+        from .regions import Pattern, cut_holes
+
+        if op == "intersect" and isinstance(b, Pattern) and not isinstance(a, Pattern):
+            # A ∩ (sheet − holes) is A − holes wherever A lies on the sheet
+            A = paper_of(a, ctx)
+            if _on_backing(A, ctx):
+                return _checked(op, cut_holes(A, b.geometry), A, A, ctx)
         A, B = paper_of(a, ctx), paper_of(b, ctx)
         return _checked(op, combine(op, A, B), A, B, ctx)
 
@@ -183,14 +198,10 @@ class Group(NodeModel):
 
 @node_kind(Group, operands=("of",))
 def group(node: Group, ctx: EvalContext, of: list[Value]):
-    import shapely
-
-    from .regions import GRID, Pattern, as_pattern, as_pieces
+    from .regions import Pattern, as_pattern, as_pieces, union_parts
 
     holes = [isinstance(v, Pattern) for v in of]
     if any(holes) and not all(holes):
-        ctx.fail(
-            "a group is all holes or all paper; combine paper and holes with an operator", "of"
-        )
-    geom = shapely.union_all([v.geometry for v in of], grid_size=GRID)
+        ctx.fail("a group is all holes or all paper; combine paper and holes with an operator", "of")
+    geom = union_parts([v.geometry for v in of])
     return as_pattern(geom) if all(holes) else as_pieces(geom)

@@ -56,22 +56,55 @@ def polygons_of(geom: BaseGeometry) -> list[Polygon]:
     """The polygons with positive area in any geometry, largest first (ties by position)."""
     import shapely
 
-    parts = [g for g in shapely.get_parts(geom) if g.geom_type == "Polygon" and g.area > 0]
-    collections = [
-        g for g in shapely.get_parts(geom) if g.geom_type in ("MultiPolygon", "GeometryCollection")
-    ]
-    for c in collections:
-        parts.extend(polygons_of(c))
+    if geom.geom_type == "Polygon":
+        return [geom] if geom.area > 0 else []
+    parts: list = []
+    for g in shapely.get_parts(geom):
+        if g.geom_type == "Polygon":
+            if g.area > 0:
+                parts.append(g)
+        elif g.geom_type in ("MultiPolygon", "GeometryCollection"):
+            parts.extend(polygons_of(g))
     parts.sort(key=lambda p: (-round(p.area, 9), p.bounds))
     return parts
 
 
 def _clean(geom: BaseGeometry) -> BaseGeometry:
+    """Valid and on the grid. Rounding each vertex is enough when the result stays valid;
+    GEOS's full snap-and-rebuild is used only where rounding breaks validity."""
     import shapely
 
     if not geom.is_valid:
         geom = shapely.make_valid(geom)
-    return shapely.set_precision(geom, GRID)
+    rounded = shapely.set_precision(geom, GRID, mode="pointwise")
+    return rounded if rounded.is_valid else shapely.set_precision(geom, GRID)
+
+
+def union_parts(geoms) -> BaseGeometry:
+    """The union of many polygons, on the grid; disjoint ones are kept as they are.
+
+    A pattern of thousands of separate holes is the common case, and a full overlay of them
+    costs seconds where finding that they are disjoint costs milliseconds.
+    """
+    import numpy as np
+    import shapely
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    parts = [p for g in geoms for p in polygons_of(g)]
+    if len(parts) <= 1:
+        return _clean(parts[0]) if parts else shapely.MultiPolygon()
+    parts = np.asarray([_clean(p) for p in parts], dtype=object)
+    i, j = shapely.STRtree(parts).query(parts, predicate="intersects")
+    n = len(parts)
+    _, labels = connected_components(coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)), directed=False)
+    out = []
+    for label in np.unique(labels):
+        members = parts[labels == label]
+        out.append(members[0] if len(members) == 1 else shapely.union_all(members, grid_size=GRID))
+    return shapely.union_all(out) if len(out) < 2 else shapely.MultiPolygon(
+        [p for g in out for p in polygons_of(g)]
+    )
 
 
 def as_region(geom: BaseGeometry) -> Region:
@@ -98,7 +131,46 @@ def as_pattern(geom: BaseGeometry) -> Pattern:
     """A set of holes; overlapping holes merge into one."""
     from shapely.geometry import MultiPolygon
 
-    return Pattern(MultiPolygon(polygons_of(_clean(geom))))
+    return Pattern(MultiPolygon(polygons_of(union_parts([geom]))))
+
+
+def cut_holes(paper: BaseGeometry, holes: BaseGeometry) -> BaseGeometry:
+    """`paper` minus `holes`, fast where a hole lies well inside one polygon of paper.
+
+    A simple hole strictly inside a polygon and clear of its holes becomes an interior ring
+    directly; the others go through the overlay. The direct result is checked valid, and the
+    plain overlay is used otherwise.
+    """
+    import shapely
+    from shapely.geometry import MultiPolygon, Polygon
+
+    polys, hole_parts = polygons_of(paper), polygons_of(holes)
+    if not hole_parts:
+        return paper
+    tree = shapely.STRtree(hole_parts)
+    rest: list = []
+    out = []
+    used: set[int] = set()
+    for poly in polys:
+        outline = Polygon(poly.exterior)
+        shapely.prepare(outline)
+        existing = shapely.STRtree([Polygon(r) for r in poly.interiors]) if poly.interiors else None
+        rings = list(poly.interiors)
+        for k in sorted(tree.query(poly)):
+            h = hole_parts[k]
+            used.add(k)
+            clear = existing is None or len(existing.query(h, predicate="intersects")) == 0
+            if clear and not h.interiors and outline.contains_properly(h):
+                rings.append(h.exterior)
+            else:
+                rest.append(h)
+        out.append(Polygon(poly.exterior, rings))
+    direct = out[0] if len(out) == 1 else MultiPolygon(out)
+    if not direct.is_valid:
+        return shapely.difference(paper, holes, grid_size=GRID)
+    if rest:
+        direct = shapely.difference(direct, MultiPolygon(rest), grid_size=GRID)
+    return direct
 
 
 @dataclass(frozen=True, eq=False)
@@ -168,9 +240,7 @@ class Pattern:
 
     def on(self, backing: Polygon) -> BaseGeometry:
         """The backing shape with these holes cut: the paper a pattern stands for."""
-        import shapely
-
-        return shapely.difference(backing, self.holes_geometry, grid_size=GRID)
+        return cut_holes(backing, self.holes_geometry)
 
 
 Value = Region | Pieces | Pattern

@@ -114,7 +114,9 @@ def read_yaml(text: str, path: str, max_nodes: int = 200_000) -> tuple[object, P
     """Parse scene text into plain data and positions; SceneError lists every problem."""
     errors = ErrorCollector()
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        # libyaml's parser when PyYAML has it: same nodes and marks, ten times faster
+        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+        node = yaml.compose(text, Loader=loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = _pos(path, mark) if mark else Position(path, 1, 1)

@@ -33,9 +33,13 @@ def path_operators(cuts, scale: float = PT_PER_MM) -> str:
 
 
 def emit(job: Job) -> bytes:
+    from reportlab import rl_config
     from reportlab.lib.colors import CMYKColor, CMYKColorSep
     from reportlab.pdfgen.canvas import Canvas
 
+    # ASCII85 around the compressed streams is reportlab's pure-Python hot spot; binary is
+    # valid PDF, a third smaller, and as reproducible
+    rl_config.useA85 = 0
     width, height = job.sheet
     buf = io.BytesIO()
     canvas = Canvas(
@@ -45,12 +49,11 @@ def emit(job: Job) -> bytes:
     canvas.setAuthor("papercut_compiler")
     canvas.setCreator("papercut_compiler")
     canvas.setSubject(f"paper-cut design, {width:g} x {height:g} mm")
-    ops = path_operators(job.plan.cuts)
     canvas.setFillColor(CMYKColor(*PAPER_CMYK))
-    canvas.addLiteral(ops + "f*\n")
     canvas.setStrokeColor(CMYKColorSep(0, 1, 0, 0, spotName="CutContour", density=1))
     canvas.setLineWidth(0)  # a hairline: the thinnest line the device can show
-    canvas.addLiteral(ops + "S\n")
+    # one path, filled even-odd (holes are rings) and stroked: B*
+    canvas.addLiteral(path_operators(job.plan.cuts) + "B*\n")
     canvas.showPage()
     canvas.save()
     return buf.getvalue()

@@ -1,5 +1,6 @@
 """Generate scenes/figure10/*.yaml and scenes/operators.yaml (the paper's Figure 10)."""
 import textwrap
+
 OPS = ["a", "b", "union", "and", "over", "under", "within", "without"]
 HEAD = "# yaml-language-server: $schema={schema}\n"
 
