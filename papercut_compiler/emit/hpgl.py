@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from . import Job
 
-PD_POINTS = 32
+PD_POINTS = 16
 
 
 def _machine(job: Job):

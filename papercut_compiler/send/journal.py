@@ -1,0 +1,45 @@
+"""The send journal: which commands of a job are known to be done, kept beside the job file.
+
+Written atomically after every block, so an unplugged cable, a stall or Ctrl-C leaves a journal
+that `papercut send --resume` can trust.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+
+@dataclass
+class Journal:
+    job: str
+    sha256: str
+    commands: int
+    done: int = 0  # the first command not known to be done
+    sent: int = 0  # the first command not yet handed to the port
+    flow: str = "xonxoff"
+    finished: bool = False
+
+    @staticmethod
+    def path_for(job_path: Path) -> Path:
+        return job_path.with_name(job_path.name + ".journal.json")
+
+    @classmethod
+    def fresh(cls, job_path: Path, data: bytes, commands: int, flow: str) -> Journal:
+        return cls(str(job_path), hashlib.sha256(data).hexdigest(), commands, flow=flow)
+
+    @classmethod
+    def load(cls, job_path: Path) -> Journal | None:
+        path = cls.path_for(job_path)
+        if not path.exists():
+            return None
+        return cls(**json.loads(path.read_text(encoding="utf-8")))
+
+    def save(self, job_path: Path) -> None:
+        path = self.path_for(job_path)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(json.dumps(asdict(self), indent=1, sort_keys=True) + "\n", encoding="utf-8")
+        os.replace(tmp, path)

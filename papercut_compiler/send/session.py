@@ -1,0 +1,189 @@
+"""One sending session: resume point, preamble, blocks, acknowledgement, lifting on Ctrl-C."""
+
+from __future__ import annotations
+
+import bisect
+import time
+
+from .commands import ParsedJob, blocks
+from .journal import Journal
+from .link import Interrupted, PortError, StallError, buffer_size, free_bytes, position
+
+POLL = 0.005
+
+
+class Session:
+    """Streams `job` from the journal's resume point and keeps the journal up to date."""
+
+    def __init__(
+        self,
+        ser,
+        job: ParsedJob,
+        journal: Journal,
+        job_path,
+        flow,
+        timeout,
+        buffer,
+        block,
+        stop,
+        say,
+    ):
+        self.ser, self.job, self.journal, self.job_path = ser, job, journal, job_path
+        self.flow, self.timeout, self.buffer, self.block = flow, timeout, buffer, block
+        self.stop, self.say = stop, say
+        self.messages: list[str] = []
+        self.stream = 0  # bytes written in this session
+        self.ends: list[int] = []  # session byte offset where each sent job command ends
+        self.first = 0  # job index of ends[0]
+
+    def _note(self, msg: str) -> None:
+        self.messages.append(msg)
+        self.say(msg)
+
+    def _write(self, data: bytes, at: int) -> None:
+        import serial
+
+        try:
+            self.ser.write(data)
+        except serial.SerialTimeoutException:
+            raise StallError(
+                f"the cutter stopped accepting data at command {at + 1} of {len(self.job.commands)} "
+                f"(no XON for {self.timeout:g} s); resume with --resume"
+            ) from None
+        except (serial.SerialException, OSError) as e:
+            raise PortError(
+                f"the port went away at command {at + 1} of {len(self.job.commands)} ({e}); resume with --resume"
+            ) from None
+        self.stream += len(data)
+
+    def _done_from_consumed(self, consumed: int) -> int:
+        """Job index of the first command not wholly within the first `consumed` session bytes."""
+        return self.first + bisect.bisect_right(self.ends, consumed)
+
+    def _acknowledge(self, at: int) -> None:
+        if self.flow == "escb":
+            free = self._wait_free(0, at)
+            done = self._done_from_consumed(self.stream - (self.capacity - free))
+        else:
+            queued = self._drain(at)
+            # Unknown: the device's buffer, the OS queue, and two blocks in transit on ports
+            # that hide their queue (a pty reports 0).
+            done = self._done_from_consumed(self.stream - queued - self.buffer - 2 * self.block)
+        self.journal.done = max(self.journal.done, min(done, self.journal.sent))
+        self.journal.save(self.job_path)
+
+    def _drain(self, at: int) -> int:
+        """Let the OS queue run down to one block (bounding what is in transit); return it."""
+        deadline = time.monotonic() + self.timeout
+        while True:
+            try:
+                queued = int(self.ser.out_waiting)
+            except Exception:  # noqa: BLE001 - URL handlers without a queue count
+                return 0
+            if queued <= self.block:
+                return queued
+            if time.monotonic() >= deadline:
+                raise StallError(
+                    f"the cutter stopped taking data at command {at + 1} of {len(self.job.commands)} "
+                    f"({queued} bytes stuck in the port for {self.timeout:g} s); resume with --resume"
+                )
+            time.sleep(POLL)
+
+    def _wait_free(self, need: int, at: int) -> int:
+        deadline = time.monotonic() + self.timeout
+        while True:
+            free = free_bytes(self.ser, min(self.timeout, 2.0))
+            if free is None and time.monotonic() >= deadline:
+                raise StallError(
+                    f"the cutter stopped answering ESC.B at command {at + 1} of {len(self.job.commands)}; "
+                    "resume with --resume"
+                )
+            if free is not None:
+                if free >= need:
+                    return free
+                if time.monotonic() >= deadline:
+                    raise StallError(
+                        f"the cutter's buffer stayed full for {self.timeout:g} s at command {at + 1} of "
+                        f"{len(self.job.commands)}; resume with --resume"
+                    )
+            time.sleep(POLL)
+
+    def _resume_point(self) -> int:
+        j, start = self.journal, self.journal.done
+        if self.flow == "escb" and self.job.dialect == "hpgl" and j.sent > j.done:
+            pos = position(self.ser, min(self.timeout, 5.0))
+            if pos is not None:
+                window = range(max(j.done - 1, 0), j.sent)
+                hits = [
+                    k
+                    for k in window
+                    if self.job.commands[k].end == pos[:2] and self.job.commands[k].down == pos[2]
+                ]
+                if len(hits) == 1:
+                    start = hits[0] + 1
+                elif hits:
+                    start = max(j.done, hits[0] + 1)
+        return start
+
+    def run(self, progress) -> tuple[int, int]:
+        job, j = self.job, self.journal
+        n = len(job.commands)
+        if self.flow == "escb":
+            self.capacity = buffer_size(self.ser, min(self.timeout, 5.0)) or self.buffer
+            self.block = max(16, min(self.block, self.capacity // 2))
+        start = self._resume_point() if j.sent else 0
+        repeated = job.cuts_between(start, j.sent) if j.sent else 0
+        if j.sent:
+            kind = (
+                "ESC.B told what was done"
+                if self.flow == "escb"
+                else "backing up about a device buffer"
+            )
+            self._note(
+                f"resuming at command {start + 1} of {n} ({kind}): repeating {repeated} cut"
+                f"{'s' if repeated != 1 else ''} that may already be done"
+            )
+            if job.dialect == "hpgl":  # ESC.K: the device drops a command cut short by the failure
+                self._write(b"\x1b.K", start)
+            pre = job.preamble()
+            if start > len(pre):
+                self._write(b"".join(c.data for c in pre), start)
+                at, _ = job.position_before(start)
+                self._write(job.lift(at) + job.move(at), start)
+        j.done = start
+        self.first = start
+        for lo, hi in blocks(job, start, self.block):
+            if self.stop.is_set():
+                self._lift(lo)
+            chunk = b"".join(c.data for c in job.commands[lo:hi])
+            if self.flow == "escb":
+                self._wait_free(len(chunk), lo)
+            self._write(chunk, lo)
+            acc = self.stream - len(chunk)
+            for c in job.commands[lo:hi]:
+                acc += len(c.data)
+                self.ends.append(acc)
+            j.sent = max(j.sent, hi)
+            self._acknowledge(lo)
+            progress(job.commands[hi - 1].start + len(job.commands[hi - 1].data), hi)
+        if self.flow == "escb":
+            self._wait_free(self.capacity, n - 1)
+            j.done = n
+        j.finished = True
+        j.save(self.job_path)
+        return start, repeated
+
+    def _lift(self, at: int) -> None:
+        """Ctrl-C: raise the tool at a command boundary, keep the journal, stop."""
+        pos, _ = self.job.position_before(at)
+        try:
+            self.ser.write_timeout = min(self.timeout, 2.0)
+            self.ser.write(self.job.lift(pos))
+            self.ser.flush()
+        except Exception:  # noqa: BLE001 - lifting is best effort once the user stops
+            pass
+        self.journal.save(self.job_path)
+        raise Interrupted(
+            f"stopped by Ctrl-C before command {at + 1} of {len(self.job.commands)}; the tool is lifted; "
+            f"{self.journal.done} commands are known done; continue with --resume"
+        )
