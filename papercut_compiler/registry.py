@@ -29,6 +29,7 @@ from typing import Annotated, Any, Union
 NODE_MODULES: tuple[str, ...] = (
     "papercut_compiler.leaves.shapes",
     "papercut_compiler.leaves.svgpath",
+    "papercut_compiler.leaves.image",
     "papercut_compiler.leaves.tiling",
     "papercut_compiler.leaves.voronoi",
     "papercut_compiler.leaves.motif",
