@@ -150,7 +150,7 @@ def test_lattice_without_clip_fills_the_sheet_inside_its_margin():
 
 def test_a_tile_around_a_hole_of_the_clip_is_reported():
     ring = as_region(shapely.Point(50, 50).buffer(30).difference(shapely.Point(50, 50).buffer(1.0)))
-    with pytest.raises(DesignError, match="falls apart"):
+    with pytest.raises(DesignError, match="not one piece.*surrounds a hole"):
         leaf.tiling(node(type="IH41", cell=25, line=1.0, offset=[10, 10]), ctx(), clip=ring)
 
 

@@ -88,6 +88,7 @@ def finish(
         return as_region(paper)
     except NotOnePiece as exc:
         ctx.invalid(
-            f"the {noun} lattice falls apart: {exc}. A {noun} that surrounds a hole of the clip "
-            "cuts the paper around that hole loose; move or resize the pattern, or widen `border`"
+            f"the {noun} lattice is not one piece ({exc}): a {noun} that wholly surrounds a hole "
+            "of the clip cuts the paper round that hole loose; shift the pattern (`offset`) or "
+            "change its cell size so that an edge runs into the hole"
         )
