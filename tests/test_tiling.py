@@ -185,3 +185,13 @@ def test_rotation_and_offset_move_the_tiling():
     assert plain.geometry.symmetric_difference(moved.geometry).area > 1.0
     # IH41 at its defaults is a square lattice: a quarter turn about the centre maps it to itself.
     assert plain.geometry.symmetric_difference(turned.geometry).area < 1e-2
+
+
+def test_a_waisted_cell_shrinks_into_separate_holes():
+    from papercut_compiler.patterns.lattice import cell_holes, lattice
+
+    hourglass = shapely.Polygon([(0, 0), (10, 0), (5.5, 5), (10, 10), (0, 10), (4.5, 5)])
+    frame = shapely.box(-5, -5, 15, 15)
+    holes = cell_holes([hourglass], frame, 1.5, 1.0, 0.5)
+    assert [h.geom_type for h in holes] == ["Polygon", "Polygon"]
+    assert len(as_region(lattice(frame, holes)).polygon.interiors) == 2

@@ -38,7 +38,7 @@ def cell_holes(
     if inner.is_empty or len(cells) == 0:
         return []
     shrunk = shapely.buffer(cells, -line / 2.0, join_style="mitre", mitre_limit=10.0)
-    shrunk = shrunk[~shapely.is_empty(shrunk)]
+    shrunk = shapely.get_parts(shrunk[~shapely.is_empty(shrunk)])  # a waisted cell: 2 holes
     shapely.prepare(inner)
     inside = shapely.contains_properly(inner, shrunk)
     crossing = ~inside & shapely.intersects(inner, shrunk)
