@@ -39,11 +39,15 @@ class Rosette(NodeModel):
 
 @node_kind(Rosette, operands=("of",))
 def rosette(node: Rosette, ctx: EvalContext, of: Value) -> Value:
+    import shapely
+
     from .patterns.symmetry import rosette as repeat
     from .regions import Pattern, as_pattern, as_pieces
 
     center = _center(node.center, ctx)
     dihedral = node.symmetry == "dihedral"
+    copies = node.order * (2 if dihedral else 1)
+    ctx.check_vertices(int(shapely.get_num_coordinates(of.geometry)) * copies, "order")
     geom = repeat(of.geometry, center, node.order, dihedral, node.axis, node.fold)
     if geom.is_empty:
         ctx.fail("nothing of `of` lies in the folded wedge: move it or turn `axis`", "of")
@@ -104,6 +108,8 @@ def annuli(node: Annuli, ctx: EvalContext, fills: list[Value]) -> Value:
     disc = annulus(center, 0.0, r[-1], ctx.tolerance, multiple, node.axis)
     holes = []
     for i, fill in enumerate(fills):
+        copies = node.orders[i] * (2 if kinds[i] == "dihedral" else 1)
+        ctx.check_vertices(int(shapely.get_num_coordinates(fill.geometry)) * copies, "orders", i)
         inner = r[i] + rim / 2 if r[i] > 0 else 0.0
         outer = r[i + 1] - (rim if i == len(fills) - 1 else rim / 2)
         if outer <= inner:
