@@ -9,7 +9,8 @@ contacts) and measured across its narrowest place.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
@@ -105,8 +106,13 @@ class Segments:
         return shapely.line_merge(shapely.union_all(clipped))
 
 
-def thin_parts(geom: BaseGeometry, r: float, backend: str = BACKEND) -> list[ThinPart]:
-    """Every part of `geom` narrower than 2r, measured; sorted by position.
+def thin_parts(
+    geom: BaseGeometry,
+    r: float,
+    backend: str = BACKEND,
+    keep: Callable[[ThinPart], bool] | None = None,
+) -> list[ThinPart]:
+    """Every part of `geom` narrower than 2r (that `keep` accepts), measured; sorted by position.
 
     Pieces are the connected parts of the erosion by r (where a disc of radius r can travel).
     A part narrower than 2r lies outside the opening, or where two pieces' dilations overlap
@@ -124,8 +130,12 @@ def thin_parts(geom: BaseGeometry, r: float, backend: str = BACKEND) -> list[Thi
     if not parts:
         return []
     edges = Segments(pieces) if pieces else None
+    found = [_classify(part, edges, eps, r) for part in parts]
+    found = [t for t in found if keep is None or keep(t)]
+    if not found:
+        return []
     sides = Segments([geom])
-    result = [_measure(part, edges, sides, eps, r) for part in parts]
+    result = [_measure_width(t, sides, r) for t in found]
     result.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return result
 
@@ -150,25 +160,28 @@ def _waists(pieces: list[Polygon], r: float) -> list[BaseGeometry]:
     return out
 
 
-def _measure(
-    part: Polygon, edges: Segments | None, sides: Segments, eps: float, r: float
-) -> ThinPart:
+def _classify(part: Polygon, edges: Segments | None, eps: float, r: float) -> ThinPart:
+    """Where `part` meets the opened shape: how many places, which pieces, how far it reaches."""
     near = edges.near(part, r + 3 * eps) if edges is not None else np.empty(0, dtype=int)
     if len(near) == 0:
-        width, where = _inscribed(part, r)
-        return ThinPart(part, 0, frozenset(), math.inf, width, where)
+        return ThinPart(part, 0, frozenset(), math.inf, math.nan, (math.nan, math.nan))
     ids = frozenset(int(i) for i in edges.labels[near])
     zone = shapely.buffer(shapely.union_all(edges.lines[near]), r + 3 * eps, quad_segs=QUAD_SEGS)
     contacts = max(1, len(polygons_of(shapely.intersection(part, zone))))
     vertices = shapely.points(shapely.get_coordinates(part))
     _, dist = edges.tree.query_nearest(vertices, return_distance=True, all_matches=False)
     reach = max(0.0, float(np.max(dist)) - r)
+    return ThinPart(part, contacts, ids, reach, math.nan, (math.nan, math.nan))
+
+
+def _measure_width(t: ThinPart, sides: Segments, r: float) -> ThinPart:
+    """The part's narrowest width: across its flanks when it joins paper twice, else inscribed."""
     width = where = None
-    if contacts >= 2 or len(ids) >= 2:
-        width, where = _across(part, sides, r)
+    if t.contacts >= 2 or len(t.pieces) >= 2:
+        width, where = _across(t.polygon, sides, r)
     if width is None:
-        width, where = _inscribed(part, r)
-    return ThinPart(part, contacts, ids, reach, width, where)
+        width, where = _inscribed(t.polygon, r)
+    return replace(t, width=width, location=where)
 
 
 def _inscribed(part: Polygon, r: float) -> tuple[float, tuple[float, float]]:

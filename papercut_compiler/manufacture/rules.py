@@ -77,6 +77,7 @@ def _contact(at, material, severity, what, *rings) -> Violation:
         (x - d, y - d, x + d, y + d),
         severity,
         f"point contact: {what}, so two parts meet at a corner and the paper splits there",
+        "contact",
         geometry=shapely.Point(x, y),
     )
 
@@ -84,29 +85,26 @@ def _contact(at, material, severity, what, *rings) -> Violation:
 def bridges(polygon, material, sheet, severity, backend) -> list[Violation]:
     """Necks narrower than min_bridge that hold two parts of the paper together."""
     limit = material.min_bridge
-    parts = [p for p in thin_parts(polygon, limit / 2, backend) if len(p.pieces) >= 2]
-    return [
-        _thin(
-            p, "bridge", limit, severity, f"bridge {p.width:.2f} mm wide holds two parts together"
-        )
-        for p in parts
-    ]
+    parts = thin_parts(polygon, limit / 2, backend, keep=lambda p: len(p.pieces) >= 2)
+    what = "bridge {:.2f} mm wide holds two parts together"
+    return [_thin(p, "bridge", limit, severity, what.format(p.width), "neck") for p in parts]
 
 
 def strips(polygon, material, sheet, severity, backend) -> list[Violation]:
     """Paper narrower than min_strip: thin spots in loops, tendrils, or the whole design."""
     limit = material.min_strip
     out = []
-    for p in thin_parts(polygon, limit / 2, backend):
+    for p in thin_parts(polygon, limit / 2, backend, keep=lambda p: _counts(p, limit)):
         if p.contacts == 0:
-            what = f"the whole design is thinner than {limit:g} mm (widest {p.width:.2f} mm)"
+            kind, what = (
+                "whole",
+                f"the whole design is thinner than {limit:g} mm (widest {p.width:.2f} mm)",
+            )
         elif p.contacts >= 2 or len(p.pieces) >= 2:
-            what = f"strip of paper {p.width:.2f} mm wide"
-        elif p.reach > REACH * limit:
-            what = f"strip of paper {p.width:.2f} mm wide, {p.reach:.2f} mm long"
+            kind, what = "loop", f"strip of paper {p.width:.2f} mm wide"
         else:
-            continue
-        out.append(_thin(p, "strip", limit, severity, what))
+            kind, what = "tendril", f"strip of paper {p.width:.2f} mm wide, {p.reach:.2f} mm long"
+        out.append(_thin(p, "strip", limit, severity, what, kind))
     return out
 
 
@@ -114,18 +112,22 @@ def holes(polygon, material, sheet, severity, backend) -> list[Violation]:
     """Cuts narrower than min_hole: small holes and notches, and slits of larger ones."""
     limit = material.min_hole
     out = []
-    for p in thin_parts(cut_area(polygon, 4 * limit), limit / 2, backend):
+    cut = cut_area(polygon, 4 * limit)
+    for p in thin_parts(cut, limit / 2, backend, keep=lambda p: _counts(p, limit)):
         if p.contacts == 0:
-            what = f"hole {p.width:.2f} mm wide is too small to cut"
-        elif p.contacts >= 2 or len(p.pieces) >= 2 or p.reach > REACH * limit:
-            what = f"slit {p.width:.2f} mm wide is too narrow to cut"
+            kind, what = "small_hole", f"hole {p.width:.2f} mm wide is too small to cut"
         else:
-            continue
-        out.append(_thin(p, "hole", limit, severity, what))
+            kind, what = "slit", f"slit {p.width:.2f} mm wide is too narrow to cut"
+        out.append(_thin(p, "hole", limit, severity, what, kind))
     return out
 
 
-def _thin(p: ThinPart, rule: str, limit: float, severity: str, what: str) -> Violation:
+def _counts(p: ThinPart, limit: float) -> bool:
+    """A thin part that matters: isolated, joining paper twice, or longer than a corner's tip."""
+    return p.contacts == 0 or p.contacts >= 2 or len(p.pieces) >= 2 or p.reach > REACH * limit
+
+
+def _thin(p: ThinPart, rule: str, limit: float, severity: str, what: str, kind: str) -> Violation:
     return Violation(
         rule,
         p.width,
@@ -134,6 +136,7 @@ def _thin(p: ThinPart, rule: str, limit: float, severity: str, what: str) -> Vio
         tuple(p.polygon.bounds),
         severity,
         f"{what} (min_{rule} {limit:g} mm)",
+        kind,
         geometry=p.polygon,
     )
 
@@ -164,6 +167,7 @@ def webs(polygon, material, sheet, severity, backend) -> list[Violation]:
                 (min(ax, bx), min(ay, by), max(ax, bx), max(ay, by)),
                 severity,
                 f"two holes {d:.2f} mm apart (min_web {limit:g} mm)",
+                "holes",
                 geometry=pair,
             )
         )
@@ -204,6 +208,7 @@ def _edge_webs(
                 tuple(hole_polys[k].bounds),
                 severity,
                 f"hole {d:.2f} mm from the sheet's edge (min_web {limit:g} mm)",
+                "edge",
                 geometry=hole_polys[k],
             )
         )

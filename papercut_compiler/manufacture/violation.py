@@ -26,6 +26,9 @@ class Violation:
     bbox: tuple[float, float, float, float]
     severity: str
     message: str
+    kind: str = (
+        ""  # what was found: neck, loop, tendril, whole, small_hole, slit, holes, edge, contact
+    )
     node: tuple | None = None
     position: Position | None = None
     geometry: BaseGeometry | None = field(default=None, compare=False, repr=False)
