@@ -119,7 +119,7 @@ def test_edges_are_checked_against_their_symmetry():
         leaf.tiling(node(type="IH14", edges=[[], [[0.3, 0.2]]]), ctx(), clip=DISC)
     with pytest.raises(SceneError, match=r"2 edge shapes \(J, I\)"):
         leaf.tiling(node(type="IH14", edges=[[]]), ctx(), clip=DISC)
-    with pytest.raises(SceneError, match="crosses itself"):
+    with pytest.raises(SceneError, match="crosses itself or its neighbours"):
         leaf.tiling(node(type="IH41", edges=[[[0.5, 3.0]], [[0.5, -3.0]]]), ctx(), clip=DISC)
 
 
@@ -195,3 +195,20 @@ def test_a_waisted_cell_shrinks_into_separate_holes():
     holes = cell_holes([hourglass], frame, 1.5, 1.0, 0.5)
     assert [h.geom_type for h in holes] == ["Polygon", "Polygon"]
     assert len(as_region(lattice(frame, holes)).polygon.interiors) == 2
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from([1, 4, 7, 23, 41, 46, 84]), st.data())
+def test_any_parameters_either_tile_or_are_refused(number, data):
+    n = ih.make_tiling(number, None).num_parameters
+    params = data.draw(st.lists(st.floats(-1.0, 2.0), min_size=n, max_size=n))
+    try:
+        t = ih.make_tiling(number, params)
+        scale = ih.scale_for(t, 8.0)
+        outline = ih.prototile(t, None, scale, 0.05)
+    except ih.TilingProblem:
+        return
+    cells = ih.tiles(t, outline, ih.placement(scale, 0.0, (20.0, 20.0)), (0, 0, 40, 40))
+    union = shapely.union_all(cells, grid_size=1e-6)
+    assert shapely.box(0, 0, 40, 40).difference(union).area < 1e-3
+    assert sum(c.area for c in cells) == pytest.approx(union.area, abs=1e-2)

@@ -57,9 +57,19 @@ def edge_shapes(tiling: IsohedralTiling) -> list[str]:
 
 def scale_for(tiling: IsohedralTiling, cell: float) -> float:
     """The factor that gives one tile the area `cell`^2 (a period holds num_aspects tiles)."""
-    t1, t2 = tiling.t1, tiling.t2
-    area = abs(t1.x * t2.y - t1.y * t2.x) / tiling.num_aspects
+    area = period_area(tiling)
+    if area < 1e-9:
+        raise TilingProblem(
+            f"these parameters collapse the {type_name(tiling.tiling_type)} tiling to no area",
+            "params",
+        )
     return cell / math.sqrt(area)
+
+
+def period_area(tiling: IsohedralTiling) -> float:
+    """The area of one tile in tiling coordinates: a period's area over its tiles."""
+    t1, t2 = tiling.t1, tiling.t2
+    return abs(t1.x * t2.y - t1.y * t2.x) / tiling.num_aspects
 
 
 def prototile(
@@ -98,10 +108,12 @@ def prototile(
         a, b, c, d, e, f = part.T
         outline.extend((a * x + b * y + c, d * x + e * y + f) for x, y in seq)
     ring = np.asarray(outline)
-    if not shapely.Polygon(ring).is_valid or shapely.Polygon(ring).area <= 0:
+    tile = shapely.Polygon(ring)
+    # A tile whose area is not the period's share overlaps its neighbours (or leaves gaps).
+    if not tile.is_valid or abs(tile.area - period_area(tiling)) > 1e-6 * period_area(tiling):
         raise TilingProblem(
             f"with these parameters and edges the {type_name(tiling.tiling_type)} tile crosses "
-            "itself; use smaller parameter changes or flatter edges",
+            "itself or its neighbours; use smaller parameter changes or flatter edges",
             "params" if not any(edges) else "edges",
         )
     return ring
