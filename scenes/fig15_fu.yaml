@@ -11,22 +11,25 @@ sheet: {width: 200mm, height: 200mm, margin: 6mm}
 material: {min_bridge: 0.8mm, min_hole: 0.8mm}
 nodes:
   disc: {kind: circle, radius: 88}
-  window: {kind: rectangle, size: [88, 88], as: holes}
+  window: {kind: rectangle, size: [84.85, 84.85], as: holes}  # its edges run through lattice crossings
   petals:
     kind: motifs
     motif: petal
+    min_width: 0.8mm
     size: 10mm
     count: 32
     stroke: "M 172 100 A 72 72 0 1 1 28 100 A 72 72 0 1 1 172 100 Z"
   rim:
     kind: motifs
     motif: sawtooth
+    min_width: 0.8mm
     size: 5mm
     spacing: 4.2mm
     stroke: "M 182.5 100 A 82.5 82.5 0 1 1 17.5 100 A 82.5 82.5 0 1 1 182.5 100 Z"
   clouds:
     kind: motifs
     motif: cloud
+    min_width: 0.8mm
     size: 10mm
     count: 1
     stroke: >-
@@ -52,28 +55,29 @@ nodes:
       M 137.9 147.0 L 147.0 137.9 M 137.9 53.0 L 147.0 62.1
   window_lattice: {kind: union, a: carved, b: lattice}
   # 福: the radical 礻 (dot, horizontal-and-falling stroke, vertical, dot) and 畐 (a horizontal,
-  # the small box 口, the field 田). The dots taper (brush); the other strokes are bands.
+  # the small box 口, the field 田). The strokes are drawn on the lattice's own grid (one unit
+  # is half a cell, 7.07 mm, from the centre): horizontals and verticals run through rows of
+  # crossings and the falling strokes lie on bars, so no sliver of a hole is left between a
+  # bar and a stroke. The dots taper (brush); the other strokes are bands.
   fu_brush:
     kind: motifs
     as: paper
     motif: brush
     fit: stretch
-    size: 7.5mm
-    scale: 0.8
-    at: [60, 60]
-    stroke: >-
-      M 17 95 L 27 83  M 27 50 L 38 40
+    size: 8mm
+    scale: 7.0711
+    at: [100, 100]
+    stroke: "M -3.7 5.7 L -2.3 4.3  M -2.2 0.2 L -0.8 -1.2"
   fu_bands:
     kind: motifs
     as: paper
     motif: band
     fit: stretch
-    size: 6.5mm
-    scale: 0.8
-    at: [60, 60]
+    size: 6mm
+    scale: 7.0711
+    at: [100, 100]
     stroke: >-
-      M 6 74 L 35 74 L 9 44  M 22 60 L 22 2  M 49 91 L 95 91
-      M 55 81 L 89 81 L 89 63 L 55 63 Z
-      M 50 52 L 94 52 L 94 6 L 50 6 Z  M 72 52 L 72 6  M 50 29 L 94 29
+      M -5 3 L -1 3 L -5 -1  M -3 1 L -3 -5.4  M 0.5 5 L 5.5 5
+      M 1.2 3 L 4.8 3 L 4.8 1 L 1.2 1 Z  M 1 -1 L 5 -1 L 5 -5 L 1 -5 Z  M 3 -1 L 3 -5  M 1 -3 L 5 -3
   fu: {kind: group, of: [fu_brush, fu_bands]}
 design: {kind: union, a: window_lattice, b: fu}

@@ -12,8 +12,8 @@ sheet: {width: 270mm, height: 180mm, margin: 8mm}
 material: {min_bridge: 0.8mm, min_hole: 0.8mm}
 nodes:
   frame: {kind: frame, border: 7, corner_radius: 6}
-  w_band: {kind: motifs, as: paper, motif: band, fit: stretch, size: 20mm, points: &w [[22, 170], [30, 120], [42, 58], [56, 44], [70, 74], [80, 118], [90, 74], [104, 44], [118, 58], [130, 120], [138, 170]]}
-  w_water: {kind: motifs, motif: water, size: 11.5mm, count: 26, points: *w}
+  w_band: {kind: motifs, as: paper, motif: band, fit: stretch, size: 20mm, points: &w [[27, 170], [30, 120], [42, 58], [56, 44], [70, 74], [80, 118], [90, 74], [104, 44], [118, 58], [130, 120], [133, 170]]}
+  w_water: {kind: motifs, motif: water, min_width: 0.8mm, size: 11mm, count: 24, points: *w}
   w_letter: {kind: intersect, a: w_band, b: w_water}
   f_band:
     kind: motifs
@@ -22,8 +22,8 @@ nodes:
     fit: stretch
     size: 20mm
     stroke: "M 180 22 L 180 170 M 171 140 L 252 140 M 171 94 L 236 94"
-  f_stem: {kind: motifs, motif: fire, size: 14mm, spacing: 15mm, angle: -90, stroke: "M 180 46 L 180 168"}
-  f_bars: {kind: motifs, motif: fire, size: 13.5mm, spacing: 11mm, stroke: "M 194 140 L 250 140 M 194 94 L 234 94"}
+  f_stem: {kind: motifs, motif: fire, min_width: 0.8mm, size: 14mm, spacing: 15mm, angle: -90, stroke: "M 180 46 L 180 168"}
+  f_bars: {kind: motifs, motif: fire, min_width: 0.8mm, size: 13.5mm, spacing: 11mm, stroke: "M 194 140 L 250 140 M 194 94 L 234 94"}
   f_fire: {kind: group, of: [f_stem, f_bars]}
   f_joined: {kind: union, a: f_band, b: frame}
   f_letter: {kind: intersect, a: f_joined, b: f_fire}

@@ -254,3 +254,20 @@ def test_a_500_motif_stroke_is_one_pattern_of_500_holes():
     assert wave.length > s.length
     g = motifs_along([wave], builtin_motif("crescent"), Placement(size=6.0, count=500), 0, 0.05)
     assert len(polygons_of(g)) == 500
+
+
+def test_min_width_rounds_sharp_tips_so_every_part_is_that_wide():
+    (line,) = strokes_from_path("M 0 0 L 60 0", TOL)
+    sharp = motifs_along(
+        [line], builtin_motif("sawtooth"), Placement(size=10.0, spacing=6.0), 0, TOL
+    )
+    blunt = motifs_along(
+        [line], builtin_motif("sawtooth"), Placement(size=10.0, spacing=6.0, min_width=1.0), 0, TOL
+    )
+    assert len(polygons_of(blunt)) == len(polygons_of(sharp))
+    # opening by a disc 1 mm wide leaves the blunted teeth as they are, not the sharp ones
+    r = 0.5 - TOL
+    opened = blunt.buffer(-r, quad_segs=32).buffer(r, quad_segs=32)
+    assert blunt.symmetric_difference(opened).area < 1e-3 * blunt.area
+    opened_sharp = sharp.buffer(-r, quad_segs=32).buffer(r, quad_segs=32)
+    assert sharp.symmetric_difference(opened_sharp).area > 0.01 * sharp.area

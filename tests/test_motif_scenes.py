@@ -29,3 +29,15 @@ def test_example_scene_compiles_to_one_piece_reproducibly(name):
     second = compile_scene(path, formats=["svg"])
     assert first.region.pieces == 1 and len(first.region.polygon.interiors) > 20
     assert first.files == second.files
+
+
+@pytest.mark.parametrize("name", ["fig8_motifs", "fig9_letters", "fig15_fu"])
+def test_example_scene_can_be_cut(name):
+    from papercut_compiler.context import Sheet
+    from papercut_compiler.manufacture.rules import check_manufacturable
+    from papercut_compiler.pipeline import compile_scene
+
+    build = compile_scene(SCENES / f"{name}.yaml", formats=["svg"])
+    s = build.loaded.scene
+    sheet = Sheet(s.sheet.width, s.sheet.height, s.sheet.margin)
+    assert check_manufacturable(build.region, s.material, sheet) == []

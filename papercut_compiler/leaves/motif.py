@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Literal
 from pydantic import Field, model_validator
 
 from ..registry import node_kind
-from ..schema.base import Angle, Length, Point, PositiveLength, ShapeRole
+from ..schema.base import Angle, Length, NonNegativeLength, Point, PositiveLength, ShapeRole
 
 if TYPE_CHECKING:
     from ..context import EvalContext
@@ -79,6 +79,11 @@ class Motifs(ShapeRole):
         0.0, ge=0, le=1, description="Random shift, as a fraction of the spacing."
     )
     deform: bool = Field(True, description="Bend motifs along the stroke (else only turn them).")
+    min_width: NonNegativeLength = Field(
+        0.0,
+        description="Round off tips and slits of each motif narrower than this (set it to the "
+        "material's min_hole for holes, min_strip for paper) so that the blade can cut them.",
+    )
     seed: int = Field(0, description="Seed of the jitter.")
 
     @model_validator(mode="after")
@@ -160,6 +165,7 @@ def motifs(node: Motifs, ctx: EvalContext):
         angle_jitter=node.angle_jitter,
         spacing_jitter=node.spacing_jitter,
         deform=node.deform,
+        min_width=node.min_width,
     )
     geom = motifs_along(strokes, _motif(node, ctx), placement, node.seed, ctx.tolerance)
     ctx.check_vertices(len(shapely.get_coordinates(geom)))

@@ -39,6 +39,7 @@ class Placement:
     angle_jitter: float = 0.0
     spacing_jitter: float = 0.0
     deform: bool = True
+    min_width: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -169,8 +170,22 @@ def motifs_along(
     drawing = motif.simplify(tolerance / 2 / largest)
     fine = {id(s): s.refined(max(p.size / 8, tolerance)) if p.deform else s for s in strokes}
     parts = [bend(fine[id(s)], drawing, q, p, tolerance) for s, q in placed]
+    if p.min_width > 0:
+        parts = [blunt(g, p.min_width, tolerance) for g in parts]
     polys = [q for g in parts for q in shapely.get_parts(g) if q.geom_type == "Polygon"]
     return merge_overlapping(polys)
+
+
+def blunt(geom: BaseGeometry, width: float, tolerance: float) -> BaseGeometry:
+    """`geom` opened by a disc `width` wide: tips and slits narrower than a blade cuts are rounded.
+
+    A sharp horn or tooth is what the motifs draw, but no blade cuts a hole (or leaves a strip)
+    narrower than the material allows; opening keeps everything at least `width` across.
+    """
+    # A little more than half the width: the polygonal arcs of the buffer sit inside the circle.
+    r = width / 2 * 1.02 + tolerance / 4
+    quad = max(2, math.ceil((math.pi / 2) / math.acos(max(-1.0, 1 - tolerance / r))))
+    return geom.buffer(-r, quad_segs=quad).buffer(r, quad_segs=quad)
 
 
 def merge_overlapping(polys: list[Polygon]) -> BaseGeometry:
