@@ -271,3 +271,19 @@ def test_min_width_rounds_sharp_tips_so_every_part_is_that_wide():
     assert blunt.symmetric_difference(opened).area < 1e-3 * blunt.area
     opened_sharp = sharp.buffer(-r, quad_segs=32).buffer(r, quad_segs=32)
     assert sharp.symmetric_difference(opened_sharp).area > 0.01 * sharp.area
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.sampled_from(sorted(BUILTIN)),
+    st.floats(2, 20),
+    st.floats(-45, 45),
+    st.floats(-5, 5),
+)
+def test_bending_along_a_straight_stroke_is_rigid_placement(name, size, angle, offset):
+    (line,) = strokes_from_path("M 10 20 L 110 70", TOL)
+    m = builtin_motif(name)
+    p = Placement(size=size, count=3, angle=angle, offset=offset)
+    bent = motifs_along([line], m, p, 0, TOL)
+    rigid = motifs_along([line], m, Placement(**{**p.__dict__, "deform": False}), 0, TOL)
+    assert bent.symmetric_difference(rigid).area <= 1e-3 * rigid.area + 1e-6

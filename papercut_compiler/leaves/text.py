@@ -2,7 +2,8 @@
 
 A word, or a letter such as "i", is several pieces of paper: as paper the leaf gives Pieces
 (or a Region when the text is one piece, like "O"), and an operator (`over`, `union`, ...)
-joins them to a shape that holds them. The counters of letters (O, A, B) are holes.
+joins them to a shape that holds them. The counters of letters (O, A, B) are holes. Glyph
+outlines are flattened to the scene's tolerance; kerning pairs come from the font's `kern` table.
 """
 
 from __future__ import annotations
@@ -22,7 +23,9 @@ BUNDLED_NAMES = ("Vera", "Vera-Bold", "Vera-Italic", "Vera-BoldItalic")
 
 
 class Text(ShapeRole):
-    """Text set in a TrueType or OpenType font."""
+    """Text set in a TrueType or OpenType font. As paper a word (or an "i") is several pieces:
+    join them to a shape with an operator (over, union, ...). As holes, the counters of O, A, B
+    would be islands that fall out, so the design check refuses them: cut letters as paper."""
 
     kind: Literal["text"]
     text: str = Field(min_length=1, description="The text; a newline starts another line.")
