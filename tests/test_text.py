@@ -159,3 +159,26 @@ def test_leaf_rejects_a_file_that_is_not_a_font(tmp_path):
     (tmp_path / "bad.ttf").write_bytes(b"not a font at all")
     with pytest.raises(SceneError, match="cannot read the font"):
         evaluate(tmp_path, text="A", font="bad.ttf")
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.floats(0.5, 50))
+def test_cubic_outlines_are_flattened_within_tolerance(tolerance):
+    """CFF (OpenType) glyphs are cubic: the pen must flatten them too."""
+    import numpy as np
+
+    from papercut_compiler.patterns.text import FlattenPen
+
+    pen = FlattenPen(None, tolerance)
+    p0, p1, p2, p3 = (0, 0), (0, 800), (1000, 800), (1000, 0)
+    pen.moveTo(p0)
+    pen.curveTo(p1, p2, p3)
+    pen.closePath()
+    (ring,) = pen.contours
+    t = np.linspace(0, 1, 2001)[:, None]
+    a, b, c, d = (np.array(p, float) for p in (p0, p1, p2, p3))
+    exact = (1 - t) ** 3 * a + 3 * (1 - t) ** 2 * t * b + 3 * (1 - t) * t**2 * c + t**3 * d
+    line = shapely.LineString(ring)
+    assert max(line.distance(shapely.Point(q)) for q in exact[::20]) <= tolerance
+    # and not needlessly fine: within 4x of the fewest uniform steps that could do
+    assert len(ring) <= 4 * np.sqrt(3 * 1600 / (4 * tolerance)) + 4
