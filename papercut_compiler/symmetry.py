@@ -72,6 +72,9 @@ class Annuli(NodeModel):
     axis: Angle = Field(90.0, description="Direction of a mirror line of every band, degrees.")
     fold: bool = Field(False, description="Use only each fill's part in one wedge.")
     rim: NonNegativeLength = Field(1.0, description="Width of the paper ring between bands.")
+    min_hole: NonNegativeLength | None = Field(
+        None, description="Holes narrower than this are left as paper (default: the rim width)."
+    )
 
     @model_validator(mode="after")
     def _bands_agree(self) -> Annuli:
@@ -97,12 +100,14 @@ def annuli(node: Annuli, ctx: EvalContext, fills: list[Value]) -> Value:
 
     import shapely
 
+    from .patterns.lattice import wide_enough
     from .patterns.symmetry import annulus, rosette
-    from .regions import GRID, NotOnePiece, Pattern, as_region
+    from .regions import GRID, NotOnePiece, Pattern, as_region, polygons_of
 
     center = _center(node.center, ctx)
     kinds = node.symmetry if isinstance(node.symmetry, list) else [node.symmetry] * len(fills)
     r, rim = node.radii, node.rim
+    min_hole = rim if node.min_hole is None else node.min_hole
     # Circles whose vertices every band's group maps onto themselves (see patterns.symmetry).
     multiple = math.lcm(*node.orders) * 2
     disc = annulus(center, 0.0, r[-1], ctx.tolerance, multiple, node.axis)
@@ -119,9 +124,10 @@ def annuli(node: Annuli, ctx: EvalContext, fills: list[Value]) -> Value:
             fill.geometry, center, node.orders[i], kinds[i] == "dihedral", node.axis, node.fold
         )
         if isinstance(fill, Pattern):
-            holes.append(shapely.intersection(rep, band, grid_size=GRID))
+            cut = shapely.intersection(rep, band, grid_size=GRID)
         else:
-            holes.append(shapely.difference(band, rep, grid_size=GRID))
+            cut = shapely.difference(band, rep, grid_size=GRID)
+        holes.extend(wide_enough(polygons_of(cut), min_hole))
     paper = shapely.difference(disc, shapely.union_all(holes, grid_size=GRID), grid_size=GRID)
     try:
         return as_region(paper)

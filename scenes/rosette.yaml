@@ -12,7 +12,7 @@ sheet: {width: 200mm, height: 200mm, margin: 5mm}
 material: {min_bridge: 0.8mm, min_hole: 0.8mm}
 outputs: [pdf, hpgl, svg]
 nodes:
-  petal: {kind: ellipse, center: [100, 112.5], radii: [3.4, 8], as: holes}
+  petal: {kind: ellipse, center: [100, 113.5], radii: [3.2, 7.5], as: holes}
   eye: {kind: circle, center: [100, 100], radius: 3, as: holes}
   flower: {kind: group, of: [petal, eye]}
 
@@ -34,6 +34,6 @@ nodes:
     fold: true
     rim: 1.6mm
 
-  lobe: {kind: circle, center: [100, 185], radius: 4.5}
+  lobe: {kind: circle, center: [100, 187.5], radius: 4.5}
   scallops: {kind: rosette, of: lobe, order: 40, symmetry: cyclic, center: [100, 100]}
 design: {kind: union, a: bands, b: scallops}

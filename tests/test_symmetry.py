@@ -180,3 +180,16 @@ def test_folding_a_centred_disc_gives_the_disc_back_whole(order, kind, axis, rad
     assert len(parts) == 1 and len(parts[0].interiors) == 0
     # a polygon re-cut along other lines: equal to within its chord tolerance along the outline
     assert parts[0].area == pytest.approx(disc.geometry.area, abs=2 * 3.1416 * radius * 0.02)
+
+
+def test_annuli_leave_slivers_as_paper():
+    # A wide hole that the band's rim trims to a sliver 0.3 mm wide at r 10.3..10.6 mm
+    sliver = as_pattern(
+        shapely.box(58, 50 + 10.3, 62, 50 + 10.6).union(shapely.box(58, 63, 62, 66))
+    )
+    fields = {"radii": [0, 10, 20], "fills": ["a", "b"], "orders": [1, 6], "rim": 1.0}
+    eye = as_pattern(shapely.Point(C).buffer(3))
+    kept = sym.annuli(annuli(**fields), ctx(), fills=[eye, sliver]).geometry
+    assert len(kept.interiors) == 1 + 6  # the eye and six wide holes; the slivers stay paper
+    loose = sym.annuli(annuli(**fields, min_hole=0.1), ctx(), fills=[eye, sliver]).geometry
+    assert len(loose.interiors) == 1 + 12

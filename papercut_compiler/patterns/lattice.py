@@ -46,6 +46,11 @@ def cell_holes(
     holes = list(shrunk[inside])
     for g in edge:
         holes.extend(polygons_of(g))
+    return wide_enough(holes, min_hole)
+
+
+def wide_enough(holes: Sequence[Polygon], min_hole: float) -> list[Polygon]:
+    """The holes at least `min_hole` wide somewhere (the rest would be slivers a blade tears)."""
     holes = np.asarray(holes, dtype=object)
     if min_hole > 0 and len(holes):
         wide = ~shapely.is_empty(shapely.buffer(holes, -min_hole / 2.0, quad_segs=2))
