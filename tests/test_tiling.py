@@ -212,3 +212,12 @@ def test_any_parameters_either_tile_or_are_refused(number, data):
     union = shapely.union_all(cells, grid_size=1e-6)
     assert shapely.box(0, 0, 40, 40).difference(union).area < 1e-3
     assert sum(c.area for c in cells) == pytest.approx(union.area, abs=1e-2)
+
+
+def test_type_names_are_normalised_or_refused_helpfully():
+    assert node(type="ih41").type == "IH41"
+    assert node(type=7).type == "IH07"
+    with pytest.raises(ValueError, match="nearest are IH18 and IH20"):
+        node(type="IH19")
+    with pytest.raises(ValueError, match="not an isohedral type"):
+        node(type="hexagons")

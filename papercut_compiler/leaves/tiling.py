@@ -3,9 +3,9 @@ edges (paper) or as its tiles shrunk to holes (`as: holes`), clipped to another 
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import BeforeValidator, Field, WithJsonSchema, model_validator
 
 from ..patterns.presets import PRESETS
 from ..registry import node_kind
@@ -30,11 +30,38 @@ IH_TYPES = (
 PRESET_NAMES = tuple(sorted(PRESETS))
 
 
+def _ih_type(value: object) -> str:
+    """`IH41`, `ih41` or 41 -> `IH41`; anything else is refused with the nearest types named."""
+    text = f"IH{value:02d}" if isinstance(value, int) and not isinstance(value, bool) else value
+    if not isinstance(text, str):
+        raise ValueError("expected an isohedral type such as IH41")
+    name = text.strip().upper()
+    if name in IH_TYPES:
+        return name
+    digits = name[2:] if name.startswith("IH") else name
+    if digits.isdigit():
+        n = int(digits)
+        near = sorted(IH_TYPES, key=lambda t: (abs(int(t[2:]) - n), t))[:2]
+        skipped = ", ".join(str(k) for k in range(1, 94) if f"IH{k:02d}" not in IH_TYPES)
+        raise ValueError(
+            f"'{text}' is not one of the 81 isohedral types with free parameters (IH01 to IH93 "
+            f"but {skipped}); the nearest are {near[0]} and {near[1]}"
+        )
+    raise ValueError(f"'{text}' is not an isohedral type; write IH01 to IH93, e.g. IH41")
+
+
+IHType = Annotated[
+    str,
+    BeforeValidator(_ih_type),
+    WithJsonSchema({"enum": list(IH_TYPES), "description": "Isohedral type, IH01 to IH93."}),
+]
+
+
 class Tiling(NodeModel):
     """An isohedral tiling: `type` (or a `preset`), scaled so one tile has area `cell`^2."""
 
     kind: Literal["tiling"]
-    type: Literal[IH_TYPES] | None = Field(None, description="Isohedral type, IH01 to IH93.")
+    type: IHType | None = Field(None, description="Isohedral type, IH01 to IH93.")
     preset: Literal[PRESET_NAMES] | None = Field(
         None, description="A lattice from Chinese lattice-work; fields given here override it."
     )
