@@ -207,7 +207,15 @@ def _across(part: Polygon, sides: Segments, r: float) -> tuple[float | None, tup
             if best is None or dist < best[0]:
                 best = (dist, i, j)
     dist, i, j = best
-    (ax, ay), (bx, by) = shapely.shortest_line(flanks[i], flanks[j]).coords
+    # Where the flanks run parallel the narrowest place is a stretch: take its middle.
+    close = shapely.intersection(flanks[i], shapely.buffer(flanks[j], dist + 0.01 * r))
+    close = max(shapely.get_parts(close), key=lambda g: g.length, default=None)
+    if close is None or close.length == 0:
+        (ax, ay), (bx, by) = shapely.shortest_line(flanks[i], flanks[j]).coords
+    else:
+        a = close.interpolate(0.5, normalized=True)
+        ax, ay = a.x, a.y
+        (bx, by) = shapely.shortest_line(a, flanks[j]).coords[1]
     return float(dist), ((ax + bx) / 2, (ay + by) / 2)
 
 

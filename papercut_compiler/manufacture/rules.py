@@ -122,6 +122,11 @@ def holes(polygon, material, sheet, severity, backend) -> list[Violation]:
     return out
 
 
+def _around(bounds, at) -> tuple[float, float, float, float]:
+    x0, y0, x1, y1 = bounds
+    return (min(x0, at[0]), min(y0, at[1]), max(x1, at[0]), max(y1, at[1]))
+
+
 def _counts(p: ThinPart, limit: float) -> bool:
     """A thin part that matters: isolated, joining paper twice, or longer than a corner's tip."""
     return p.contacts == 0 or p.contacts >= 2 or len(p.pieces) >= 2 or p.reach > REACH * limit
@@ -133,7 +138,7 @@ def _thin(p: ThinPart, rule: str, limit: float, severity: str, what: str, kind: 
         p.width,
         limit,
         p.location,
-        tuple(p.polygon.bounds),
+        _around(p.polygon.bounds, p.location),
         severity,
         f"{what} (min_{rule} {limit:g} mm)",
         kind,
@@ -205,7 +210,7 @@ def _edge_webs(
                 max(d, 0.0),
                 limit,
                 (float(at[0]), float(at[1])),
-                tuple(hole_polys[k].bounds),
+                _around(hole_polys[k].bounds, at),
                 severity,
                 f"hole {d:.2f} mm from the sheet's edge (min_web {limit:g} mm)",
                 "edge",
@@ -232,7 +237,8 @@ def _distinct(found: list[Violation]) -> list[Violation]:
     """Drop a paper violation at a place an earlier rule already reported; sort the rest."""
     kept: list[Violation] = []
     for v in found:
-        if v.rule in _PAPER and any(_same_place(v, k) for k in kept if k.rule in _PAPER):
+        family = _PAPER if v.rule in _PAPER else ("point_contact",)
+        if any(_same_place(v, k) for k in kept if k.rule in family):
             continue
         kept.append(v)
     order = {r: i for i, r in enumerate(RULES)}

@@ -1,0 +1,233 @@
+"""Manufacturability rules: hand-made designs with one known violation each, found at the right
+place with the right width; designs without one pass; severities and limits are settings."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import shapely
+from shapely.geometry import Point, Polygon, box
+
+from papercut_compiler.context import Sheet
+from papercut_compiler.manufacture.rules import check_manufacturable
+from papercut_compiler.manufacture.settings import Material
+from papercut_compiler.manufacture.violation import has_errors
+from papercut_compiler.regions import as_region
+
+SHEET = Sheet(100, 100, 0)
+MATERIAL = Material()  # bridge 0.5, hole 0.6, strip 0.4, web 0.5
+
+
+def violations(geom, material=MATERIAL, sheet=SHEET):
+    return check_manufacturable(as_region(geom), material, sheet)
+
+
+def neck(width: float, length: float = 4.0):
+    """Two 10 mm squares joined by a straight neck, centred at (25, 15) + length/2."""
+    return shapely.union_all(
+        [
+            box(10, 10, 20, 20),
+            box(20, 15 - width / 2, 20 + length, 15 + width / 2),
+            box(20 + length, 10, 30 + length, 20),
+        ]
+    )
+
+
+# (name, design, rule, kind, width, where: box that must hold the location)
+CASES = [
+    ("thin neck", neck(0.2), "bridge", "neck", 0.2, (20, 14.8, 24, 15.2)),
+    (
+        "neck between notches",
+        shapely.union_all(
+            [
+                box(10, 10, 14, 20),
+                Polygon([(14, 10), (18, 14.9), (22, 10), (22, 20), (18, 15.1), (14, 20)]),
+            ]
+        ),
+        "bridge",
+        "neck",
+        0.2,
+        (17.9, 14.9, 18.1, 15.1),
+    ),
+    (
+        "corner contact",
+        Polygon(
+            [(10, 10), (30, 10), (30, 30), (10, 30)],
+            [[(12, 12), (20, 12), (20, 20), (12, 20)], [(20, 20), (28, 20), (28, 28), (20, 28)]],
+        ),
+        "point_contact",
+        "contact",
+        0.0,
+        (19.99, 19.99, 20.01, 20.01),
+    ),
+    (
+        "hole touching the outline",
+        Polygon([(10, 10), (30, 10), (30, 30), (10, 30)], [[(10, 20), (15, 17), (15, 23)]]),
+        "point_contact",
+        "contact",
+        0.0,
+        (9.99, 19.99, 10.01, 20.01),
+    ),
+    (
+        "tiny hole",
+        box(10, 10, 30, 30).difference(Point(20, 22).buffer(0.2)),
+        "hole",
+        "small_hole",
+        0.4,
+        (19.9, 21.9, 20.1, 22.1),
+    ),
+    (
+        "thin slot",
+        box(10, 10, 30, 30).difference(box(15, 20, 25, 20.3)),
+        "hole",
+        "small_hole",
+        0.3,
+        (15, 20, 25, 20.3),
+    ),
+    (
+        "slit of a larger hole",
+        box(10, 10, 30, 30).difference(box(15, 15, 20, 20).union(box(20, 17.4, 25, 17.6))),
+        "hole",
+        "slit",
+        0.2,
+        (20, 17.4, 25, 17.6),
+    ),
+    (
+        "hole near the sheet edge",
+        box(0, 0, 100, 100).difference(box(0.3, 40, 5, 60)),
+        "web",
+        "edge",
+        0.3,
+        (0, 40, 0.3, 60),
+    ),
+    (
+        "holes too close",
+        box(10, 10, 90, 90)
+        .difference(Point(30, 50).buffer(3))
+        .difference(Point(36.3, 50).buffer(3)),
+        "web",
+        "holes",
+        0.3,
+        (33, 49.9, 33.3, 50.1),
+    ),
+    (
+        "tendril",
+        box(10, 10, 30, 30).union(box(30, 15, 36, 15.2)),
+        "strip",
+        "tendril",
+        0.2,
+        (30, 15, 36, 15.2),
+    ),
+    (
+        "thin spot in a loop",
+        box(10, 10, 40, 40).difference(box(10.25, 15, 35, 35)),
+        "strip",
+        "loop",
+        0.25,
+        (10, 15, 10.25, 35),
+    ),
+]
+
+
+@pytest.mark.parametrize("name, design, rule, kind, width, where", CASES, ids=[c[0] for c in CASES])
+def test_one_known_violation_found_in_place(name, design, rule, kind, width, where):
+    found = violations(design)
+    assert [(v.rule, v.kind) for v in found] == [(rule, kind)], [v.text() for v in found]
+    v = found[0]
+    assert v.width == pytest.approx(width, abs=0.01)
+    x0, y0, x1, y1 = where
+    assert x0 - 0.01 <= v.location[0] <= x1 + 0.01 and y0 - 0.01 <= v.location[1] <= y1 + 0.01
+    assert v.severity == "error" and v.limit == MATERIAL.limit_of(rule)
+    bx0, by0, bx1, by1 = v.bbox
+    assert bx0 <= v.location[0] + 1e-6 and v.location[0] <= bx1 + 1e-6
+
+
+@pytest.mark.parametrize("width", [0.1, 0.3, 0.45])
+def test_neck_width_is_measured(width):
+    (v,) = violations(neck(width))
+    assert v.rule == "bridge" and v.width == pytest.approx(width, abs=0.005)
+
+
+def test_wide_neck_and_plain_shapes_pass():
+    assert violations(neck(0.55)) == []
+    assert violations(box(10, 10, 30, 30).difference(Point(20, 20).buffer(2))) == []
+    assert violations(Point(50, 50).buffer(20)) == []
+
+
+def test_sharp_corners_are_not_strips_but_needles_are():
+    star = Polygon(
+        [
+            (
+                50 + (20 if k % 2 == 0 else 8) * math.cos(math.pi / 2 + k * math.pi / 5),
+                50 + (20 if k % 2 == 0 else 8) * math.sin(math.pi / 2 + k * math.pi / 5),
+            )
+            for k in range(10)
+        ]
+    )
+    assert violations(star) == []
+    needle = box(10, 10, 30, 30).union(Polygon([(30, 19), (45, 20), (30, 21)]))
+    assert [v.rule for v in violations(needle)] == ["strip"]
+
+
+def test_thin_webs_in_a_perforation_are_bridges():
+    holes = [box(10.2 + 2 * k, 49, 12 + 2 * k, 51) for k in range(10)]
+    design = box(10, 40, 30.2, 60).difference(shapely.union_all(holes))
+    found = violations(design)
+    assert {v.rule for v in found} == {"bridge"}
+    assert len(found) == 11
+    assert all(v.width == pytest.approx(0.2, abs=0.01) for v in found)
+
+
+def test_severity_downgrades_and_turns_off():
+    design = (
+        box(10, 10, 90, 90)
+        .difference(Point(30, 50).buffer(3))
+        .difference(Point(36.3, 50).buffer(3))
+    )
+    (v,) = violations(design, Material(severity={"web": "warning"}))
+    assert v.severity == "warning" and not has_errors([v])
+    # with webs off, the same thin paper is a strip... unless that is off too
+    assert [v.rule for v in violations(design, Material(severity={"web": "off"}))] == ["strip"]
+    assert violations(design, Material(severity={"web": "off", "strip": "off"})) == []
+    assert violations(design, Material(min_web=0.2, min_strip=0.2)) == []
+
+
+def test_point_contacts_cannot_be_downgraded():
+    with pytest.raises(ValueError):
+        Material(severity={"point_contact": "warning"})
+    assert Material().severity_of("point_contact") == "error"
+
+
+def test_material_accepts_units_and_rejects_unknown_keys():
+    m = Material.model_validate({"min_bridge": "1mm", "min_web": "0.05in", "repair": True})
+    assert m.min_bridge == 1.0 and m.min_web == pytest.approx(1.27) and m.repair
+    with pytest.raises(ValueError):
+        Material.model_validate({"min_brige": 1})
+
+
+def test_each_rule_reports_once_per_place():
+    found = violations(neck(0.1))  # also thinner than min_strip: reported once, as a bridge
+    assert [v.rule for v in found] == ["bridge"]
+
+
+def test_manifold_backend_agrees():
+    design = (
+        box(10, 10, 30, 30)
+        .difference(Point(15, 20).buffer(4.9))
+        .difference(Point(25, 20).buffer(4.9))
+    )
+    a = check_manufacturable(as_region(design), MATERIAL, SHEET, backend="shapely")
+    b = check_manufacturable(as_region(design), MATERIAL, SHEET, backend="manifold")
+    assert [(v.rule, round(v.width, 2)) for v in a] == [(v.rule, round(v.width, 2)) for v in b]
+    assert len(a) == 3
+
+
+def test_results_are_deterministic():
+    design = (
+        box(10, 10, 30, 30)
+        .difference(Point(15, 20).buffer(4.9))
+        .difference(Point(25, 20).buffer(4.9))
+    )
+    runs = [[v.to_json() for v in violations(design)] for _ in range(2)]
+    assert runs[0] == runs[1]
