@@ -85,9 +85,15 @@ def _contact(at, material, severity, what, *rings) -> Violation:
 def bridges(polygon, material, sheet, severity, backend) -> list[Violation]:
     """Necks narrower than min_bridge that hold two parts of the paper together."""
     limit = material.min_bridge
-    parts = thin_parts(polygon, limit / 2, backend, keep=lambda p: len(p.pieces) >= 2)
-    what = "bridge {:.2f} mm wide holds two parts together"
-    return [_thin(p, "bridge", limit, severity, what.format(p.width), "neck") for p in parts]
+    out = []
+    for p in thin_parts(polygon, limit / 2, backend, keep=lambda p: len(p.pieces) != 1):
+        if p.contacts > 0:
+            what = f"bridge {p.width:.2f} mm wide holds two parts together"
+            out.append(_thin(p, "bridge", limit, severity, what, "neck"))
+        elif p.width < limit:
+            what = f"the whole design is narrower than a bridge (widest {p.width:.2f} mm)"
+            out.append(_thin(p, "bridge", limit, severity, what, "whole"))
+    return out
 
 
 def strips(polygon, material, sheet, severity, backend) -> list[Violation]:
