@@ -6,16 +6,22 @@ tenths of a millimetre (ALGEBRA.md, Physical validity); a laser holds finer, a s
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
 
 from ..schema.base import NonNegativeLength
 
 Rule = Literal["bridge", "strip", "hole", "web"]
 """The rules whose severity a scene may set; point contacts are always errors."""
 
-Severity = Literal["error", "warning", "off"]
+
+def _yaml_word(value: object) -> object:
+    # YAML 1.1 (PyYAML) reads a bare `off` as false; the user meant the word.
+    return "off" if value is False else value
+
+
+Severity = Annotated[Literal["error", "warning", "off"], BeforeValidator(_yaml_word)]
 
 RULES: tuple[str, ...] = ("point_contact", "bridge", "web", "strip", "hole")
 """Every rule, in the order they are checked and reported."""

@@ -47,6 +47,7 @@ class Violation:
         """For report.json: plain numbers rounded to a micrometre, so the report is stable."""
         return {
             "rule": self.rule,
+            "kind": self.kind,
             "severity": self.severity,
             "width_mm": round(self.width, 4),
             "limit_mm": round(self.limit, 4),
