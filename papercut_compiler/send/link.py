@@ -20,6 +20,10 @@ class PortError(SendError):
     exit_code = 4
 
 
+class LineLost(PortError):
+    """The port failed under a query (the cable was pulled, the device switched off)."""
+
+
 class StallError(SendError):
     exit_code = 5
 
@@ -64,12 +68,35 @@ def open_port(port: str, baud: int, flow: str, timeout: float):
         raise PortError(f"cannot open {port}: {text}") from None
 
 
+def _read(ser, n: int = 1) -> bytes:
+    import serial
+
+    try:
+        return ser.read(n)
+    except serial.SerialTimeoutException:
+        raise
+    except Exception as e:  # noqa: BLE001 - SerialException, OSError, termios.error alike
+        raise LineLost(str(e)) from None
+
+
+def _send(ser, data: bytes) -> None:
+    import serial
+
+    try:
+        ser.reset_input_buffer()
+        ser.write(data)
+    except serial.SerialTimeoutException:
+        raise
+    except Exception as e:  # noqa: BLE001 - SerialException, OSError, termios.error alike
+        raise LineLost(str(e)) from None
+
+
 def read_number(ser, timeout: float) -> int | None:
     """A decimal answer terminated by CR, or None when none comes within `timeout` seconds."""
     deadline = time.monotonic() + timeout
     buf = b""
     while time.monotonic() < deadline:
-        chunk = ser.read(1)
+        chunk = _read(ser)
         if not chunk:
             continue
         if chunk in (b"\x11", b"\x13"):  # XON/XOFF noise from the device
@@ -82,8 +109,7 @@ def read_number(ser, timeout: float) -> int | None:
 
 
 def query(ser, request: bytes, timeout: float) -> int | None:
-    ser.reset_input_buffer()
-    ser.write(request)
+    _send(ser, request)
     return read_number(ser, timeout)
 
 
@@ -99,12 +125,11 @@ def buffer_size(ser, timeout: float) -> int | None:
 
 def position(ser, timeout: float) -> tuple[int, int, bool] | None:
     """HP-GL OA: the tool's actual position and whether it is down (answered when executed)."""
-    ser.reset_input_buffer()
-    ser.write(b"OA;")
+    _send(ser, b"OA;")
     deadline = time.monotonic() + timeout
     buf = b""
     while time.monotonic() < deadline:
-        chunk = ser.read(1)
+        chunk = _read(ser)
         if chunk == b"\r":
             parts = buf.replace(b"\x11", b"").replace(b"\x13", b"").split(b",")
             if len(parts) == 3 and all(p.strip().lstrip(b"-").isdigit() for p in parts):

@@ -7,7 +7,7 @@ import time
 
 from .commands import ParsedJob, blocks
 from .journal import Journal
-from .link import Interrupted, PortError, StallError, buffer_size, free_bytes, position
+from .link import Interrupted, LineLost, PortError, StallError, buffer_size, free_bytes, position
 
 POLL = 0.005
 
@@ -35,6 +35,8 @@ class Session:
         self.stream = 0  # bytes written in this session
         self.ends: list[int] = []  # session byte offset where each sent job command ends
         self.first = 0  # job index of ends[0]
+        self.baud = float(getattr(ser, "baudrate", 0) or 9600)
+        self.t0 = time.monotonic()
 
     def _note(self, msg: str) -> None:
         self.messages.append(msg)
@@ -50,7 +52,7 @@ class Session:
                 f"the cutter stopped accepting data at command {at + 1} of {len(self.job.commands)} "
                 f"(no XON for {self.timeout:g} s); resume with --resume"
             ) from None
-        except (serial.SerialException, OSError) as e:
+        except Exception as e:  # noqa: BLE001 - SerialException, OSError, termios.error alike
             raise PortError(
                 f"the port went away at command {at + 1} of {len(self.job.commands)} ({e}); resume with --resume"
             ) from None
@@ -72,11 +74,20 @@ class Session:
         self.journal.done = max(self.journal.done, min(done, self.journal.sent))
         self.journal.save(self.job_path)
 
+    def _pace(self) -> None:
+        """Write no faster than the line carries (10 bits a byte): a port that hides its queue
+        (a pty, some URL handlers) must not run further ahead of the cutter than a real line."""
+        due = self.t0 + self.stream * 10 / self.baud
+        wait = due - time.monotonic()
+        if wait > 0:
+            time.sleep(wait)
+
     def _drain(self, at: int) -> int:
         """Let the OS queue run down to one block (bounding what is in transit); return it."""
         deadline = time.monotonic() + self.timeout
         while True:
             try:
+                self.ser.reset_input_buffer()  # chatter, and loop://'s echo of what we wrote
                 queued = int(self.ser.out_waiting)
             except Exception:  # noqa: BLE001 - URL handlers without a queue count
                 return 0
@@ -92,7 +103,13 @@ class Session:
     def _wait_free(self, need: int, at: int) -> int:
         deadline = time.monotonic() + self.timeout
         while True:
-            free = free_bytes(self.ser, min(self.timeout, 2.0))
+            try:
+                free = free_bytes(self.ser, min(self.timeout, 2.0))
+            except LineLost as e:
+                raise PortError(
+                    f"the port went away at command {at + 1} of {len(self.job.commands)} ({e}); "
+                    "resume with --resume"
+                ) from None
             if free is None and time.monotonic() >= deadline:
                 raise StallError(
                     f"the cutter stopped answering ESC.B at command {at + 1} of {len(self.job.commands)}; "
@@ -108,7 +125,13 @@ class Session:
                     )
             time.sleep(POLL)
 
-    def _resume_point(self) -> int:
+    def _resume_point(self) -> tuple[int, int]:
+        """(first command to send, end of the commands that may already be done).
+
+        Under ESC.B the device is asked where its tool is (OA, answered once its buffer has run
+        out): the one command in the unacknowledged window that leaves the tool there, in that
+        state, is the last one cut. Otherwise everything sent after the journal's mark may be.
+        """
         j, start = self.journal, self.journal.done
         if self.flow == "escb" and self.job.dialect == "hpgl" and j.sent > j.done:
             pos = position(self.ser, min(self.timeout, 5.0))
@@ -120,10 +143,10 @@ class Session:
                     if self.job.commands[k].end == pos[:2] and self.job.commands[k].down == pos[2]
                 ]
                 if len(hits) == 1:
-                    start = hits[0] + 1
-                elif hits:
+                    return hits[0] + 1, hits[0] + 1
+                if hits:
                     start = max(j.done, hits[0] + 1)
-        return start
+        return start, j.sent
 
     def run(self, progress) -> tuple[int, int]:
         job, j = self.job, self.journal
@@ -131,8 +154,8 @@ class Session:
         if self.flow == "escb":
             self.capacity = buffer_size(self.ser, min(self.timeout, 5.0)) or self.buffer
             self.block = max(16, min(self.block, self.capacity // 2))
-        start = self._resume_point() if j.sent else 0
-        repeated = job.cuts_between(start, j.sent) if j.sent else 0
+        start, maybe_done = self._resume_point() if j.sent else (0, 0)
+        repeated = job.cuts_between(start, maybe_done)
         if j.sent:
             kind = (
                 "ESC.B told what was done"
@@ -152,20 +175,25 @@ class Session:
                 self._write(job.lift(at) + job.move(at), start)
         j.done = start
         self.first = start
-        for lo, hi in blocks(job, start, self.block):
-            if self.stop.is_set():
-                self._lift(lo)
-            chunk = b"".join(c.data for c in job.commands[lo:hi])
-            if self.flow == "escb":
-                self._wait_free(len(chunk), lo)
-            self._write(chunk, lo)
-            acc = self.stream - len(chunk)
-            for c in job.commands[lo:hi]:
-                acc += len(c.data)
-                self.ends.append(acc)
-            j.sent = max(j.sent, hi)
-            self._acknowledge(lo)
-            progress(job.commands[hi - 1].start + len(job.commands[hi - 1].data), hi)
+        try:
+            for lo, hi in blocks(job, start, self.block):
+                if self.stop.is_set():
+                    self._lift(lo)
+                chunk = b"".join(c.data for c in job.commands[lo:hi])
+                if self.flow == "escb":
+                    self._wait_free(len(chunk), lo)
+                self._write(chunk, lo)
+                if self.flow != "escb":
+                    self._pace()
+                acc = self.stream - len(chunk)
+                for c in job.commands[lo:hi]:
+                    acc += len(c.data)
+                    self.ends.append(acc)
+                j.sent = max(j.sent, hi)
+                self._acknowledge(lo)
+                progress(job.commands[hi - 1].start + len(job.commands[hi - 1].data), hi)
+        finally:
+            j.save(self.job_path)  # whatever stopped us, the journal says how far we got
         if self.flow == "escb":
             self._wait_free(self.capacity, n - 1)
             j.done = n

@@ -1,0 +1,216 @@
+"""`papercut send` end to end against a simulated cutter on a pty: flow control, faults, resume."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+from collections import Counter
+
+import pytest
+import serial
+from shapely.geometry import Point, box
+from test_send_cutter import SimCutter, segments
+
+from papercut_compiler.devices.settings import Machine
+from papercut_compiler.emit import Job
+from papercut_compiler.emit import gpgl as gpgl_emit
+from papercut_compiler.emit import hpgl as hpgl_emit
+from papercut_compiler.plan import plan_cuts
+from papercut_compiler.regions import as_region
+from papercut_compiler.send import Interrupted, PortError, SendError, StallError, send_job
+from papercut_compiler.send.journal import Journal
+
+
+def design():
+    paper = box(5, 5, 195, 145)
+    for i in range(9):
+        for j in range(6):
+            paper = paper.difference(Point(20 + 20 * i, 20 + 21 * j).buffer(6, quad_segs=4))
+    return as_region(paper)
+
+
+@pytest.fixture(scope="module")
+def hpgl_bytes():
+    r = design()
+    m = Machine()
+    return hpgl_emit.emit(Job("t", r, plan_cuts(r, (200, 150), m), (200, 150), m))
+
+
+@pytest.fixture
+def job(tmp_path, hpgl_bytes):
+    path = tmp_path / "job.plt"
+    path.write_bytes(hpgl_bytes)
+    return path
+
+
+def lost_and_repeated(paper, job_bytes):
+    want, got = segments(job_bytes), Counter(paper)
+    return sum((want - got).values()), sum((got - want).values())
+
+
+def run(sim, job, **kw):
+    try:
+        return send_job(
+            job,
+            sim.port,
+            baud=460800,
+            timeout=kw.pop("timeout", 3),
+            block=kw.pop("block", 64),
+            buffer=sim.capacity,
+            **kw,
+        )
+    finally:
+        sim.finished()
+
+
+@pytest.mark.parametrize("flow", ["xonxoff", "escb"])
+def test_whole_job_arrives_exactly(job, hpgl_bytes, flow):
+    sim = SimCutter(flow=flow, buffer=512)
+    seen = []
+    try:
+        result = run(sim, job, flow=flow, progress=seen.append)
+    finally:
+        sim.close()
+    assert lost_and_repeated(sim.paper, hpgl_bytes) == (0, 0)
+    assert sim.dropped == 0 and sim.errors == []
+    assert len(hpgl_bytes) > 4 * sim.capacity  # flow control really had to work
+    assert seen[-1].bytes_sent == seen[-1].bytes_total == len(hpgl_bytes)
+    assert [p.bytes_sent for p in seen] == sorted(p.bytes_sent for p in seen)
+    assert result.repeated_cuts == 0
+    assert Journal.load(job).finished
+
+
+def test_without_flow_control_a_small_buffer_overflows(job, hpgl_bytes):
+    sim = SimCutter(flow="none", buffer=128, delay=0.002)
+    try:
+        run(sim, job, flow="none")
+    finally:
+        sim.close()
+    assert sim.dropped > 0
+    assert lost_and_repeated(sim.paper, hpgl_bytes)[0] > 0
+
+
+def test_xonxoff_cable_pulled_then_resume_loses_no_cut(job, hpgl_bytes):
+    paper: list = []
+    sim = SimCutter(flow="xonxoff", buffer=512, disappear_after=len(hpgl_bytes) // 2, paper=paper)
+    with pytest.raises(PortError, match=r"the port went away at command \d+ of \d+"):
+        run(sim, job, flow="xonxoff")
+    sim.close()
+    journal = Journal.load(job)
+    assert 0 < journal.done < journal.sent < journal.commands
+    lost, _ = lost_and_repeated(paper, hpgl_bytes)
+    assert lost > 0
+    again = SimCutter(flow="xonxoff", buffer=512, paper=paper, start=sim.pos)
+    try:
+        result = run(again, job, flow="xonxoff", resume=True)
+    finally:
+        again.close()
+    lost, repeated = lost_and_repeated(paper, hpgl_bytes)
+    assert lost == 0
+    assert result.repeated_cuts > 0
+    assert f"repeating {result.repeated_cuts} cut" in result.messages[0]
+    assert repeated > 0  # it backed up: some segments were cut twice, as it said it might
+
+
+def test_escb_cable_pulled_then_resume_repeats_none(job, hpgl_bytes):
+    paper: list = []
+    sim = SimCutter(flow="escb", buffer=512, disappear_after=len(hpgl_bytes) // 2, paper=paper)
+    with pytest.raises((PortError, StallError), match=r"at command \d+ of \d+"):
+        run(sim, job, flow="escb")
+    sim.close()
+    again = SimCutter(flow="escb", buffer=512, paper=paper, start=sim.pos, start_down=sim.down)
+    try:
+        result = run(again, job, flow="escb", resume=True)
+    finally:
+        again.close()
+    assert lost_and_repeated(paper, hpgl_bytes) == (0, 0)
+    assert result.repeated_cuts == 0 and "repeating 0 cuts" in result.messages[0]
+
+
+@pytest.mark.parametrize(
+    "flow, message",
+    [("xonxoff", "stopped accepting data at command"), ("escb", "buffer stayed full")],
+)
+def test_stall_is_reported_with_the_command_and_resumes(job, hpgl_bytes, flow, message):
+    paper: list = []
+    sim = SimCutter(flow=flow, buffer=512, stall_after=120, paper=paper)
+    with pytest.raises(StallError, match=message) as err:
+        run(sim, job, flow=flow, timeout=1)
+    sim.close()
+    assert err.value.exit_code != 0
+    assert Journal.load(job).done <= 120
+    again = SimCutter(flow=flow, buffer=512, paper=paper, start=sim.pos)
+    try:
+        run(again, job, flow=flow, resume=True)
+    finally:
+        again.close()
+    assert lost_and_repeated(paper, hpgl_bytes)[0] == 0
+
+
+def test_ctrl_c_lifts_the_tool_and_resume_finishes(job, hpgl_bytes):
+    paper: list = []
+    sim = SimCutter(flow="xonxoff", buffer=512, delay=0.002, paper=paper)
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(Interrupted, match="the tool is lifted") as err:
+        run(sim, job, flow="xonxoff")
+    timer.cancel()
+    sim.close()
+    assert err.value.exit_code == 130
+    assert sim.down is False  # the last thing the cutter did was lift the tool
+    again = SimCutter(flow="xonxoff", buffer=512, paper=paper, start=sim.pos)
+    try:
+        run(again, job, flow="xonxoff", resume=True)
+    finally:
+        again.close()
+    assert lost_and_repeated(paper, hpgl_bytes)[0] == 0
+
+
+def test_gpgl_job_over_xonxoff(tmp_path):
+    r = design()
+    m = Machine(profile="silhouette-gpgl")
+    data = gpgl_emit.emit(Job("t", r, plan_cuts(r, (200, 150), m), (200, 150), m))
+    path = tmp_path / "job.gpgl"
+    path.write_bytes(data)
+    sim = SimCutter(dialect="gpgl", flow="xonxoff", buffer=512)
+    try:
+        run(sim, path, flow="xonxoff")
+    finally:
+        sim.close()
+    assert lost_and_repeated(sim.paper, data) == (0, 0)
+    assert sim.dropped == 0
+
+
+def test_missing_and_busy_ports(job):
+    with pytest.raises(PortError, match="does not exist"):
+        send_job(job, "/dev/ttyPAPERCUT-none", timeout=1)
+    sim = SimCutter()
+    holder = serial.Serial(sim.port, exclusive=True)
+    try:
+        with pytest.raises(PortError, match="busy"):
+            send_job(job, sim.port, timeout=1)
+    finally:
+        holder.close()
+        sim.close()
+
+
+def test_dry_run_transcript_and_loop_url(job, hpgl_bytes, tmp_path):
+    out = tmp_path / "transcript.txt"
+    send_job(job, None, dry_run=out, block=64)
+    text = out.read_text()
+    lines = [ln for ln in text.splitlines() if ln.startswith("  ")]
+    assert len(lines) == hpgl_bytes.count(b";")
+    assert "block 1: commands 1.." in text
+    result = send_job(job, "loop://", baud=460800, flow="none", timeout=1)
+    assert result.bytes_total == len(hpgl_bytes)
+
+
+def test_resume_refuses_a_changed_job(job, hpgl_bytes):
+    send_job(job, "loop://", baud=460800, flow="none", timeout=1)
+    journal = Journal.load(job)
+    journal.done = 3
+    journal.save(job)
+    job.write_bytes(hpgl_bytes + b"PU0,0;")
+    with pytest.raises(SendError, match="changed since it was sent"):
+        send_job(job, "loop://", baud=460800, flow="none", resume=True)
