@@ -81,66 +81,73 @@ def _hops(starts: np.ndarray, ends: np.ndarray, home: np.ndarray) -> float:
 def _greedy(cand, owner, off, parent, closed, home):
     """Nearest neighbour over every candidate entry vertex of the cuts inner first allows.
 
-    Vertices are bucketed on a grid; rings of cells are searched outwards until the nearest
-    vertex found is provably the nearest (closer than the ring's inner radius). A single-point
-    KD-tree query costs far more than this in Python, and the greedy walk is inherently serial.
+    Vertices are bucketed on a grid; square rings of cells are searched outwards until the
+    nearest vertex found is provably the nearest (no farther than the searched radius). A
+    single-point cKDTree query costs ~75 us here, several times this, and the walk is serial.
     """
     n = len(off) - 1
     lo = cand.min(axis=0)
     span = np.maximum(cand.max(axis=0) - lo, 1e-9)
     h = max(float(np.sqrt(span[0] * span[1] / max(n, 1))), float(span.max()) / 4096, 1e-6)
-    cells: dict[tuple[int, int], list[int]] = {}
     keys = np.floor((cand - lo) / h).astype(np.int64)
-    for kx, ky, c in sorted(
-        set(zip(keys[:, 0].tolist(), keys[:, 1].tolist(), owner.tolist(), strict=True))
-    ):
-        cells.setdefault((kx, ky), []).append(c)
-    groups = [cand[off[c] : off[c + 1]] for c in range(n)]
+    code = keys[:, 0] * 1_000_003 + keys[:, 1]
+    by = np.argsort(code, kind="stable")
+    uniq, first = np.unique(code[by], return_index=True)
+    cells = dict(zip(uniq.tolist(), np.split(by, first[1:]), strict=True))
     waiting = np.bincount(parent[parent >= 0], minlength=n)
     avail = waiting == 0
-    avail_l = avail.tolist()
     order, entry = [], np.zeros(n, dtype=np.int64)
     cur = np.asarray(home, dtype=float)
     r_max = 6
+    empty = np.zeros(0, dtype=np.int64)
     for _ in range(n):
-        cx, cy = (int(v) for v in np.floor((cur - lo) / h))
-        best_d, best_c, best_v = np.inf, -1, -1
-        for r in range(r_max + 1):
-            found = []
-            for ix in range(cx - r, cx + r + 1):
-                step = 1 if abs(ix - cx) == r else 2 * r
-                for iy in range(cy - r, cy + r + 1, max(step, 1)):
-                    for c in cells.get((ix, iy), ()):
-                        if avail_l[c]:
-                            found.append(c)
-            if found:
-                found = sorted(set(found))
-                pts = np.concatenate([groups[c] for c in found])
-                d = np.hypot(pts[:, 0] - cur[0], pts[:, 1] - cur[1])
+        fx, fy = (cur - lo) / h
+        cx, cy = int(np.floor(fx)), int(np.floor(fy))
+        margin = h * min(fx - cx, cx + 1 - fx, fy - cy, cy + 1 - fy)
+        best_d, best = np.inf, -1
+        for r in range(1, r_max + 1):
+            if r == 1:
+                keys_r = [
+                    (ix * 1_000_003 + iy)
+                    for ix in range(cx - 1, cx + 2)
+                    for iy in range(cy - 1, cy + 2)
+                ]
+            else:
+                keys_r = [
+                    ix * 1_000_003 + iy
+                    for ix in (cx - r, cx + r)
+                    for iy in range(cy - r, cy + r + 1)
+                ]
+                keys_r += [
+                    ix * 1_000_003 + iy
+                    for ix in range(cx - r + 1, cx + r)
+                    for iy in (cy - r, cy + r)
+                ]
+            parts = [cells.get(k, empty) for k in keys_r]
+            ids = np.concatenate(parts)
+            if len(ids):
+                ids = ids[avail[owner[ids]]]
+            if len(ids):
+                d = np.hypot(cand[ids, 0] - cur[0], cand[ids, 1] - cur[1])
                 f = int(d.argmin())
                 if d[f] < best_d:
-                    sizes = np.cumsum([len(groups[c]) for c in found])
-                    k = int(np.searchsorted(sizes, f, side="right"))
-                    best_d, best_c = float(d[f]), found[k]
-                    best_v = f - (int(sizes[k - 1]) if k else 0)
-            if best_d <= r * h:
+                    best_d, best = float(d[f]), int(ids[f])
+            if best_d <= r * h + margin:
                 break
-        if best_c < 0 or best_d > r_max * h:
-            mask = avail[owner]
-            ids = np.flatnonzero(mask)
+        if best < 0 or best_d > r_max * h + margin:
+            ids = np.flatnonzero(avail[owner])
             d = np.hypot(cand[ids, 0] - cur[0], cand[ids, 1] - cur[1])
-            f = int(ids[d.argmin()])
-            best_c, best_v = int(owner[f]), f - int(off[owner[f]])
-        c = best_c
-        avail[c] = avail_l[c] = False
+            best = int(ids[d.argmin()])
+        c = int(owner[best])
+        avail[c] = False
         order.append(c)
-        entry[c] = best_v
-        cur = groups[c][best_v] if closed[c] else groups[c][len(groups[c]) - 1 - best_v]
+        entry[c] = best - off[c]
+        cur = cand[best] if closed[c] else cand[off[c] + off[c + 1] - 1 - best]
         p = parent[c]
         if p >= 0:
             waiting[p] -= 1
             if waiting[p] == 0:
-                avail[p] = avail_l[p] = True
+                avail[p] = True
     return np.array(order, dtype=np.int64), entry
 
 
@@ -265,9 +272,16 @@ def order_paths(rings, closed, parent, home, scale):
     return t.tolist(), starts.tolist(), flipped.tolist()
 
 
-def _signed_area(r: np.ndarray) -> float:
-    x, y = r[:, 0], r[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+def _ring_sums(rings: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """(signed area, perimeter) of every closed ring at once (shoelace over the concatenation)."""
+    sizes = np.array([len(r) for r in rings])
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    pts = np.vstack(rings)
+    nxt = np.arange(len(pts)) + 1
+    nxt[starts + sizes - 1] = starts
+    cross = pts[:, 0] * pts[nxt, 1] - pts[:, 1] * pts[nxt, 0]
+    step = np.hypot(*(pts[nxt] - pts).T)
+    return 0.5 * np.add.reduceat(cross, starts), np.add.reduceat(step, starts)
 
 
 def _role(depth: int) -> str:
@@ -321,9 +335,16 @@ def plan_paths(
         ci = np.asarray(closed_idx)
         parent[ci] = np.where(par >= 0, ci[np.maximum(par, 0)], -1)
         depth[ci] = dep
-    for i in closed_idx:  # paper on the blade's left: outlines counterclockwise, holes clockwise
-        if (_signed_area(rings[i]) > 0) != (depth[i] % 2 == 0):
-            rings[i] = rings[i][::-1]
+    perimeter = np.zeros(len(rings))
+    if closed_idx:
+        area, perimeter[closed_idx] = _ring_sums([rings[i] for i in closed_idx])
+        for i, a in zip(closed_idx, area.tolist(), strict=True):
+            # paper on the blade's left: outlines counterclockwise, holes clockwise
+            if (a > 0) != (depth[i] % 2 == 0):
+                rings[i] = rings[i][::-1]
+    for i, c in enumerate(closed):
+        if not c:
+            perimeter[i] = float(np.hypot(*np.diff(rings[i], axis=0).T).sum())
     p = settings.profile
     home = np.array([0.0, sheet[1] if p.origin == "upper-left" else 0.0])
     scale = np.ones(2)
@@ -339,7 +360,8 @@ def plan_paths(
     cuts = []
     for old in order:
         pts = rings[old]
-        pts = np.roll(pts, -starts[old], axis=0) if closed[old] else pts
+        k = starts[old]
+        pts = np.concatenate([pts[k:], pts[:k]]) if closed[old] and k else pts
         if reverse[old]:
             pts = pts[::-1] if not closed[old] else np.vstack([pts[:1], pts[:0:-1]])
         par = int(parent[old])
@@ -355,7 +377,7 @@ def plan_paths(
         )
     travel = travel_of(cuts, home)
     plan = CutPlan(sheet=tuple(sheet), cuts=tuple(cuts), travel=travel, home=tuple(home))
-    plan.notes.update(_notes(plan, settings, rings, closed, home))
+    plan.notes.update(_notes(plan, settings, rings, closed, home, float(perimeter.sum())))
     return plan
 
 
@@ -384,8 +406,8 @@ def _design_inner_first(parent: np.ndarray) -> list[int]:
     return out
 
 
-def _notes(plan: CutPlan, settings, rings, closed, home) -> dict:
-    cut_mm = plan.cut_length * settings.passes
+def _notes(plan: CutPlan, settings, rings, closed, home, cut_length: float) -> dict:
+    cut_mm = cut_length * settings.passes
     cut_mm += settings.overcut * settings.passes * sum(c.closed for c in plan.cuts)
     lifts = len(plan.cuts) * settings.passes
     seconds = estimate_seconds(cut_mm, plan.travel, lifts, settings)

@@ -107,7 +107,8 @@ def describe_profiles() -> list[str]:
     lines = []
     for p in profiles().values():
         w, h = p.cut_area
+        area = f"{w:g} x {h:g} mm"
         lines.append(
-            f"{p.name:<16} {p.format:<5} {p.units_per_mm:g}/mm  {w:g} x {h:g} mm  {p.description}"
+            f"{p.name:<16} {p.format:<6} {p.units_per_mm:g}/mm{'':<3} {area:<18} {p.description}"
         )
     return lines
