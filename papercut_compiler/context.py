@@ -5,7 +5,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from .errors import DesignError, Diagnostic, SceneError
 
@@ -43,6 +43,7 @@ class EvalContext:
     allowed_dirs: tuple[Path, ...] = ()
     limits: Limits = field(default_factory=Limits)
     inputs: dict[str, str] = field(default_factory=dict)
+    material: Any = None  # the scene's material limits (manufacture.settings.Material)
     loc: tuple = ()
 
     def at(self, loc: tuple) -> EvalContext:

@@ -89,6 +89,7 @@ def evaluate_scene(loaded: LoadedScene, graph, allow_dirs=(), limits: Limits | N
         positions=loaded.positions,
         allowed_dirs=tuple(Path(d) for d in allow_dirs),
         limits=limits or Limits(),
+        material=scene.material,
     )
     values = evaluate(graph, ctx)
     root = values[graph.root]

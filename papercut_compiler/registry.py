@@ -44,6 +44,8 @@ EMITTERS: dict[str, tuple[str, str]] = {
     "pdf": ("papercut_compiler.emit.pdf", ".pdf"),
     "hpgl": ("papercut_compiler.emit.hpgl", ".plt"),
     "svg": ("papercut_compiler.emit.svg", ".svg"),
+    "gpgl": ("papercut_compiler.emit.gpgl", ".gpgl"),
+    "dxf": ("papercut_compiler.emit.dxf", ".dxf"),
 }
 """Output format name -> (module with `emit(job) -> bytes`, file suffix)."""
 
@@ -83,7 +85,10 @@ def node_types() -> tuple[Any, Any]:
 
         for module in NODE_MODULES:
             importlib.import_module(module)
-        models = tuple(k.model for k in KINDS.values())
+        # the order of NODE_MODULES, whatever imported a module first (a test, say)
+        rank = {m: i for i, m in enumerate(NODE_MODULES)}
+        kinds = sorted(KINDS.values(), key=lambda k: rank.get(k.evaluate.__module__, len(rank)))
+        models = tuple(k.model for k in kinds)
         node = Annotated[Union[models], Field(discriminator="kind")]  # noqa: UP007
         operand = Union[str, node]  # noqa: UP007
         namespace = {"Operand": operand, "Node": node}
