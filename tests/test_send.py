@@ -214,3 +214,24 @@ def test_resume_refuses_a_changed_job(job, hpgl_bytes):
     job.write_bytes(hpgl_bytes + b"PU0,0;")
     with pytest.raises(SendError, match="changed since it was sent"):
         send_job(job, "loop://", baud=460800, flow="none", resume=True)
+
+
+def test_cli_send_and_devices(job, tmp_path, capsys):
+    from papercut_compiler.cli import main
+
+    assert main(["devices"]) == 0
+    out = capsys.readouterr().out
+    assert "generic-hpgl" in out and "silhouette-gpgl" in out and "40/mm" in out
+    assert main(["devices", "roland-cam1"]) == 2
+    assert "did you mean 'roland-camm1'" in capsys.readouterr().err
+    assert main(["send", str(job), "--dry-run"]) == 0
+    assert (tmp_path / "job.plt.transcript.txt").exists()
+    code = main(["send", str(job), "--port", "/dev/ttyPAPERCUT-none", "--timeout", "1"])
+    assert code == PortError.exit_code
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["send", str(job), "--port", "loop://", "--baud", "460800", "--flow", "none"]) == 0
+    captured = capsys.readouterr()
+    from papercut_compiler.send.commands import parse_job
+
+    n = len(parse_job(job.read_bytes()).commands)
+    assert f"sent {n} commands" in captured.out and "sent 100%" in captured.err
