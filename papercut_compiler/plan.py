@@ -297,6 +297,10 @@ def check_cut_area(
     for axis, size, limit in (("width", sheet[0], aw), ("height", sheet[1], ah)):
         if size > limit + 1e-9:
             problems.append(f"the sheet's {axis} {size:g} mm exceeds it by {size - limit:g} mm")
+    if problems:
+        problems[-1] += (
+            " (machine: {split: true} cuts it on several sheets with registration marks)"
+        )
     x0, y0, x1, y1 = bounds
     if x0 < -1e-9 or y0 < -1e-9 or x1 > sheet[0] + 1e-9 or y1 > sheet[1] + 1e-9:
         problems.append(

@@ -73,6 +73,13 @@ class Machine(BaseModel):
         le=10.0,
         description="Cost of a travel move along the roller axis relative to the blade axis.",
     )
+    split: bool = Field(
+        False,
+        description="Cut a design larger than the cut area on several overlapping sheets, with registration marks.",
+    )
+    overlap: NonNegativeLength = Field(
+        10.0, description="How far split sheets overlap (mm); the registration marks are cut there."
+    )
     order: Literal["travel", "design"] = Field(
         "travel",
         description="travel: minimise pen-up travel within inner-first; design: keep the design's order.",
