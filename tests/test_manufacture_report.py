@@ -166,3 +166,37 @@ def test_scene_material_section(tmp_path):
     assert (m.min_bridge, m.min_strip, m.min_web, m.repair) == (0.8, 0.3, 1.0, True)
     assert m.severity_of("strip") == "warning" and m.severity_of("hole") == "off"
     assert m.severity_of("bridge") == "error"
+
+
+def test_stage_on_a_scene_names_the_node_and_repairs(tmp_path):
+    from papercut_compiler.manufacture.stage import manufacturability
+    from papercut_compiler.pipeline import check_scene, evaluate_scene
+
+    text = textwrap.dedent(
+        """\
+        version: 1
+        name: neck
+        sheet: {width: 100mm, height: 80mm, margin: 5mm}
+        material: {min_bridge: 0.5mm}
+        nodes:
+          left: {kind: rectangle, center: [30, 40], size: [20, 20]}
+          right: {kind: rectangle, center: [70, 40], size: [20, 20]}
+          bar: {kind: rectangle, center: [50, 40], size: [22, 0.2]}
+          pair: {kind: group, of: [left, right]}
+        design: {kind: union, a: pair, b: bar}
+        """
+    )
+    scene = tmp_path / "neck.yaml"
+    scene.write_text(text)
+    loaded, graph = check_scene(scene)
+    region, values, _ = evaluate_scene(loaded, graph)
+    s = loaded.scene.sheet
+    sheet = Sheet(s.width, s.height, s.margin)
+    m = manufacturability(region, loaded.scene.material, sheet, values, loaded.positions)
+    assert m.has_errors and [v.rule for v in m.violations] == ["bridge"]
+    (d,) = m.diagnostics(loaded.positions.lookup(("design",)))
+    assert d.position.line == 8  # the bar
+    assert d.format().startswith(f"{scene}:8:8: error: bridge 0.20 mm wide")
+    fixed = manufacturability(region, Material(repair=True), sheet, values, loaded.positions)
+    assert not fixed.has_errors and fixed.violations == []
+    assert fixed.to_json()["repairs"][0].startswith("widened a 0.20 mm bridge to 0.60 mm")
