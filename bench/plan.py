@@ -94,7 +94,8 @@ def main() -> None:
     t0 = time.perf_counter()
     nn = nn_start_points(rings, parent)
     t_nn = time.perf_counter() - t0
-    settings = Machine().settings()
+    # Like for like with the baseline: the knife comes up where it went down (no overcut).
+    settings = Machine(overcut=0, blade_offset=0).settings()
     times = []
     for _ in range(3):  # best of three: the machine is shared
         t0 = time.perf_counter()
@@ -114,6 +115,10 @@ def main() -> None:
     )
     print(f"ours vs design order: {100 * (1 - plan.travel / design_order):.1f}% less travel")
     print(f"inner first kept: {inner_first}; under 1.5 s: {t_ours < 1.5}")
+    knife = plan_paths(rings, (600.0, 400.0), Machine(overcut=1).settings())
+    print(
+        f"with a 1 mm overcut (direction chosen for where the knife comes up): {knife.travel:.0f} mm"
+    )
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .cutplan import Cut, CutPlan
+from .devices.knife import orient_for_exits, tool_travel
 
 LIFT_SECONDS = 0.1
 """Time for one tool lift and drop, added per pass of every cut in the estimate."""
@@ -379,7 +380,8 @@ def plan_paths(
                 source=old,
             )
         )
-    travel = travel_of(cuts, home)
+    cuts = orient_for_exits(cuts, settings, home)
+    travel = tool_travel(cuts, settings, home)
     plan = CutPlan(sheet=tuple(sheet), cuts=tuple(cuts), travel=travel, home=tuple(home))
     plan.notes.update(_notes(plan, settings, rings, closed, home, float(perimeter.sum())))
     return plan

@@ -8,6 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Point, Polygon, box
 
+from papercut_compiler.cutplan import Cut
+from papercut_compiler.devices.knife import tool_travel
 from papercut_compiler.devices.settings import Machine
 from papercut_compiler.plan import (
     CutAreaError,
@@ -71,7 +73,9 @@ def test_region_plan_holes_then_outline_every_ring_once():
     for c in plan.cuts[:4]:
         assert sum(same_ring(c.points, r) for r in rings) == 1
     assert same_ring(plan.cuts[-1].points, np.asarray(region.polygon.exterior.coords)[:-1])
-    assert plan.travel == pytest.approx(travel_of(plan.cuts, np.zeros(2)))
+    assert plan.travel == pytest.approx(
+        tool_travel(list(plan.cuts), Machine().settings(), np.zeros(2))
+    )
 
 
 def test_start_vertex_is_the_nearest_one():
@@ -156,9 +160,10 @@ def nested_squares(draw):
 
 
 @settings(max_examples=40, deadline=None)
-@given(nested_squares(), st.sampled_from([1.0, 3.0]))
-def test_plan_is_a_permutation_inner_first(rings, weight):
-    plan = plan_paths(rings, (120, 120), Machine(roller_weight=weight).settings())
+@given(nested_squares(), st.sampled_from([1.0, 3.0]), st.sampled_from([0.0, 1.0]))
+def test_plan_is_a_permutation_inner_first(rings, weight, overcut):
+    machine = Machine(roller_weight=weight, overcut=overcut)
+    plan = plan_paths(rings, (120, 120), machine.settings())
     assert sorted(c.source for c in plan.cuts) == list(range(len(rings)))
     pos = {c.source: k for k, c in enumerate(plan.cuts)}
     parent, _ = nesting(rings)
@@ -168,7 +173,11 @@ def test_plan_is_a_permutation_inner_first(rings, weight):
     for c in plan.cuts:
         assert same_ring(c.points, rings[c.source])
     assert plan.cuts[-1].role == "outline"
-    assert plan.travel == pytest.approx(travel_of(plan.cuts, np.zeros(2)))
+    assert plan.travel == pytest.approx(
+        tool_travel(list(plan.cuts), machine.settings(), np.zeros(2))
+    )
+    if overcut == 0:  # the knife comes up where it went down
+        assert plan.travel == pytest.approx(travel_of(plan.cuts, np.zeros(2)))
 
 
 def test_polygon_with_touching_holes_plans():
@@ -176,3 +185,33 @@ def test_polygon_with_touching_holes_plans():
     region = as_region(outline.difference(box(10, 10, 20, 20)).difference(box(20, 20, 30, 30)))
     plan = plan_cuts(region, (60, 60))
     assert [c.role for c in plan.cuts] == ["hole", "hole", "outline"]
+
+
+def test_direction_chosen_so_the_overcut_ends_near_the_next_start():
+    from papercut_compiler.devices.knife import _flip, exit_and_hops
+
+    left, right = square(10, 10, 10), square(40, 10, 10)
+    s = Machine(overcut=2, blade_offset=0).settings()
+    plan = plan_paths([square(0, 0, 60), left, right], (70, 70), s)
+    for k in range(2):
+        cut, nxt = plan.cuts[k], plan.cuts[k + 1].points[0]
+        chosen, _ = exit_and_hops(cut, s)
+        other, _ = exit_and_hops(Cut(_flip(cut.points)), s)
+        assert np.hypot(*(chosen - nxt)) <= np.hypot(*(other - nxt))
+        assert np.hypot(*(chosen - cut.points[0])) == pytest.approx(2)
+
+
+def test_passes_and_reversal_in_tool_travel():
+    ring = square(10, 10, 10)
+    cut = plan_paths([ring], (40, 40), Machine(overcut=1).settings()).cuts[0]
+    home = np.zeros(2)
+    start = cut.points[0]
+    d0 = float(np.hypot(*start))
+    two = Machine(overcut=1, passes=2).settings()
+    from papercut_compiler.devices.knife import exit_and_hops
+
+    end, hops = exit_and_hops(cut, two)
+    assert hops == pytest.approx(1.0)  # back from the overcut's end to the start
+    assert tool_travel([cut], two, home) == pytest.approx(d0 + 1.0 + float(np.hypot(*end)))
+    back = Machine(overcut=1, passes=2, reverse_passes=True).settings()
+    assert tool_travel([cut], back, home) == pytest.approx(2 * d0)  # pass 2 ends where 1 began

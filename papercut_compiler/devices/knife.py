@@ -7,6 +7,8 @@ ahead of the tip along each segment and swing it round each corner on an arc of 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..cutplan import Cut
@@ -80,3 +82,64 @@ def to_device(points: np.ndarray, s: Settings, sheet: tuple[float, float]) -> np
     dev = np.rint(np.column_stack(cols) * p.units_per_mm).astype(np.int64)
     # Rounding can push a point on the sheet's edge a unit below zero; devices reject that.
     return np.maximum(dev, 0)
+
+
+def _along(points: np.ndarray, dist: float) -> np.ndarray:
+    """The point `dist` mm along the closed ring `points` from its start."""
+    if dist <= 0:
+        return points[0]
+    (x0, y0), (x1, y1) = points[0].tolist(), points[1 % len(points)].tolist()
+    first = math.hypot(x1 - x0, y1 - y0)
+    if first >= dist:  # the usual case, without building the walk
+        t = dist / first
+        return np.array([x0 + t * (x1 - x0), y0 + t * (y1 - y0)])
+    return _closed_walk(points, dist)[-1]
+
+
+def _flip(points: np.ndarray) -> np.ndarray:
+    """The same closed ring from the same start, the other way round."""
+    return np.vstack([points[:1], points[:0:-1]])
+
+
+def exit_and_hops(cut: Cut, s: Settings) -> tuple[np.ndarray, float]:
+    """Where the knife comes up after its last pass of `cut`, and the tool-up distance between
+    its passes (a pass that does not reverse goes back from the overcut's end to the start)."""
+    if not cut.closed:
+        forward, start = cut.points[-1], cut.points[0]
+        if s.reverse_passes:
+            return (forward if s.passes % 2 else start), 0.0
+        return forward, (s.passes - 1) * float(np.hypot(*(forward - start)))
+    end = _along(cut.points, s.overcut)
+    if s.reverse_passes:
+        return (end if s.passes % 2 else cut.points[0]), 0.0
+    return end, (s.passes - 1) * float(np.hypot(*(end - cut.points[0])))
+
+
+def orient_for_exits(cuts: list[Cut], s: Settings, home: np.ndarray) -> list[Cut]:
+    """Turn each closed cut the way whose overcut ends nearer the next cut's start: the
+    direction choice that matters once the knife does not come up where it went down."""
+    from dataclasses import replace
+
+    if s.overcut <= 0 or (s.reverse_passes and s.passes % 2 == 0):
+        return cuts
+    out = list(cuts)
+    for k, cut in enumerate(out):
+        if not cut.closed or len(cut.points) < 3:
+            continue
+        nxt = out[k + 1].points[0] if k + 1 < len(out) else home
+        ahead = _along(cut.points, s.overcut)
+        other = _along(_flip(cut.points), s.overcut)
+        if np.hypot(*(other - nxt)) < np.hypot(*(ahead - nxt)) - 1e-12:
+            out[k] = replace(cut, points=_flip(cut.points))
+    return out
+
+
+def tool_travel(cuts: list[Cut], s: Settings, home: np.ndarray) -> float:
+    """Tool-up distance (mm) of the whole job as the knife does it: home, every cut from its
+    start, up where its last pass ends (overcut included), and home again."""
+    pos, total = np.asarray(home, dtype=float), 0.0
+    for cut in cuts:
+        total += float(np.hypot(*(cut.points[0] - pos)))
+        pos, hops = exit_and_hops(cut, s)
+        total += hops
+    return total + float(np.hypot(*(np.asarray(home) - pos)))
