@@ -115,9 +115,7 @@ def test_designs_that_pass_stay_one_piece_after_the_opening(region):
     assume(not any(v.rule in ("bridge", "point_contact") for v in found))
     r = MATERIAL.min_bridge / 2
     # an independent, finer opening: the pieces a disc of diameter min_bridge can travel between
-    eroded = [
-        p for p in polygons_of(region.polygon.buffer(-0.999 * r, quad_segs=32)) if p.area > 1e-6
-    ]
+    eroded = [p for p in polygons_of(region.polygon.buffer(-0.999 * r, quad_segs=32)) if p.area > 0]
     assert len(eroded) == 1
     opened = region.polygon.buffer(-0.999 * r, quad_segs=32).buffer(0.999 * r, quad_segs=32)
     assert len(polygons_of(opened)) == 1

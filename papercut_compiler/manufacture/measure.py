@@ -125,8 +125,10 @@ def thin_parts(
     # margin their float difference leaves hairline slivers along every edge.
     eps = max(20 * GRID, 0.02 * r)
     grown = offset(eroded, r + eps, backend) if pieces else Polygon()
-    removed = [shapely.difference(geom, grown), *_waists(pieces, r)]
-    parts = [p for p in polygons_of(shapely.union_all(removed)) if p.area > 4 * eps * eps]
+    removed = shapely.union_all([shapely.difference(geom, grown), *_waists(pieces, r)])
+    # A waist and the slivers beside it touch at points: close them into one part.
+    removed = shapely.buffer(shapely.buffer(removed, eps / 2, quad_segs=2), -eps / 2, quad_segs=2)
+    parts = [p for p in polygons_of(removed) if p.area > 4 * eps * eps]
     if not parts:
         return []
     edges = Segments(pieces) if pieces else None
@@ -200,13 +202,22 @@ def _across(part: Polygon, sides: Segments, r: float) -> tuple[float | None, tup
     flanks = [s for s in shapely.get_parts(lines) if s.length > 0]
     if len(flanks) < 2:
         return None, None
-    best = None
+    across, anyhow = None, None
     for i in range(len(flanks)):
         for j in range(i + 1, len(flanks)):
             dist = shapely.distance(flanks[i], flanks[j])
-            if best is None or dist < best[0]:
-                best = (dist, i, j)
-    dist, i, j = best
+            if anyhow is None or dist < anyhow[0]:
+                anyhow = (dist, i, j)
+            if across is not None and dist >= across[0]:
+                continue
+            # Facing flanks are measured across the part; two pieces of one wiggly side,
+            # clipped apart at the edge of the search zone, are not.
+            mid = shapely.line_interpolate_point(
+                shapely.shortest_line(flanks[i], flanks[j]), 0.5, normalized=True
+            )
+            if shapely.distance(part, mid) <= 0.05 * r:
+                across = (dist, i, j)
+    dist, i, j = across or anyhow
     # Where the flanks run parallel the narrowest place is a stretch: take its middle.
     close = shapely.intersection(flanks[i], shapely.buffer(flanks[j], dist + 0.01 * r))
     close = max(shapely.get_parts(close), key=lambda g: g.length, default=None)

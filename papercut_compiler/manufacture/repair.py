@@ -14,7 +14,7 @@ from shapely.geometry import Point, box
 from shapely.geometry.base import BaseGeometry
 
 from ..context import Sheet
-from ..regions import GRID, Region, as_region
+from ..regions import GRID, Region, as_region, polygons_of
 from .measure import QUAD_SEGS
 from .rules import check_manufacturable
 from .settings import Material
@@ -50,6 +50,9 @@ def repair(region: Region, material: Material, sheet: Sheet) -> tuple[Region, li
         paper = shapely.union_all([polygon, *add], grid_size=GRID)
         if drop:
             paper = shapely.difference(paper, shapely.union_all(drop), grid_size=GRID)
+            # crumbs of a dropped speck that its outline missed by a hair
+            parts = polygons_of(paper)
+            paper = shapely.union_all([parts[0], *(p for p in parts[1:] if p.area > GRID)])
         polygon = as_region(paper).polygon
     return Region(polygon), changes
 
