@@ -235,3 +235,12 @@ def test_cli_send_and_devices(job, tmp_path, capsys):
 
     n = len(parse_job(job.read_bytes()).commands)
     assert f"sent {n} commands" in captured.out and "sent 100%" in captured.err
+
+
+def test_resume_after_a_complete_send_says_so(job):
+    send_job(job, "loop://", baud=460800, flow="none", timeout=1)
+    with pytest.raises(SendError, match="nothing to resume"):
+        send_job(job, "loop://", baud=460800, flow="none", resume=True)
+    job.with_name("job.plt.journal.json").unlink()
+    with pytest.raises(SendError, match="no journal"):
+        send_job(job, "loop://", resume=True)

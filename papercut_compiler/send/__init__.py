@@ -120,8 +120,10 @@ def send_job(
             )
         if journal.sha256 != Journal.fresh(job_path, data, 0, flow).sha256:
             raise SendError("the job file changed since it was sent; the journal does not fit it")
-        if journal.done >= len(job.commands):
-            raise SendError("nothing to resume: the journal says every command is done")
+        if journal.done >= len(job.commands) or journal.finished:
+            raise SendError(
+                "nothing to resume: the journal says the whole job was sent; send it again without --resume"
+            )
     else:
         journal = Journal.fresh(job_path, data, len(job.commands), flow)
     first = journal.done
