@@ -2,8 +2,10 @@
 
 Inner first (CUTTERS.md): a closed cut enclosed by another is made before it, at any depth, so
 the paper is still held when a cut frees a part; the outline is last. Within that order the
-travel with the tool up is minimised: greedy nearest neighbour over a KD-tree of every vertex
-(so each closed path is entered at its best vertex), then 2-opt and a re-pick of start vertices.
+travel with the tool up is minimised: greedy nearest neighbour over every vertex (so each closed
+path is entered at its best vertex; a grid of cells finds the neighbour), then 2-opt over
+cKDTree neighbour lists, a re-pick of start vertices, and each cut's direction chosen for where
+the knife comes up after its overcut (devices/knife.py).
 """
 
 from __future__ import annotations
@@ -44,9 +46,11 @@ def nesting(rings: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     pts, hosts = pts[keep], hosts[keep]
     parent = np.full(n, -1, dtype=np.int64)
     depth = np.bincount(pts, minlength=n).astype(np.int64)
-    # The parent is the smallest enclosing ring: sort so it is written last for each point.
+    # The parent is the smallest enclosing ring: the last of each point's hosts by falling area.
     by = np.lexsort((-areas[hosts], pts))
-    parent[pts[by]] = hosts[by]
+    pts, hosts = pts[by], hosts[by]
+    last = np.r_[pts[1:] != pts[:-1], True] if len(pts) else np.zeros(0, dtype=bool)
+    parent[pts[last]] = hosts[last]
     return parent, depth
 
 
@@ -346,7 +350,7 @@ def plan_paths(
         for i, a in zip(closed_idx, area.tolist(), strict=True):
             # paper on the blade's left: outlines counterclockwise, holes clockwise
             if (a > 0) != (depth[i] % 2 == 0):
-                rings[i] = rings[i][::-1]
+                rings[i] = np.vstack([rings[i][:1], rings[i][:0:-1]])  # same start
     for i, c in enumerate(closed):
         if not c:
             perimeter[i] = float(np.hypot(*np.diff(rings[i], axis=0).T).sum())
@@ -356,7 +360,7 @@ def plan_paths(
     if p.roller_axis in ("x", "y"):
         scale[0 if p.roller_axis == "x" else 1] = settings.roller_weight
     if settings.order == "design":
-        order = [i for i in _design_inner_first(parent)]
+        order = _design_inner_first(parent)
         starts = [0] * len(rings)
         reverse = [False] * len(rings)
     else:
@@ -433,6 +437,7 @@ def _notes(plan: CutPlan, settings, rings, closed, home, cut_length: float) -> d
         "cut_length_mm": round(cut_mm, 3),
         "speed_mm_s": settings.speed_mm_s,
         "estimated_seconds": round(seconds, 1),
+        "estimated_time": f"{int(seconds // 3600)}:{int(seconds % 3600 // 60):02d}:{int(seconds % 60):02d}",
     }
 
 
