@@ -244,3 +244,14 @@ def test_resume_after_a_complete_send_says_so(job):
     job.with_name("job.plt.journal.json").unlink()
     with pytest.raises(SendError, match="no journal"):
         send_job(job, "loop://", resume=True)
+
+
+def test_refuses_what_it_cannot_send(tmp_path, job):
+    dxf = tmp_path / "t.dxf"
+    dxf.write_text("0\nEOF\n")
+    with pytest.raises(SendError, match="laser software reads SVG and DXF"):
+        send_job(dxf, "loop://")
+    big = tmp_path / "big.plt"
+    big.write_bytes(b"IN;PD" + b",".join(b"%d,%d" % (i, i) for i in range(200)) + b";")
+    with pytest.raises(SendError, match="more than the device's 512-byte buffer"):
+        send_job(big, "loop://", buffer=512)

@@ -101,6 +101,10 @@ def send_job(
         data = job_path.read_bytes()
     except OSError as e:
         raise SendError(f"cannot read the job {job_path}: {e.strerror}") from None
+    if job_path.suffix.lower() in (".svg", ".dxf", ".pdf", ".json"):
+        raise SendError(
+            f"{job_path.name}: send streams HP-GL (.plt) and GPGL (.gpgl) jobs; laser software reads SVG and DXF itself"
+        )
     try:
         job = parse_job(data)
     except ValueError as e:
@@ -134,6 +138,13 @@ def send_job(
     if port is None:
         raise SendError(
             "no port given: use --port /dev/ttyUSB0 (or socket://host:port) or --dry-run FILE"
+        )
+    limit = buffer or prof.buffer_bytes
+    longest = max(range(len(job.commands)), key=lambda i: len(job.commands[i].data))
+    if flow != "none" and limit and len(job.commands[longest].data) > limit:
+        raise SendError(
+            f"command {longest + 1} is {len(job.commands[longest].data)} bytes, more than the "
+            f"device's {limit}-byte buffer: it could never be taken whole"
         )
     ser = open_port(port, baud or prof.baud, flow, timeout)
     stop = threading.Event()
