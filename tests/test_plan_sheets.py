@@ -48,7 +48,12 @@ def test_split_sheets_fit_and_together_make_the_design():
 
 def test_registration_marks_coincide_on_neighbouring_sheets():
     plans = plan_sheets(wide_design(), (500, 200), Machine(profile="silhouette-gpgl"))
-    marks = [sorted(tuple(np.round(c.points.mean(axis=0) + p.offset, 6)) for c in p.cuts if c.role == "mark") for p in plans]
+    marks = [
+        sorted(
+            tuple(np.round(c.points.mean(axis=0) + p.offset, 6)) for c in p.cuts if c.role == "mark"
+        )
+        for p in plans
+    ]
     assert len(marks[0]) == 2 and marks[0] == marks[1]
     for p in plans:
         pos = [k for k, c in enumerate(p.cuts) if c.role == "mark"]
