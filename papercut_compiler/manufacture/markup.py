@@ -23,9 +23,8 @@ LINES_PER_PAGE = 55
 
 
 def _mark_radius(v: Violation) -> float:
-    """Big enough to see on the sheet, and to enclose a small thin part."""
-    x0, y0, x1, y1 = v.bbox
-    return min(max(1.5, 0.6 * math.hypot(x1 - x0, y1 - y0), 3 * v.limit), 12.0)
+    """Big enough to find on the sheet; the thin part itself is filled red."""
+    return min(max(1.0, 2 * v.limit), 10.0)
 
 
 def _legend(v: Violation, k: int) -> str:

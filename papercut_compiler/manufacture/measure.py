@@ -137,7 +137,8 @@ def thin_parts(
     if not found:
         return []
     sides = Segments([geom])
-    result = [_measure_width(t, sides, r) for t in found]
+    shapely.prepare(geom)
+    result = [_measure_width(t, sides, geom, r) for t in found]
     result.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return result
 
@@ -176,12 +177,13 @@ def _classify(part: Polygon, edges: Segments | None, eps: float, r: float) -> Th
     return ThinPart(part, contacts, ids, reach, math.nan, (math.nan, math.nan))
 
 
-def _measure_width(t: ThinPart, sides: Segments, r: float) -> ThinPart:
+def _measure_width(t: ThinPart, sides: Segments, paper: BaseGeometry, r: float) -> ThinPart:
     """The part's narrowest width: across its flanks when it joins paper twice, else inscribed."""
     width = where = None
     if t.contacts >= 2 or len(t.pieces) >= 2:
-        width, where = _across(t.polygon, sides, r)
-    if width is None:
+        width, where = _across(t.polygon, sides, paper, r)
+    # no disc of radius r fits in the part, so a width of 2r or more was measured elsewhere
+    if width is None or width >= 2 * r:
         width, where = _inscribed(t.polygon, r)
     return replace(t, width=width, location=where)
 
@@ -193,31 +195,25 @@ def _inscribed(part: Polygon, r: float) -> tuple[float, tuple[float, float]]:
     return 2 * line.length, (x, y)
 
 
-def _across(part: Polygon, sides: Segments, r: float) -> tuple[float | None, tuple | None]:
+def _across(
+    part: Polygon, sides: Segments, paper: BaseGeometry, r: float
+) -> tuple[float | None, tuple | None]:
     """The narrowest distance between two sides of a part that joins paper on two sides.
 
-    The sides are the shape's boundary within r of the part: for a neck, its two flanks.
+    The sides are the shape's boundary within 2r of the part (a part may be a sliver beside
+    one flank of the neck, the other flank up to 2r away): for a neck, its two flanks.
     """
-    lines = sides.within(shapely.buffer(part, r, quad_segs=QUAD_SEGS))
+    lines = sides.within(shapely.buffer(part, 2 * r, quad_segs=QUAD_SEGS))
     flanks = [s for s in shapely.get_parts(lines) if s.length > 0]
     if len(flanks) < 2:
         return None, None
-    across, anyhow = None, None
-    for i in range(len(flanks)):
-        for j in range(i + 1, len(flanks)):
-            dist = shapely.distance(flanks[i], flanks[j])
-            if anyhow is None or dist < anyhow[0]:
-                anyhow = (dist, i, j)
-            if across is not None and dist >= across[0]:
-                continue
-            # Facing flanks are measured across the part; two pieces of one wiggly side,
-            # clipped apart at the edge of the search zone, are not.
-            mid = shapely.line_interpolate_point(
-                shapely.shortest_line(flanks[i], flanks[j]), 0.5, normalized=True
-            )
-            if shapely.distance(part, mid) <= 0.05 * r:
-                across = (dist, i, j)
-    dist, i, j = across or anyhow
+    for reach in (0.05 * r, r):
+        found = _facing(part, flanks, paper, reach)
+        if found is not None:
+            break
+    else:
+        return None, None
+    dist, i, j = found
     # Where the flanks run parallel the narrowest place is a stretch: take its middle.
     close = shapely.intersection(flanks[i], shapely.buffer(flanks[j], dist + 0.01 * r))
     close = max(shapely.get_parts(close), key=lambda g: g.length, default=None)
@@ -228,6 +224,25 @@ def _across(part: Polygon, sides: Segments, r: float) -> tuple[float | None, tup
         ax, ay = a.x, a.y
         (bx, by) = shapely.shortest_line(a, flanks[j]).coords[1]
     return float(dist), ((ax + bx) / 2, (ay + by) / 2)
+
+
+def _facing(part: Polygon, flanks: list, paper: BaseGeometry, reach: float) -> tuple | None:
+    """The closest pair of flanks whose shortest line crosses paper within `reach` of the part."""
+    across = None
+    for i in range(len(flanks)):
+        for j in range(i + 1, len(flanks)):
+            dist = shapely.distance(flanks[i], flanks[j])
+            if across is not None and dist >= across[0]:
+                continue
+            # Facing flanks are measured across the paper of the part; not across a slit
+            # beside it, nor between two pieces of one wiggly side clipped apart at the
+            # edge of the search zone.
+            mid = shapely.line_interpolate_point(
+                shapely.shortest_line(flanks[i], flanks[j]), 0.5, normalized=True
+            )
+            if shapely.distance(part, mid) <= reach and shapely.intersects(paper, mid):
+                across = (dist, i, j)
+    return across
 
 
 def cut_area(geom: BaseGeometry, margin: float) -> BaseGeometry:

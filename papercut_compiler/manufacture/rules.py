@@ -41,7 +41,9 @@ def check_manufacturable(
     for rule in RULES:
         severity = material.severity_of(rule)
         if severity != "off":
-            found.extend(CHECKS[rule](polygon, material, sheet, severity, backend))
+            # narrowest first, so that of several reports of one place the narrowest is kept
+            checked = CHECKS[rule](polygon, material, sheet, severity, backend)
+            found.extend(sorted(checked, key=lambda v: (v.width, v.location)))
     return _distinct(found)
 
 
