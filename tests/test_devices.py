@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydantic import ValidationError
 
 from papercut_compiler.cutplan import Cut
@@ -128,3 +130,28 @@ def test_to_device_axes_and_origin():
     assert to_device(pts, Machine().settings(), (100, 80)).tolist() == [[400, 200], [0, 3200]]
     g = Machine(profile="silhouette-gpgl").settings()
     assert to_device(pts, g, (100, 80)).tolist() == [[1500, 200], [0, 0]]
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.integers(3, 24),
+    st.floats(0.0, 30.0),
+    st.integers(1, 4),
+    st.booleans(),
+)
+def test_knife_path_lengths_on_random_polygons(n, overcut, passes, reverse):
+    rng = np.random.default_rng(n)
+    angles = np.sort(rng.uniform(0, 2 * np.pi, n))
+    ring = np.column_stack([np.cos(angles), np.sin(angles)]) * 10 + 50
+    ring = ring[np.r_[True, np.any(np.abs(np.diff(ring, axis=0)) > 1e-6, axis=1)]]
+    perimeter = _length(np.vstack([ring, ring[:1]]))
+    s = Machine(overcut=overcut, blade_offset=0, passes=passes, reverse_passes=reverse).settings()
+    paths = knife_passes(Cut(ring), s)
+    assert len(paths) == passes
+    for k, path in enumerate(paths):
+        # an overcut longer than the path itself stops after one more lap
+        assert _length(path) == pytest.approx(
+            perimeter + min(overcut, perimeter), rel=1e-9, abs=1e-9
+        )
+        start = ring[0]
+        assert np.allclose(path[-1 if (reverse and k % 2) else 0], start)
