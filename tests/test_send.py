@@ -255,3 +255,26 @@ def test_refuses_what_it_cannot_send(tmp_path, job):
     big.write_bytes(b"IN;PD" + b",".join(b"%d,%d" % (i, i) for i in range(200)) + b";")
     with pytest.raises(SendError, match="more than the device's 512-byte buffer"):
         send_job(big, "loop://", buffer=512)
+
+
+def test_networked_cutter_over_socket_url(job, hpgl_bytes):
+    import socket
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(1)
+    got = bytearray()
+
+    def serve():
+        conn, _ = server.accept()
+        with conn:
+            while chunk := conn.recv(4096):
+                got.extend(chunk)
+
+    t = threading.Thread(target=serve, daemon=True)
+    t.start()
+    port = server.getsockname()[1]
+    send_job(job, f"socket://127.0.0.1:{port}", baud=460800, flow="none", timeout=2)
+    t.join(5)
+    server.close()
+    assert bytes(got) == hpgl_bytes
