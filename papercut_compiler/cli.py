@@ -40,13 +40,18 @@ def _source_lines(path: str, cache: dict) -> list[str] | None:
 
 
 def print_diagnostics(exc, stream=None) -> None:
+    """Each diagnostic with its source line and caret, then a count of errors and warnings."""
     stream = stream or sys.stderr
+    diagnostics = exc if isinstance(exc, list) else exc.diagnostics
     cache: dict = {}
-    for d in exc.diagnostics:
+    for d in diagnostics:
         print(d.format(_source_lines(d.position.path, cache)), file=stream)
-    n = len(exc.diagnostics)
-    label = "error" if n == 1 else "errors"
-    print(f"{n} {label}", file=stream)
+    counts = []
+    for severity in ("error", "warning"):
+        n = sum(d.severity == severity for d in diagnostics)
+        if n:
+            counts.append(f"{n} {severity}{'s' if n != 1 else ''}")
+    print(", ".join(counts), file=stream)
 
 
 def _run(fn, *args):
@@ -82,6 +87,8 @@ def cmd_build(ns: argparse.Namespace) -> int:
     worst = EXIT_OK
     for path, sub in files:
         build, code = _run(compile_scene, path, ns.allow_dir, None, ns.format or None)
+        if build is not None and build.warnings:
+            print_diagnostics(build.warnings)
         if build is not None:
             out = Path(ns.out) / sub
             written, code = _run(write_outputs, out, build.files)
@@ -94,7 +101,7 @@ def cmd_build(ns: argparse.Namespace) -> int:
 
 
 def cmd_check(ns: argparse.Namespace) -> int:
-    from .pipeline import check_scene, evaluate_scene
+    from .pipeline import check_manufacturable, check_scene, evaluate_scene
 
     files = scene_files(ns.scenes)
     if not files:
@@ -104,7 +111,11 @@ def cmd_check(ns: argparse.Namespace) -> int:
     for path, _ in files:
         result, code = _run(check_scene, path)
         if result is not None and ns.design:
-            _, code = _run(evaluate_scene, *result, ns.allow_dir)
+            evaluated, code = _run(evaluate_scene, *result, ns.allow_dir)
+            if evaluated is not None:
+                made, code = _run(check_manufacturable, result[0], *evaluated[:2])
+                if made is not None and made[1]:
+                    print_diagnostics(made[1])
         if code == EXIT_OK and not ns.quiet:
             print(f"{path}: ok")
         worst = max(worst, code)

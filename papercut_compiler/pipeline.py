@@ -29,6 +29,7 @@ class Build:
     values: dict
     files: dict[str, bytes] = field(default_factory=dict)
     inputs: dict[str, str] = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
 
 
 def load_scene(path: str | os.PathLike, limits: Limits | None = None) -> LoadedScene:
@@ -113,6 +114,20 @@ def evaluate_scene(loaded: LoadedScene, graph, allow_dirs=(), limits: Limits | N
     return root, values, ctx.inputs
 
 
+def check_manufacturable(loaded: LoadedScene, root, values):
+    """The manufacturability stage: repair if the scene asks, then every rule; DesignError on
+    errors, each at the node that made that part. Returns (region, warnings, report section)."""
+    from .manufacture.stage import manufacturability
+
+    scene = loaded.scene
+    sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
+    m = manufacturability(root, scene.material, sheet, values, loaded.positions)
+    diagnostics = m.diagnostics(loaded.positions.lookup(("design",)))
+    if m.has_errors:
+        raise DesignError(diagnostics)
+    return m.region, diagnostics, m.to_json()
+
+
 def compile_scene(
     path: str | os.PathLike, allow_dirs=(), limits: Limits | None = None, formats=None
 ) -> Build:
@@ -125,6 +140,7 @@ def compile_scene(
     loaded, graph = check_scene(path, limits)
     scene = loaded.scene
     region, values, inputs = evaluate_scene(loaded, graph, allow_dirs, limits)
+    region, warnings, made = check_manufacturable(loaded, region, values)
     sheet = (scene.sheet.width, scene.sheet.height)
     plan = plan_cuts(region, sheet, scene.machine)
     job = Job(scene.name, region, plan, sheet, scene.machine)
@@ -134,8 +150,9 @@ def compile_scene(
         module, suffix = EMITTERS[fmt]
         files[stem + suffix] = _emitter(module)(job)
     inputs = {loaded.path.name: sha256(loaded.path.read_bytes()), **inputs}
-    files[stem + ".json"] = report(job, inputs, files, {"plan": dict(sorted(plan.notes.items()))})
-    return Build(loaded, region, plan, values, files, inputs)
+    extra = {"plan": dict(sorted(plan.notes.items())), "manufacturability": made}
+    files[stem + ".json"] = report(job, inputs, files, extra)
+    return Build(loaded, region, plan, values, files, inputs, warnings)
 
 
 def _emitter(module: str):

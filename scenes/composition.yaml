@@ -48,8 +48,8 @@ nodes:
       - {kind: star, center: [142, 142], radius: 17, points: 6, ratio: 0.55}
   with_stars_paper: {kind: union, a: card, b: stars_paper}
   with_stars: {kind: intersect, a: with_stars_paper, b: star_holes}
-  moon_disc: {kind: circle, center: [99, 147], radius: 11}
-  moon_bite: {kind: circle, center: [104, 151], radius: 9}
+  moon_disc: {kind: circle, center: [99, 152], radius: 11}
+  moon_bite: {kind: circle, center: [104, 156], radius: 9}
   moon: {kind: difference, a: moon_disc, b: moon_bite}
   with_moon: {kind: union, a: with_stars, b: moon}
   cloud:

@@ -20,9 +20,8 @@ nodes:
   b_holes:
     kind: group
     of:
-      - {kind: star, center: [57, 127], radius: 13, ratio: 0.45, points: 5, as: holes}
-      - {kind: rectangle, center: [43, 113], size: [6, 6], as: holes}
-      - {kind: rectangle, center: [71, 113], size: [6, 6], as: holes}
+      - {kind: star, center: [65, 117], radius: 9, ratio: 0.45, points: 5, as: holes}
+      - {kind: rectangle, center: [49, 111], size: [6, 6], as: holes}
       - {kind: rectangle, center: [71, 141], size: [6, 6], as: holes}
   b: {kind: intersect, a: b_square, b: b_holes}
   frame: {kind: frame, border: 4, corner_radius: 6}

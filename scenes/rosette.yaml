@@ -9,7 +9,9 @@
 version: 1
 name: rosette
 sheet: {width: 200mm, height: 200mm, margin: 5mm}
-material: {min_bridge: 0.8mm, min_hole: 0.8mm}
+# Folding leaves slivers where a band's holes meet their mirror images at a fold line; the
+# repair fills slits narrower than the blade and pushes holes apart, and says what it changed.
+material: {min_bridge: 0.8mm, min_hole: 0.8mm, repair: true}
 outputs: [pdf, hpgl, svg]
 nodes:
   petal: {kind: ellipse, center: [100, 113.5], radii: [3.2, 7.5], as: holes}

@@ -21,9 +21,8 @@ def pair(prefix, cx, cy):
       {prefix}b_holes:
         kind: group
         of:
-          - {{kind: star, center: [{cx + 10}, {cy - 6}], radius: 13, ratio: 0.45, points: 5, as: holes}}
-          - {{kind: rectangle, center: [{cx - 4}, {cy - 20}], size: [6, 6], as: holes}}
-          - {{kind: rectangle, center: [{cx + 24}, {cy - 20}], size: [6, 6], as: holes}}
+          - {{kind: star, center: [{cx + 18}, {cy - 16}], radius: 9, ratio: 0.45, points: 5, as: holes}}
+          - {{kind: rectangle, center: [{cx + 2}, {cy - 22}], size: [6, 6], as: holes}}
           - {{kind: rectangle, center: [{cx + 24}, {cy + 8}], size: [6, 6], as: holes}}
       {prefix}b: {{kind: intersect, a: {prefix}b_square, b: {prefix}b_holes}}
     """)

@@ -18,9 +18,8 @@ nodes:
   b_holes:
     kind: group
     of:
-      - {kind: star, center: [60, 44], radius: 13, ratio: 0.45, points: 5, as: holes}
-      - {kind: rectangle, center: [46, 30], size: [6, 6], as: holes}
-      - {kind: rectangle, center: [74, 30], size: [6, 6], as: holes}
+      - {kind: star, center: [68, 34], radius: 9, ratio: 0.45, points: 5, as: holes}
+      - {kind: rectangle, center: [52, 28], size: [6, 6], as: holes}
       - {kind: rectangle, center: [74, 58], size: [6, 6], as: holes}
   b: {kind: intersect, a: b_square, b: b_holes}
 design: {kind: union, a: a, b: b}
