@@ -69,7 +69,9 @@ def main() -> None:
     for target in (100, 1000):
         t, n = threshold_for(value, target)
         rows = {}
-        strategies = ("literal", "paper", "fast") if target == 100 and not quick else ("paper", "fast")
+        strategies = (
+            ("literal", "paper", "fast") if target == 100 and not quick else ("paper", "fast")
+        )
         for strategy in strategies:
             rows[strategy] = run(value, t, strategy)
             el, dark, merges = rows[strategy]
@@ -89,7 +91,9 @@ def main() -> None:
         value = gravel(size)
         t, n = threshold_for(value, 10_000)
         el, dark, merges = run(value, t, "fast")
-        print(f"{size} x {size} gravel: {n} components, fast {el:.2f} s, darkness {dark}, merges {merges}")
+        print(
+            f"{size} x {size} gravel: {n} components, fast {el:.2f} s, darkness {dark}, merges {merges}"
+        )
 
 
 if __name__ == "__main__":

@@ -82,7 +82,7 @@ def connect_components(
 
         flat_free = np.ascontiguousarray(free).ravel().copy()
         darkness, merges, stuck = greedy_connect(
-            labels, np.ascontiguousarray(cost).ravel(), flat_free, n
+            labels, np.ascontiguousarray(cost, dtype=np.int32).ravel(), flat_free, n
         )
         if stuck:
             _stuck(labels, stuck)

@@ -1,11 +1,16 @@
-"""The default connectivity strategy: the paper's greedy loop (Section 3.2), compiled.
+"""The default connectivity strategy: the paper's greedy loop (Section 3.2), compiled, with
+one shared distance field instead of one Dijkstra search per component.
 
-The same steps as `connect.greedy_paper`: merge the smallest component with its cheapest
-neighbour through a Dijkstra search from the component, then thicken the path in its oriented
-box (Figure 5). The differences are only of implementation: the search floods the component
-itself at zero cost from one seed pixel, stops at the first pixel of another component, needs
-no window (it only ever touches the pixels it settles), and components merge in a union-find.
-Ties between equal-cost paths may resolve differently from scikit-image's MCP.
+As in the `paper` strategy, the smallest component is joined to another by the cheapest path
+of pixels (costs 0..255, the sum over the path's pixels), which is then thickened in its
+oriented box (Figure 5), until one piece is left. The cheapest path is found without a search
+from the component: a multi-source Dijkstra from all paper gives each pixel its distance D to
+the nearest paper and the component it belongs to (its cell, as in a Voronoi diagram). The
+cheapest path from component A to any other crosses from A's cell to another cell at some
+pair of neighbours (u, v), and costs D[u] + D[v]; the cheapest such crossing is therefore the
+cheapest path, and its two halves follow the Dijkstra predecessors back to paper. Added pixels
+are new sources: a decrease-only Dijkstra from them keeps D exact. Dial's bucket queue serves
+every search; ties may resolve differently from scikit-image's MCP.
 """
 
 from __future__ import annotations
@@ -13,9 +18,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-_SHIFT = 27
-_MASK = (1 << _SHIFT) - 1
-_EPS = 1e-9
+from .thicken_kernel import neighbour, thicken_kernel
+
+_BUCKETS = 256
+"""One more than the largest pixel cost: every queued key lies within that of the current one."""
+_FAR = np.int32(2**31 - 1)
+"""Not reached. Path sums stay far below it: 255 per pixel on paths of millions of pixels."""
 
 
 @njit(cache=True)
@@ -25,7 +33,6 @@ def _push(heap, n, key):
         bigger[:n] = heap[:n]
         heap = bigger
     i = n
-    heap[i] = key
     while i > 0:
         parent = (i - 1) >> 1
         if heap[parent] <= key:
@@ -70,191 +77,202 @@ def _find(parent, x):
 
 
 @njit(cache=True)
-def _thicken(labf, cost, free, path, npath, a, w, h, mark, stamp):
-    """Add the path and the box pixels of Figure 5(c) to component `a`; return (count, darkness)."""
-    mr = 0.0
-    mc = 0.0
-    for i in range(npath):
-        mr += path[i] // w
-        mc += path[i] % w
-    mr /= npath
-    mc /= npath
-    srr = 0.0
-    src = 0.0
-    scc = 0.0
-    lightest = 0
-    for i in range(npath):
-        dr = path[i] // w - mr
-        dc = path[i] % w - mc
-        srr += dr * dr
-        src += dr * dc
-        scc += dc * dc
-        if cost[path[i]] > lightest:
-            lightest = cost[path[i]]
-    srr /= npath
-    src /= npath
-    scc /= npath
-    if abs(src) < 1e-12:
-        u0, u1 = 1.0, 0.0
-    else:
-        lam = 0.5 * (srr + scc) + np.sqrt(0.25 * (srr - scc) ** 2 + src * src)
-        u0, u1 = src, lam - srr
-        norm = np.sqrt(u0 * u0 + u1 * u1)
-        u0 /= norm
-        u1 /= norm
-    v0, v1 = -u1, u0
-    lo_u = 1e300
-    hi_u = -1e300
-    lo_v = 1e300
-    hi_v = -1e300
-    for i in range(npath):
-        dr = path[i] // w - mr
-        dc = path[i] % w - mc
-        tu = dr * u0 + dc * u1
-        tv = dr * v0 + dc * v1
-        lo_u = min(lo_u, tu)
-        hi_u = max(hi_u, tu)
-        lo_v = min(lo_v, tv)
-        hi_v = max(hi_v, tv)
-    lo_u -= 0.5 + _EPS
-    hi_u += 0.5 + _EPS
-    lo_v -= 0.5 + _EPS
-    hi_v += 0.5 + _EPS
-    r0 = h
-    r1 = -1
-    c0 = w
-    c1 = -1
-    for tu in (lo_u, hi_u):
-        for tv in (lo_v, hi_v):
-            rr = mr + tu * u0 + tv * v0
-            cc = mc + tu * u1 + tv * v1
-            r0 = min(r0, int(np.floor(rr)))
-            r1 = max(r1, int(np.ceil(rr)))
-            c0 = min(c0, int(np.floor(cc)))
-            c1 = max(c1, int(np.ceil(cc)))
-    r0 = max(r0, 0)
-    c0 = max(c0, 0)
-    r1 = min(r1, h - 1)
-    c1 = min(c1, w - 1)
-    for r in range(r0, r1 + 1):
-        for c in range(c0, c1 + 1):
-            q = r * w + c
-            if labf[q] != 0 or not free[q] or cost[q] > lightest:
-                continue
-            tu = (r - mr) * u0 + (c - mc) * u1
-            tv = (r - mr) * v0 + (c - mc) * v1
-            if lo_u <= tu <= hi_u and lo_v <= tv <= hi_v:
-                mark[q] = stamp
-    queue = np.empty(npath + (r1 - r0 + 1) * (c1 - c0 + 1), np.int64)
-    count = 0
-    darkness = 0
-    for i in range(npath):
-        q = path[i]
-        if labf[q] == 0:
-            labf[q] = a
-            free[q] = False
-            queue[count] = q
-            count += 1
-            darkness += cost[q]
-    head = 0
-    while head < count:
-        p = queue[head]
-        head += 1
-        r = p // w
-        c = p - r * w
-        for k in range(4):
-            if k == 0:
-                if r == 0:
-                    continue
-                q = p - w
-            elif k == 1:
-                if r == h - 1:
-                    continue
-                q = p + w
-            elif k == 2:
-                if c == 0:
-                    continue
-                q = p - 1
-            else:
-                if c == w - 1:
-                    continue
-                q = p + 1
-            if mark[q] == stamp and labf[q] == 0:
-                labf[q] = a
-                free[q] = False
-                queue[count] = q
-                count += 1
-                darkness += cost[q]
-    return queue[:count], darkness
+def _grow(pool):
+    bigger = np.empty((pool.shape[0] * 2, 2), np.int64)
+    bigger[: pool.shape[0]] = pool
+    return bigger
 
 
 @njit(cache=True)
-def _flood(labf, free, parent, a, s, w, h, stamp, it, dist, pred, bfs, heap):
-    """Settle component `a` at cost 0 by a breadth-first flood; its boundary pixels seed the heap."""
-    stamp[s] = it
-    dist[s] = 0
-    pred[s] = -1
-    bfs[0] = s
-    count = 1
-    head = 0
-    nheap = 0
-    while head < count:
-        p = bfs[head]
-        head += 1
-        r = p // w
-        c = p - r * w
-        edge = False
+def _sweep(sources, nsources, step, w, h, dist, cell, pred, changed, parent):
+    """Decrease-only Dijkstra from `sources` (at distance 0 in their cells): every pixel that
+    gets closer (step cost >= 0) moves to its source's cell. Given the union-find `parent`, the
+    pixels that changed cell are listed in `changed` (None compiles the branch away).
+    Returns (changed, count).
+
+    The queue is Dial's: a ring of 256 stacks (keys lie within 255 of the current one), held
+    in one 256-row array whose rows grow together; a binary heap over millions of pixels is
+    several times slower, as is a ring of linked chunks.
+    """
+    stacks = np.empty((_BUCKETS, 16), np.int32)
+    count = np.zeros(_BUCKETS, np.int64)
+    live = 0
+    nchanged = 0
+    current = 0
+    i = 0
+    while True:
+        if i < nsources:  # the sources first, at distance 0, without queueing them
+            p = sources[i]
+            i += 1
+        else:
+            if live == 0:
+                break
+            b = current & (_BUCKETS - 1)
+            if count[b] == 0:
+                current += 1
+                continue
+            count[b] -= 1
+            live -= 1
+            p = stacks[b, count[b]]
+            if dist[p] != current:
+                continue
         for k in range(4):
-            if k == 0:
-                if r == 0:
-                    continue
-                q = p - w
-            elif k == 1:
-                if r == h - 1:
-                    continue
-                q = p + w
-            elif k == 2:
-                if c == 0:
-                    continue
-                q = p - 1
+            q = neighbour(p, k, w, h)
+            if q < 0 or step[q] < 0:
+                continue
+            nd = dist[p] + step[q]
+            if nd < dist[q] and nd < _FAR:
+                if parent is not None:
+                    if dist[q] >= _FAR or _find(parent, cell[q]) != _find(parent, cell[p]):
+                        if nchanged == changed.shape[0]:
+                            changed = _longer(changed)
+                        changed[nchanged] = q
+                        nchanged += 1
+                dist[q] = nd
+                cell[q] = cell[p]
+                pred[q] = p
+                b = nd & (_BUCKETS - 1)
+                if count[b] == stacks.shape[1]:
+                    stacks = _wider(stacks)
+                stacks[b, count[b]] = q
+                count[b] += 1
+                live += 1
+    return changed, nchanged
+
+
+@njit(cache=True)
+def _wider(stacks):
+    bigger = np.empty((stacks.shape[0], 2 * stacks.shape[1]), stacks.dtype)
+    bigger[:, : stacks.shape[1]] = stacks
+    return bigger
+
+
+@njit(cache=True)
+def _longer(items):
+    bigger = np.empty(2 * items.shape[0], items.dtype)
+    bigger[: items.shape[0]] = items
+    return bigger
+
+
+@njit(cache=True)
+def _enlist(items, nitems, root, parent, members, nmembers, first, last, cell, dist, w, h):
+    """List items[:nitems] as frontier members of cell `root` (or, with root < 0, of their own
+    cells); with root >= 0 the items have just joined it, so their neighbours in other cells
+    now border it and are listed in theirs. Lists are chains of (pixel, next) in `members`."""
+    for i in range(nitems):
+        p = items[i]
+        for k in range(-1, 4 if root >= 0 else 0):
+            if k < 0:
+                q = p
+                label = root if root >= 0 else cell[p]
             else:
-                if c == w - 1:
+                q = neighbour(p, k, w, h)
+                if q < 0 or dist[q] >= _FAR:
                     continue
-                q = p + 1
-            if labf[q] != 0:
-                if stamp[q] != it:
-                    stamp[q] = it
-                    dist[q] = 0
-                    pred[q] = -1
-                    bfs[count] = q
-                    count += 1
-            elif free[q]:
-                edge = True
-        if edge:
-            heap, nheap = _push(heap, nheap, p)
-    return nheap
+                label = _find(parent, cell[q])
+                if label == root:
+                    continue
+            if nmembers == members.shape[0]:
+                members = _grow(members)
+            members[nmembers, 0] = q
+            members[nmembers, 1] = -1
+            if first[label] < 0:
+                first[label] = nmembers
+            else:
+                members[last[label], 1] = nmembers
+            last[label] = nmembers
+            nmembers += 1
+    return members, nmembers
+
+
+@njit(cache=True)
+def _cheapest_crossing(a, parent, members, first, last, cell, dist, w, h):
+    """The cheapest (u, v): u in a's cell, v a neighbour in another. Members that have left the
+    cell or no longer border another are dropped from its list (lists hold only frontiers)."""
+    best = _FAR
+    bu = -1
+    bv = -1
+    prev = -1
+    e = first[a]
+    while e >= 0:
+        u = members[e, 0]
+        nxt = members[e, 1]
+        border = False
+        if _find(parent, cell[u]) == a:
+            for k in range(4):
+                v = neighbour(u, k, w, h)
+                if v < 0 or dist[v] >= _FAR or _find(parent, cell[v]) == a:
+                    continue
+                border = True
+                c = dist[u] + dist[v]
+                if c < best:
+                    best = c
+                    bu = u
+                    bv = v
+        if border:
+            prev = e
+        elif prev < 0:
+            first[a] = nxt
+        else:
+            members[prev, 1] = nxt
+        if nxt < 0:
+            last[a] = prev
+        e = nxt
+    return bu, bv
 
 
 @njit(cache=True)
 def greedy_connect(lab, cost, free, n):
     """Merge components of label image `lab` (1..n, 0 = not paper) until one is left.
 
-    `cost` (int64, flat) is what a pixel costs to add, `free` (bool, flat) which pixels may be
-    added. `lab` and `free` are updated in place. Returns (darkness added, merges done, the
-    label of a component that cannot be reached or 0).
+    `cost` (int32, flat, 0..255) is what a pixel costs to add, `free` (bool, flat) which pixels
+    may be added. `lab` and `free` are updated in place. Returns (darkness added, merges done,
+    the label of a component that cannot reach any other, or 0).
     """
     h, w = lab.shape
     labf = lab.ravel()
     npx = h * w
     parent = np.arange(n + 1)
     size = np.zeros(n + 1, np.int64)
-    seed = np.full(n + 1, -1, np.int64)
+    dist = np.full(npx, _FAR, np.int32)
+    cell = np.zeros(npx, np.int32)
+    pred = np.full(npx, -1, np.int32)
+    step = np.full(npx, -1, np.int16)
     for i in range(npx):
         label = labf[i]
         if label > 0:
             size[label] += 1
-            if seed[label] < 0:
-                seed[label] = i
+            dist[i] = 0
+            cell[i] = label
+        elif free[i]:
+            step[i] = cost[i]
+    sources = np.empty(npx, np.int64)
+    nsources = 0
+    for i in range(npx):
+        if labf[i] > 0:
+            for k in range(4):
+                q = neighbour(i, k, w, h)
+                if q >= 0 and step[q] >= 0:
+                    sources[nsources] = i
+                    nsources += 1
+                    break
+    changed = np.empty(1024, np.int64)
+    changed, nchanged = _sweep(sources, nsources, step, w, h, dist, cell, pred, changed, None)
+    members = np.empty((npx // 4 + 1024, 2), np.int64)
+    nmembers = 0
+    first = np.full(n + 1, -1, np.int64)
+    last = np.full(n + 1, -1, np.int64)
+    nfront = 0
+    for i in range(npx):
+        if dist[i] >= _FAR:
+            continue
+        for k in range(4):
+            q = neighbour(i, k, w, h)
+            if q >= 0 and dist[q] < _FAR and cell[q] != cell[i]:
+                sources[nfront] = i
+                nfront += 1
+                break
+    members, nmembers = _enlist(sources, nfront, -1, parent, members, nmembers, first, last, cell, dist, w, h)
     comps = np.empty(n + 16, np.int64)
     ncomps = 0
     alive = 0
@@ -262,14 +280,10 @@ def greedy_connect(lab, cost, free, n):
         if size[label] > 0:
             comps, ncomps = _push(comps, ncomps, (size[label] << 32) | label)
             alive += 1
-    dist = np.zeros(npx, np.int64)
-    stamp = np.zeros(npx, np.int32)
     mark = np.zeros(npx, np.int32)
-    pred = np.zeros(npx, np.int32)
-    bfs = np.zeros(npx, np.int32)
-    heap = np.empty(max(npx, 1 << 12), np.int64)
     path = np.empty(1 << 10, np.int64)
     darkness = 0
+    merges = 0
     it = 0
     while alive > 1 and ncomps > 0:
         key, ncomps = _pop(comps, ncomps)
@@ -277,95 +291,67 @@ def greedy_connect(lab, cost, free, n):
         if parent[a] != a or size[a] != key >> 32:
             continue
         it += 1
-        nheap = _flood(labf, free, parent, a, seed[a], w, h, stamp, it, dist, pred, bfs, heap)
-        target = -1
-        while nheap > 0:
-            key, nheap = _pop(heap, nheap)
-            d = key >> _SHIFT
-            p = key & _MASK
-            if d != dist[p]:
-                continue
-            lp = labf[p]
-            if lp != 0 and _find(parent, lp) != a:
-                target = p
-                break
-            r = p // w
-            c = p - r * w
-            for k in range(4):
-                if k == 0:
-                    if r == 0:
-                        continue
-                    q = p - w
-                elif k == 1:
-                    if r == h - 1:
-                        continue
-                    q = p + w
-                elif k == 2:
-                    if c == 0:
-                        continue
-                    q = p - 1
-                else:
-                    if c == w - 1:
-                        continue
-                    q = p + 1
-                if labf[q] != 0:
-                    step = 0
-                elif free[q]:
-                    step = cost[q]
-                else:
-                    continue
-                nd = d + step
-                if stamp[q] != it or nd < dist[q]:
-                    stamp[q] = it
-                    dist[q] = nd
-                    pred[q] = p
-                    heap, nheap = _push(heap, nheap, (nd << _SHIFT) | q)
-        if target < 0:
-            return darkness, it, a
+        u, v = _cheapest_crossing(a, parent, members, first, last, cell, dist, w, h)
+        if u < 0:
+            return darkness, merges, a
         npath = 0
-        p = pred[target]
-        while labf[p] == 0:
-            if npath == path.shape[0]:
-                bigger = np.empty(path.shape[0] * 2, np.int64)
-                bigger[:npath] = path[:npath]
-                path = bigger
-            path[npath] = p
-            npath += 1
-            p = pred[p]
-        added, dark = _thicken(labf, cost, free, path, npath, a, w, h, mark, it)
+        for end in (u, v):
+            p = end
+            while labf[p] == 0:
+                if npath == path.shape[0]:
+                    bigger = np.empty(path.shape[0] * 2, np.int64)
+                    bigger[:npath] = path[:npath]
+                    path = bigger
+                path[npath] = p
+                npath += 1
+                p = pred[p]
+        other = _find(parent, cell[v])
+        added, dark = thicken_kernel(labf, cost, free, path, npath, a, w, h, mark, it)
         darkness += dark
+        merges += 1
         size[a] += added.shape[0]
+        # Join a, the cell across, and every component the added pixels touch.
+        joined = 0
+        for i in range(-1, added.shape[0]):
+            for k in range(4 if i >= 0 else 1):
+                if i < 0:
+                    rb = other
+                else:
+                    q = neighbour(added[i], k, w, h)
+                    if q < 0 or labf[q] == 0:
+                        continue
+                    rb = _find(parent, labf[q])
+                ra = _find(parent, a)
+                if ra == rb:
+                    continue
+                if size[ra] < size[rb]:
+                    ra, rb = rb, ra
+                parent[rb] = ra
+                size[ra] += size[rb]
+                alive -= 1
+                joined += 1
+                if first[rb] >= 0:  # ra's cell takes over rb's member list
+                    if first[ra] < 0:
+                        first[ra] = first[rb]
+                    else:
+                        members[last[ra], 1] = first[rb]
+                    last[ra] = last[rb]
+                    first[rb] = -1
+                    last[rb] = -1
+        root = _find(parent, a)
+        nmoved = 0
         for i in range(added.shape[0]):
             p = added[i]
-            r = p // w
-            c = p - r * w
-            for k in range(4):
-                if k == 0:
-                    if r == 0:
-                        continue
-                    q = p - w
-                elif k == 1:
-                    if r == h - 1:
-                        continue
-                    q = p + w
-                elif k == 2:
-                    if c == 0:
-                        continue
-                    q = p - 1
-                else:
-                    if c == w - 1:
-                        continue
-                    q = p + 1
-                if labf[q] == 0:
-                    continue
-                ra = _find(parent, a)
-                rb = _find(parent, labf[q])
-                if ra != rb:
-                    if size[ra] < size[rb]:
-                        ra, rb = rb, ra
-                    parent[rb] = ra
-                    size[ra] += size[rb]
-                    alive -= 1
-        root = _find(parent, a)
+            if dist[p] >= _FAR or _find(parent, cell[p]) != root:
+                sources[nmoved] = p
+                nmoved += 1
+            dist[p] = 0
+            cell[p] = root
+            pred[p] = -1
+        members, nmembers = _enlist(sources, nmoved, root, parent, members, nmembers, first, last, cell, dist, w, h)
+        for i in range(added.shape[0]):
+            step[added[i]] = -1
+        changed, nchanged = _sweep(added, added.shape[0], step, w, h, dist, cell, pred, changed, parent)
+        members, nmembers = _enlist(changed, nchanged, root, parent, members, nmembers, first, last, cell, dist, w, h)
         comps, ncomps = _push(comps, ncomps, (size[root] << 32) | root)
-    return darkness, it, 0
+    return darkness, merges, 0
