@@ -10,6 +10,7 @@ import shapely
 from shapely.geometry import Point, Polygon, box
 
 from papercut_compiler.context import Sheet
+from papercut_compiler.manufacture.repair import repair
 from papercut_compiler.manufacture.rules import check_manufacturable
 from papercut_compiler.manufacture.settings import Material
 from papercut_compiler.manufacture.violation import has_errors
@@ -231,3 +232,38 @@ def test_results_are_deterministic():
     )
     runs = [[v.to_json() for v in violations(design)] for _ in range(2)]
     assert runs[0] == runs[1]
+
+
+def horse(mm_per_pixel: float):
+    """The silhouette of skimage's horse, traced at `mm_per_pixel`: legs, a tail and a slit."""
+    from functools import reduce
+
+    import numpy as np
+    from skimage import data, measure
+
+    image = ~data.horse()
+    rings = [
+        Polygon(np.c_[c[:, 1] * mm_per_pixel + 5, (image.shape[0] - c[:, 0]) * mm_per_pixel + 5])
+        for c in measure.find_contours(image.astype(float), 0.5)
+        if len(c) > 3
+    ]
+    return as_region(reduce(lambda a, b: a.symmetric_difference(b), rings))
+
+
+def test_a_traced_image_is_measured_consistently():
+    region = horse(0.1)  # 40 x 30 mm: legs about 1 mm wide
+    material = Material(min_bridge=1.5, min_strip=1.2)
+    found = check_manufacturable(region, material, Sheet(50, 45, 2))
+    rules = [v.rule for v in found]
+    assert "bridge" in rules and "strip" in rules and "hole" in rules
+    x0, y0, x1, y1 = region.polygon.bounds
+    for v in found:
+        assert 0 <= v.width < v.limit, v.text()
+        assert x0 - v.limit <= v.location[0] <= x1 + v.limit
+        assert y0 - v.limit <= v.location[1] <= y1 + v.limit
+    # at three times the size only the ears and the end of the tail are too thin
+    bigger = horse(0.3)
+    found = check_manufacturable(bigger, material, Sheet(130, 110, 2))
+    assert {v.rule for v in found} <= {"strip", "hole"} and len(found) <= 6
+    fixed, changes = repair(bigger, material, Sheet(130, 110, 2))
+    assert changes and check_manufacturable(fixed, material, Sheet(130, 110, 2)) == []

@@ -37,27 +37,54 @@ def repair(region: Region, material: Material, sheet: Sheet) -> tuple[Region, li
         if not found:
             break
         add: list[BaseGeometry] = []
-        drop: list[BaseGeometry] = []
+        drops: list[tuple[Violation, BaseGeometry, str]] = []
         for v in found:
             fix = FIXES[v.rule](v, material, sheet)
             if fix is None:
                 continue
             geom, removes, note = fix
-            (drop if removes else add).append(geom)
-            changes.append(f"{note} at ({v.location[0]:.2f}, {v.location[1]:.2f}) mm")
-        if not add and not drop:
+            if removes:
+                drops.append((v, geom, note))
+            else:
+                add.append(geom)
+                changes.append(_at(note, v))
+        if not add and not drops:
             break
         paper = shapely.union_all([polygon, *add], grid_size=GRID)
-        if drop:
-            paper = shapely.difference(paper, shapely.union_all(drop), grid_size=GRID)
-            # crumbs of a dropped speck that its outline missed by a hair
-            parts = polygons_of(paper)
-            paper = shapely.union_all([parts[0], *(p for p in parts[1:] if p.area > GRID)])
+        paper, dropped = _drop(_main_piece(paper, material), drops)
+        changes.extend(dropped)
         polygon = as_region(paper).polygon
     return Region(polygon), changes
 
 
 Fix = tuple[BaseGeometry, bool, str] | None
+
+
+def _at(note: str, v: Violation) -> str:
+    return f"{note} at ({v.location[0]:.2f}, {v.location[1]:.2f}) mm"
+
+
+def _main_piece(paper: BaseGeometry, material: Material) -> BaseGeometry:
+    """The paper, less islands under a bridge's size that an addition could leave."""
+    parts = polygons_of(paper)
+    small = max(material.min_bridge, material.min_strip, material.min_hole) ** 2
+    return shapely.union_all([parts[0], *(p for p in parts[1:] if p.area >= small)])
+
+
+def _drop(paper: BaseGeometry, drops: list) -> tuple[BaseGeometry, list[str]]:
+    """The paper without its specks; a speck whose removal would cut paper off is widened."""
+    notes = []
+    for v, geom, note in drops:
+        trial = polygons_of(shapely.difference(paper, geom, grid_size=GRID))
+        # crumbs of the speck its outline missed by a hair go with it
+        if trial and all(p.area < v.limit**2 for p in trial[1:]):
+            paper = trial[0]
+            notes.append(_at(note, v))
+        else:
+            grown, _, wide = _widen(v, None, None, drop=False)
+            paper = shapely.union_all([paper, grown], grid_size=GRID)
+            notes.append(_at(wide, v))
+    return paper, notes
 
 
 def _contact(v: Violation, m: Material, sheet: Sheet) -> Fix:
@@ -70,9 +97,9 @@ def _contact(v: Violation, m: Material, sheet: Sheet) -> Fix:
     )
 
 
-def _widen(v: Violation, m: Material, sheet: Sheet) -> Fix:
+def _widen(v: Violation, m: Material | None, sheet: Sheet | None, drop: bool = True) -> Fix:
     part = v.geometry
-    if v.kind == "tendril" and part.area < v.limit**2:
+    if drop and v.kind == "tendril" and part.area < v.limit**2:
         return part.buffer(GRID, quad_segs=2), True, f"dropped a speck of paper {part.area:.3f} mm²"
     grow = max((v.limit - v.width) / 2, 0.0) + MARGIN * v.limit
     what = "bridge" if v.rule == "bridge" else "strip"
@@ -81,9 +108,11 @@ def _widen(v: Violation, m: Material, sheet: Sheet) -> Fix:
 
 
 def _fill(v: Violation, m: Material, sheet: Sheet) -> Fix:
+    # A narrow cut is under min_hole wide, so paper within half of that of its thin part
+    # closes it from both sides, also where the part is a waist in the middle of a notch.
     part = v.geometry
     what = "hole" if v.kind == "small_hole" else "slit"
-    return part.buffer(20 * GRID, quad_segs=2), False, f"filled a {v.width:.2f} mm {what}"
+    return part.buffer(v.limit / 2, quad_segs=QUAD_SEGS), False, f"filled a {v.width:.2f} mm {what}"
 
 
 def _web(v: Violation, m: Material, sheet: Sheet) -> Fix:
