@@ -94,7 +94,9 @@ def test_without_flow_control_a_small_buffer_overflows(job, hpgl_bytes):
 def test_xonxoff_cable_pulled_then_resume_loses_no_cut(job, hpgl_bytes):
     paper: list = []
     sim = SimCutter(flow="xonxoff", buffer=512, disappear_after=len(hpgl_bytes) // 2, paper=paper)
-    with pytest.raises(PortError, match=r"the port went away at command \d+ of \d+"):
+    # Usually the write fails at once (the port went away); a writer held by XOFF when the
+    # cable goes may instead time out (it stopped accepting data). Either names the command.
+    with pytest.raises((PortError, StallError), match=r"at command \d+ of \d+"):
         run(sim, job, flow="xonxoff")
     sim.close()
     journal = Journal.load(job)

@@ -10,6 +10,8 @@ from .journal import Journal
 from .link import Interrupted, LineLost, PortError, StallError, buffer_size, free_bytes, position
 
 POLL = 0.005
+TRANSIT_SECONDS = 0.1
+"""Line time that may be in transit where no queue count shows it (XON/XOFF, RTS/CTS, none)."""
 
 
 class Session:
@@ -68,9 +70,10 @@ class Session:
             done = self._done_from_consumed(self.stream - (self.capacity - free))
         else:
             queued = self._drain(at)
-            # Unknown: the device's buffer, the OS queue, and two blocks in transit on ports
-            # that hide their queue (a pty reports 0).
-            done = self._done_from_consumed(self.stream - queued - self.buffer - 2 * self.block)
+            # Unknown: the device's buffer, the OS queue, and what may be in transit unseen
+            # (adapter FIFOs; a pty reports no queue at all): two blocks or 0.1 s of line.
+            transit = max(2 * self.block, int(self.baud / 10 * TRANSIT_SECONDS))
+            done = self._done_from_consumed(self.stream - queued - self.buffer - transit)
         self.journal.done = max(self.journal.done, min(done, self.journal.sent))
         self.journal.save(self.job_path)
 
