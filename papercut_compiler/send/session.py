@@ -160,10 +160,14 @@ class Session:
         start, maybe_done = self._resume_point() if j.sent else (0, 0)
         repeated = job.cuts_between(start, maybe_done)
         if j.sent:
+            back = 0
+            if maybe_done > start:
+                last = job.commands[maybe_done - 1]
+                back = last.start + len(last.data) - job.commands[start].start
             kind = (
                 "ESC.B told what was done"
                 if self.flow == "escb"
-                else "backing up about a device buffer"
+                else f"backing up {back} bytes: the device's {self.buffer}-byte buffer and what the line may hold"
             )
             self._note(
                 f"resuming at command {start + 1} of {n} ({kind}): repeating {repeated} cut"
