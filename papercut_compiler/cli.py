@@ -7,10 +7,15 @@ from __future__ import annotations
 
 import argparse
 import glob
+import os
 import sys
 from pathlib import Path
 
 EXIT_OK, EXIT_INVALID, EXIT_SCENE, EXIT_BUG = 0, 1, 2, 3
+
+
+def _default_jobs() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def scene_files(args: list[str]) -> list[tuple[Path, Path]]:
@@ -77,27 +82,82 @@ def _run(fn, *args):
         return None, EXIT_BUG
 
 
+def _size(text: str) -> int:
+    units = {"k": 1 << 10, "m": 1 << 20, "g": 1 << 30}
+    t = text.strip().lower().rstrip("b")
+    return int(float(t[:-1]) * units[t[-1]]) if t and t[-1] in units else int(t)
+
+
+def _default_cache() -> str:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.environ.get("PAPERCUT_CACHE") or os.path.join(base, "papercut_compiler")
+
+
+class _Progress:
+    """One updating line on a terminal; a plain line per scene elsewhere (CI logs)."""
+
+    def __init__(self, quiet: bool):
+        self.tty = sys.stderr.isatty()
+        self.quiet = quiet
+
+    def __call__(self, r, done: int, total: int) -> None:
+        if r.diagnostics:
+            if self.tty:
+                print("\r\033[K", end="", file=sys.stderr)
+            print_diagnostics(r.diagnostics)
+        if r.status == "built":
+            line = f"{r.scene}: built -> {Path(r.sub)} ({', '.join(r.written)})"
+        elif r.status == "stale":
+            line = f"{r.scene}: out of date ({r.reason})"
+        elif r.status == "failed":
+            line = f"{r.scene}: failed"
+        else:
+            line = f"{r.scene}: up to date"
+        if self.tty:
+            end = "\n" if done == total else ""
+            print(f"\r\033[K[{done}/{total}] {line}", end=end, file=sys.stderr, flush=True)
+        elif not self.quiet or r.status in ("failed", "stale"):
+            print(f"[{done}/{total}] {line}")
+
+
 def cmd_build(ns: argparse.Namespace) -> int:
-    from .pipeline import compile_scene, write_outputs
+    from .batch import BuildOptions, build_scenes, shard
 
     files = scene_files(ns.scenes)
     if not files:
         print("papercut: no scene files found", file=sys.stderr)
         return EXIT_SCENE
-    worst = EXIT_OK
-    for path, sub in files:
-        build, code = _run(compile_scene, path, ns.allow_dir, None, ns.format or None)
-        if build is not None and build.warnings:
-            print_diagnostics(build.warnings)
-        if build is not None:
-            out = Path(ns.out) / sub
-            written, code = _run(write_outputs, out, build.files)
-            if written is not None and not ns.quiet:
-                holes = len(build.region.polygon.interiors)
-                names = ", ".join(p.name for p in written)
-                print(f"{path}: {holes} holes, cut {build.plan.cut_length / 1000:.2f} m -> {out}/ {names}")
-        worst = max(worst, code)
-    return worst
+    if ns.shard:
+        try:
+            i, n = (int(v) for v in ns.shard.split("/"))
+            assert 1 <= i <= n
+        except (ValueError, AssertionError):
+            print(f"papercut: --shard takes I/N with 1 <= I <= N, not '{ns.shard}'", file=sys.stderr)
+            return EXIT_SCENE
+        files = shard(files, i, n)
+    options = BuildOptions(
+        out=Path(ns.out),
+        jobs=max(1, ns.jobs),
+        cache_dir=None if ns.no_cache else Path(ns.cache),
+        cache_max=_size(ns.cache_size),
+        formats=tuple(ns.format) if ns.format else None,
+        allow_dirs=tuple(ns.allow_dir),
+        check=ns.check,
+        force=ns.force,
+    )
+    results, code = _run(build_scenes, files, options, _Progress(ns.quiet))
+    if results is None:
+        return code
+    if ns.catalogue and not ns.check:
+        from .catalogue import entries_for, make_catalogue
+        from .pipeline import write_outputs
+
+        entries = entries_for(results, options.out)
+        target = Path(ns.catalogue)
+        write_outputs(target.parent, {target.name: make_catalogue(entries)})
+        if not ns.quiet:
+            print(f"catalogue: {len(entries)} designs -> {target}")
+    return max([r.code for r in results] + [EXIT_OK])
 
 
 def cmd_check(ns: argparse.Namespace) -> int:
@@ -120,6 +180,23 @@ def cmd_check(ns: argparse.Namespace) -> int:
             print(f"{path}: ok")
         worst = max(worst, code)
     return worst
+
+
+def cmd_watch(ns: argparse.Namespace) -> int:
+    from .cache import NodeCache
+    from .watch import build_with_preview, watch
+
+    cache = None if ns.no_cache else NodeCache(Path(ns.cache))
+
+    def once(scene: Path, out: Path):
+        code, read, diagnostics, line = build_with_preview(scene, out, cache, tuple(ns.allow_dir))
+        if diagnostics:
+            print_diagnostics(diagnostics)
+        print(line, flush=True)
+        sys.stderr.flush()
+        return code, read
+
+    return watch(Path(ns.scene), Path(ns.out), once, ns.interval, ns.max_builds)
 
 
 def cmd_schema(ns: argparse.Namespace) -> int:
@@ -154,6 +231,14 @@ def parser() -> argparse.ArgumentParser:
         default=[],
         help="also allow reading files below this folder",
     )
+    b.add_argument("-j", "--jobs", type=int, default=_default_jobs(), help="scenes built at once (default: the cores)")
+    b.add_argument("--cache", default=_default_cache(), help="node cache folder (default: $PAPERCUT_CACHE or ~/.cache/papercut_compiler)")
+    b.add_argument("--no-cache", action="store_true", help="evaluate every node afresh")
+    b.add_argument("--cache-size", default="512M", help="prune the cache to this size (default 512M)")
+    b.add_argument("--catalogue", metavar="FILE.pdf", help="also write every design into one PDF with an index")
+    b.add_argument("--shard", metavar="I/N", help="build only the I-th of N shares of the scenes (CI matrices)")
+    b.add_argument("--check", action="store_true", help="exit 1 if an output is missing or out of date; write nothing")
+    b.add_argument("--force", action="store_true", help="rebuild scenes even when they are up to date")
     b.add_argument("-q", "--quiet", action="store_true")
     b.set_defaults(func=cmd_build)
 
@@ -165,6 +250,16 @@ def parser() -> argparse.ArgumentParser:
     c.add_argument("--allow-dir", action="append", default=[])
     c.add_argument("-q", "--quiet", action="store_true")
     c.set_defaults(func=cmd_check)
+
+    w = sub.add_parser("watch", help="rebuild a scene on every save, with a PNG preview")
+    w.add_argument("scene")
+    w.add_argument("-o", "--out", default="build")
+    w.add_argument("--interval", type=float, default=0.3, help="seconds between looks (default 0.3)")
+    w.add_argument("--max-builds", type=int, default=None, help="stop after this many builds (scripts, tests)")
+    w.add_argument("--cache", default=_default_cache())
+    w.add_argument("--no-cache", action="store_true")
+    w.add_argument("--allow-dir", action="append", default=[])
+    w.set_defaults(func=cmd_watch)
 
     s = sub.add_parser("schema", help="print or write the JSON Schema of the scene language")
     s.add_argument("-o", "--output", help="file to write (default: standard output)")

@@ -45,12 +45,14 @@ class EvalContext:
     inputs: dict[str, str] = field(default_factory=dict)
     material: Any = None  # the scene's material limits (manufacture.settings.Material)
     loc: tuple = ()
+    reads: list = field(default_factory=list)  # (absolute path, sha256) read by this node
 
     def at(self, loc: tuple) -> EvalContext:
         """The same context, positioned at the node whose data path is `loc`."""
         view = EvalContext.__new__(EvalContext)
         view.__dict__.update(self.__dict__)
         view.loc = tuple(loc)
+        view.reads = []
         return view
 
     def position(self, *loc: object):
@@ -85,7 +87,13 @@ class EvalContext:
         key = self._input_key(full)
         if key not in self.inputs:
             self.inputs[key] = hashlib.sha256(full.read_bytes()).hexdigest()
+        self.reads.append((str(full), self.inputs[key]))
         return full
+
+    def record(self, reads: list) -> None:
+        """Note files a cached value was made from, as if this build had read them."""
+        for path, sha in reads:
+            self.inputs.setdefault(self._input_key(Path(path)), sha)
 
     def _input_key(self, full: Path) -> str:
         base = self.base_dir.resolve()

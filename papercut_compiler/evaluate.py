@@ -2,7 +2,9 @@
 
 Evaluation functions come from the node table (registry.KINDS). A leaf that returns raw
 geometry becomes paper or holes by its `as` field; a value that falls apart where one piece
-is required becomes a DesignError at that node's position.
+is required becomes a DesignError at that node's position. With a cache, a node whose key is
+stored (and whose files are unchanged) is loaded instead, and its operands are not evaluated
+at all: editing one node recomputes only the nodes that depend on it.
 """
 
 from __future__ import annotations
@@ -29,23 +31,49 @@ def _vertex_count(value: Any) -> int:
     return int(shapely.get_num_coordinates(value.geometry))
 
 
-def evaluate(graph: Graph, ctx: EvalContext) -> dict[Loc, Region | Pieces | Pattern]:
-    """The value of every node reachable from the root, in dependency order."""
+def evaluate(
+    graph: Graph, ctx: EvalContext, cache: Any = None, keys: dict | None = None, everything: bool = False
+) -> dict[Loc, Any]:
+    """The value of the root and of every node that had to be evaluated for it (with a cache),
+    or of every node (without one, or with `everything`)."""
     from .registry import KINDS
 
     values: dict[Loc, Any] = {}
-    for loc in graph.order:
+    reads: dict[Loc, list] = {}  # files read by each node and its operands
+
+    def value(loc: Loc) -> Any:
+        if loc in values:
+            return values[loc]
+        if cache is not None:
+            hit = cache.get(keys[loc])
+            if hit is not None:
+                values[loc], reads[loc] = hit
+                ctx.record(reads[loc])
+                return values[loc]
         node = graph.nodes[loc]
         kind = KINDS[node.kind]
         args = {
-            name: [values[r] for r in ref] if isinstance(ref, list) else values[ref]
+            name: [value(r) for r in ref] if isinstance(ref, list) else value(ref)
             for name, ref in graph.operands[loc].items()
         }
         here = ctx.at(loc)
         try:
-            value = _as_value(kind.evaluate(node, here, **args), node)
+            result = _as_value(kind.evaluate(node, here, **args), node)
         except NotOnePiece as exc:
             raise DesignError([Diagnostic(here.position(), f"{node.kind}: {exc}")]) from None
-        here.check_vertices(_vertex_count(value))
-        values[loc] = value
+        here.check_vertices(_vertex_count(result))
+        mine = list(here.reads)
+        for ref in graph.operands[loc].values():
+            for r in ref if isinstance(ref, list) else [ref]:
+                mine.extend(reads[r])
+        values[loc], reads[loc] = result, sorted(set(mine))
+        if cache is not None:
+            cache.put(keys[loc], result, reads[loc])
+            cache.computed.append(loc)
+        return result
+
+    # operands before the nodes that use them keeps recursion shallow without a cache
+    order = (graph.root,) if cache is not None and not everything else graph.order
+    for loc in order:
+        value(loc)
     return values

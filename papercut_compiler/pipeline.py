@@ -77,9 +77,13 @@ def _check_on_sheet(region, scene, positions) -> None:
         )
 
 
-def evaluate_scene(loaded: LoadedScene, graph, allow_dirs=(), limits: Limits | None = None):
-    """The checked root Region, every node's value, and the inputs read."""
+def evaluate_scene(
+    loaded: LoadedScene, graph, allow_dirs=(), limits: Limits | None = None, cache=None, everything=False
+):
+    """The checked root Region, the nodes' values (with a cache, only those it had to evaluate,
+    unless `everything`), and the inputs read."""
     from .evaluate import evaluate
+    from .keys import node_keys
     from .regions import NotOnePiece, Pattern, Region, as_region
 
     scene = loaded.scene
@@ -92,7 +96,8 @@ def evaluate_scene(loaded: LoadedScene, graph, allow_dirs=(), limits: Limits | N
         limits=limits or Limits(),
         material=scene.material,
     )
-    values = evaluate(graph, ctx)
+    keys = node_keys(graph, scene) if cache is not None else None
+    values = evaluate(graph, ctx, cache, keys, everything)
     root = values[graph.root]
     if not isinstance(root, Region):
         try:
@@ -114,14 +119,19 @@ def evaluate_scene(loaded: LoadedScene, graph, allow_dirs=(), limits: Limits | N
     return root, values, ctx.inputs
 
 
-def check_manufacturable(loaded: LoadedScene, root, values):
+def check_manufacturable(loaded: LoadedScene, root, values, all_values=None):
     """The manufacturability stage: repair if the scene asks, then every rule; DesignError on
-    errors, each at the node that made that part. Returns (region, warnings, report section)."""
+    errors, each at the node that made that part. Returns (region, warnings, report section).
+
+    `all_values()` gives every node's value when `values` lacks some (a cached build), so that
+    a violation can still be traced to the node that made it."""
     from .manufacture.stage import manufacturability
 
     scene = loaded.scene
     sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
     m = manufacturability(root, scene.material, sheet, values, loaded.positions)
+    if m.violations and all_values is not None:
+        m = manufacturability(root, scene.material, sheet, all_values(), loaded.positions)
     diagnostics = m.diagnostics(loaded.positions.lookup(("design",)))
     if m.has_errors:
         raise DesignError(diagnostics)
@@ -129,7 +139,7 @@ def check_manufacturable(loaded: LoadedScene, root, values):
 
 
 def compile_scene(
-    path: str | os.PathLike, allow_dirs=(), limits: Limits | None = None, formats=None
+    path: str | os.PathLike, allow_dirs=(), limits: Limits | None = None, formats=None, cache=None
 ) -> Build:
     """Compile one scene to the bytes of its outputs (nothing is written here)."""
     from .emit import Job
@@ -139,8 +149,12 @@ def compile_scene(
 
     loaded, graph = check_scene(path, limits)
     scene = loaded.scene
-    region, values, inputs = evaluate_scene(loaded, graph, allow_dirs, limits)
-    region, warnings, made = check_manufacturable(loaded, region, values)
+    region, values, inputs = evaluate_scene(loaded, graph, allow_dirs, limits, cache)
+
+    def all_values():
+        return evaluate_scene(loaded, graph, allow_dirs, limits, cache, everything=True)[1]
+
+    region, warnings, made = check_manufacturable(loaded, region, values, all_values if cache else None)
     sheet = (scene.sheet.width, scene.sheet.height)
     plan = plan_cuts(region, sheet, scene.machine)
     job = Job(scene.name, region, plan, sheet, scene.machine)

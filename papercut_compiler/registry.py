@@ -46,6 +46,7 @@ EMITTERS: dict[str, tuple[str, str]] = {
     "svg": ("papercut_compiler.emit.svg", ".svg"),
     "gpgl": ("papercut_compiler.emit.gpgl", ".gpgl"),
     "dxf": ("papercut_compiler.emit.dxf", ".dxf"),
+    "png": ("papercut_compiler.emit.png", ".png"),
 }
 """Output format name -> (module with `emit(job) -> bytes`, file suffix)."""
 

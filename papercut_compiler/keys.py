@@ -1,0 +1,76 @@
+"""Content addresses of nodes: the canonical form of a node's subtree, the build settings it
+depends on, and the versions of everything that shapes its value.
+
+A node's key changes exactly when its value could: its own fields, its operands' keys, the
+sheet, tolerance and material, or a library's version. Files it reads are not in the key (they
+are only known once it runs); the cache records them with their hashes and checks them on use.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from functools import lru_cache
+from typing import Any
+
+SHAPING_PACKAGES = (
+    "papercut_compiler",
+    "shapely",
+    "numpy",
+    "scipy",
+    "scikit-image",
+    "opencv-contrib-python-headless",
+    "manifold3d",
+    "reportlab",
+    "pypdf",
+    "fonttools",
+    "tactile",
+    "svgelements",
+    "ezdxf",
+    "pydantic",
+    "pyyaml",
+)
+
+
+@lru_cache(maxsize=1)
+def versions() -> dict[str, str]:
+    """Versions of the compiler, Python and every library that shapes outputs."""
+    import platform
+    from importlib.metadata import PackageNotFoundError, version
+
+    found = {"python": platform.python_version()}
+    for name in SHAPING_PACKAGES:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            found[name] = "absent"
+    return found
+
+
+def digest(data: Any) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def node_keys(graph: Any, scene: Any) -> dict[tuple, str]:
+    """The key of every node of the graph, operands first."""
+    from .registry import KINDS
+
+    context = digest(
+        {
+            "versions": versions(),
+            "sheet": scene.sheet.model_dump(mode="json"),
+            "tolerance": scene.tolerance,
+            "material": scene.material.model_dump(mode="json"),
+        }
+    )
+    keys: dict[tuple, str] = {}
+    for loc in graph.order:
+        node = graph.nodes[loc]
+        operands = KINDS[node.kind].operands
+        refs = {
+            name: [keys[r] for r in ref] if isinstance(ref, list) else keys[ref]
+            for name, ref in graph.operands[loc].items()
+        }
+        fields = node.model_dump(mode="json", by_alias=True, exclude=set(operands))
+        keys[loc] = digest({"context": context, "node": fields, "operands": refs})
+    return keys
