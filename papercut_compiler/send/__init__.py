@@ -129,6 +129,11 @@ def send_job(
                 "nothing to resume: the journal says the whole job was sent; send it again without --resume"
             )
     else:
+        old = Journal.load(job_path)
+        if old is not None and not old.finished and dry_run is None:
+            say(
+                f"an unfinished journal ({old.done} of {old.commands} commands done) is replaced: starting over"
+            )
         journal = Journal.fresh(job_path, data, len(job.commands), flow)
     first = journal.done
     if dry_run is not None:
