@@ -194,6 +194,21 @@ def test_severity_downgrades_and_turns_off():
     assert violations(design, Material(min_web=0.2, min_strip=0.2)) == []
 
 
+def test_downgraded_for_a_command_line_option():
+    m = Material(severity={"hole": "off"}).downgraded(["all"])
+    assert [m.severity_of(r) for r in ("bridge", "strip", "hole", "web")] == [
+        "warning",
+        "warning",
+        "off",
+        "warning",
+    ]
+    assert Material().downgraded(["web"]).severity_of("bridge") == "error"
+    with pytest.raises(ValueError, match="unknown rule"):
+        Material().downgraded(["bridges"])
+    with pytest.raises(ValueError, match="always errors"):
+        Material().downgraded(["point_contact"])
+
+
 def test_point_contacts_cannot_be_downgraded():
     with pytest.raises(ValueError):
         Material(severity={"point_contact": "warning"})

@@ -118,7 +118,8 @@ def test_designs_that_pass_stay_one_piece_after_the_opening(region):
     eroded = [p for p in polygons_of(region.polygon.buffer(-0.999 * r, quad_segs=32)) if p.area > 0]
     assert len(eroded) == 1
     opened = region.polygon.buffer(-0.999 * r, quad_segs=32).buffer(0.999 * r, quad_segs=32)
-    assert len(polygons_of(opened)) == 1
+    # (GEOS may leave a speck of float dust where a dilated ring closes on itself)
+    assert len([p for p in polygons_of(opened) if p.area > 1e-9]) == 1
 
 
 @settings(

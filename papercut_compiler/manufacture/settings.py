@@ -56,6 +56,22 @@ class Material(BaseModel):
         "push holes apart, fill holes too small to cut, drop specks. The changes are reported.",
     )
 
+    def downgraded(self, rules: list[str] | tuple[str, ...]) -> Material:
+        """The same material with `rules` (or "all") reported as warnings: a command-line option."""
+        names = [r for r in RULES if r != "point_contact"] if "all" in rules else list(rules)
+        unknown = sorted(set(names) - set(RULES) - {"point_contact"})
+        if unknown:
+            raise ValueError(
+                f"unknown rule {', '.join(unknown)}; the rules are bridge, strip, hole, web"
+            )
+        if "point_contact" in names:
+            raise ValueError("point contacts are always errors")
+        severity = {
+            **self.severity,
+            **{r: "warning" for r in names if self.severity.get(r) != "off"},
+        }
+        return self.model_copy(update={"severity": severity})
+
     def severity_of(self, rule: str) -> str:
         """The severity of `rule`: point contacts are always errors; a zero limit is off."""
         if rule == "point_contact":
