@@ -32,3 +32,21 @@ def close_twice(paper: np.ndarray, size: int, allowed: np.ndarray | None = None)
         return closed
     keep = np.unique(labels[paper])
     return np.isin(labels, keep[keep > 0])
+
+
+def widen_thin(paper: np.ndarray, width: float, allowed: np.ndarray | None = None) -> np.ndarray:
+    """Paper whose bridges and strips narrower than `width` px are widened to it.
+
+    The thin parts are what an opening by a `width` disc removes; each is dilated by that disc,
+    so a one-pixel path of Section 3.2 becomes a bridge the blade can leave standing.
+    """
+    import cv2
+
+    k = int(np.ceil(width))
+    if k <= 1 or not paper.any():
+        return paper
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
+    img = paper.astype(np.uint8)
+    thin = (img > 0) & (cv2.morphologyEx(img, cv2.MORPH_OPEN, kernel, borderType=cv2.BORDER_REPLICATE) == 0)
+    wide = paper | (cv2.dilate(thin.astype(np.uint8), kernel) > 0)
+    return wide & allowed | paper if allowed is not None else wide

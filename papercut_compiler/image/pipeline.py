@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import StepError
-from .cleanup import close_twice
+from .cleanup import close_twice, widen_thin
 from .connect import connect_components
 from .coords import point_px, polygon_mask, rect_mask
 from .edges import canny, difference_of_gaussians
@@ -142,8 +142,15 @@ def run_image(node: Any, ctx: EvalContext):
     with at("connect"):
         specks = area_pixels(node.connect.drop_specks_below, pixel_mm)
         connected = connect_components(paper, level, free, node.connect.strategy, specks)
+    # Fit the raster to the material: bridges and strips no thinner than the blade can leave,
+    # holes and slits no narrower than it can cut (the close).
+    material = getattr(ctx, "material", None)
+    width = max(getattr(material, "min_bridge", 0.0), getattr(material, "min_strip", 0.0))
+    hole = getattr(material, "min_hole", 0.0)
+    widened = widen_thin(connected.paper, width / pixel_mm + 1, free)
     with at("close"):
-        cleaned = close_twice(connected.paper, int(round(pixels(node.close, pixel_mm))), free)
+        size = max(int(round(pixels(node.close, pixel_mm))), int(np.ceil(hole / pixel_mm)) + 2)
+        cleaned = close_twice(widened, size, free)
     tolerance = node.tolerance if node.tolerance is not None else ctx.tolerance
     place = Placement(node.at[0], node.at[1], pixel_mm, h)
     return vectorize(cleaned, place, tolerance, pixels(node.smoothing, pixel_mm))

@@ -1,0 +1,27 @@
+# yaml-language-server: $schema=../schemas/scene.schema.json
+# Figure 3 of the paper: a portrait from three thresholded layers. The whole photograph keeps
+# only its darkest tones; a layer over the face lets in the mid tones of the eyes, brows, mouth
+# and hair; a layer over the suit keeps its folds and the helmet. Connectivity is enforced on
+# the merged layers, then the cut sits within a frame.
+# Photograph: scikit-image's "astronaut" (Eileen Collins, NASA; public domain).
+version: 1
+name: portrait
+sheet: {width: 200mm, height: 200mm, margin: 10mm}
+material: {min_bridge: 0.5mm, min_hole: 0.6mm, repair: true}
+outputs: [pdf, svg]
+nodes:
+  photo:
+    kind: image
+    src: images/astronaut.png
+    at: [15, 15]
+    width: 170mm
+    blur: 1.2px
+    value: luminance
+    layers:
+      - {kind: threshold, interval: [0, 50]}                                      # everything
+      - {kind: threshold, rect: [28%, 3%, 58%, 33%], interval: [0, 125]}          # the face
+      - {kind: threshold, rect: [0%, 33%, 100%, 100%], interval: [0, 80]}         # the suit
+    connect: {strategy: fast, drop_specks_below: 0.4mm2}
+    close: 3px
+  border: {kind: frame, border: 6, corner_radius: 4}
+design: {kind: within, a: photo, b: border}
