@@ -154,3 +154,14 @@ def test_random_masks_always_end_in_one_piece(seed, h, w, density, strategy):
     assert pieces(result.paper) == 1
     assert not (paper & ~result.paper).any()
     assert result.darkness == cost[result.paper & ~paper].sum()
+
+
+@pytest.mark.parametrize("strategy", ["fast", "paper", "literal"])
+def test_every_strategy_vectorises_to_one_region(camera, strategy):
+    from papercut_compiler.image.vectorize import Placement, vectorize
+    from papercut_compiler.regions import as_region
+
+    result = connect_components(camera < 90, camera, strategy=strategy)
+    shape = vectorize(result.paper, Placement(0.0, 0.0, 0.5, camera.shape[0]), tolerance=0.05)
+    region = as_region(shape)  # raises unless exactly one piece
+    assert region.polygon.is_valid and len(region.polygon.interiors) > 0

@@ -171,3 +171,18 @@ def test_vectorize_is_smooth_subpixel_and_in_mm():
     assert axis_aligned < 0.1  # no pixel staircase
     r = np.hypot(ring[:, 0] - (10 + 50.5 * 0.5), ring[:, 1] - (20 + 39.5 * 0.5))
     assert r.std() < 0.1  # a circle, not a staircase around one
+
+
+def test_widen_thin_makes_bridges_the_blade_can_leave():
+    from papercut_compiler.image.cleanup import widen_thin
+
+    paper = np.zeros((40, 60), bool)
+    paper[5:35, 5:20] = paper[5:35, 40:55] = True
+    paper[20, 20:40] = True  # a one-pixel bridge of Section 3.2
+    wide = widen_thin(paper, 5)
+    assert not (paper & ~wide).any() and ndimage.label(wide, structure=CROSS)[1] == 1
+    assert wide[18:23, 22:38].all()  # the bridge is now at least 5 px across
+    assert not wide[5:15, 25:35].any()  # nothing grows far from it
+    allowed = np.ones_like(paper)
+    allowed[21:, :] = False
+    assert not (widen_thin(paper, 5, allowed) & ~allowed & ~paper).any()

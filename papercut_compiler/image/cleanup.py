@@ -47,6 +47,8 @@ def widen_thin(paper: np.ndarray, width: float, allowed: np.ndarray | None = Non
         return paper
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
     img = paper.astype(np.uint8)
-    thin = (img > 0) & (cv2.morphologyEx(img, cv2.MORPH_OPEN, kernel, borderType=cv2.BORDER_REPLICATE) == 0)
+    thin = (img > 0) & (
+        cv2.morphologyEx(img, cv2.MORPH_OPEN, kernel, borderType=cv2.BORDER_REPLICATE) == 0
+    )
     wide = paper | (cv2.dilate(thin.astype(np.uint8), kernel) > 0)
     return wide & allowed | paper if allowed is not None else wide

@@ -272,7 +272,9 @@ def greedy_connect(lab, cost, free, n):
                 sources[nfront] = i
                 nfront += 1
                 break
-    members, nmembers = _enlist(sources, nfront, -1, parent, members, nmembers, first, last, cell, dist, w, h)
+    members, nmembers = _enlist(
+        sources, nfront, -1, parent, members, nmembers, first, last, cell, dist, w, h
+    )
     comps = np.empty(n + 16, np.int64)
     ncomps = 0
     alive = 0
@@ -348,10 +350,16 @@ def greedy_connect(lab, cost, free, n):
             dist[p] = 0
             cell[p] = root
             pred[p] = -1
-        members, nmembers = _enlist(sources, nmoved, root, parent, members, nmembers, first, last, cell, dist, w, h)
+        members, nmembers = _enlist(
+            sources, nmoved, root, parent, members, nmembers, first, last, cell, dist, w, h
+        )
         for i in range(added.shape[0]):
             step[added[i]] = -1
-        changed, nchanged = _sweep(added, added.shape[0], step, w, h, dist, cell, pred, changed, parent)
-        members, nmembers = _enlist(changed, nchanged, root, parent, members, nmembers, first, last, cell, dist, w, h)
+        changed, nchanged = _sweep(
+            added, added.shape[0], step, w, h, dist, cell, pred, changed, parent
+        )
+        members, nmembers = _enlist(
+            changed, nchanged, root, parent, members, nmembers, first, last, cell, dist, w, h
+        )
         comps, ncomps = _push(comps, ncomps, (size[root] << 32) | root)
     return darkness, merges, 0

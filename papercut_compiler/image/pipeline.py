@@ -147,9 +147,10 @@ def run_image(node: Any, ctx: EvalContext):
     material = getattr(ctx, "material", None)
     width = max(getattr(material, "min_bridge", 0.0), getattr(material, "min_strip", 0.0))
     hole = getattr(material, "min_hole", 0.0)
-    widened = widen_thin(connected.paper, width / pixel_mm + 1, free)
+    widened = widen_thin(connected.paper, width / pixel_mm + 1 if width > 0 else 0, free)
     with at("close"):
-        size = max(int(round(pixels(node.close, pixel_mm))), int(np.ceil(hole / pixel_mm)) + 2)
+        blade = int(np.ceil(hole / pixel_mm)) + 2 if hole > 0 else 0
+        size = max(int(round(pixels(node.close, pixel_mm))), blade)
         cleaned = close_twice(widened, size, free)
     tolerance = node.tolerance if node.tolerance is not None else ctx.tolerance
     place = Placement(node.at[0], node.at[1], pixel_mm, h)
