@@ -121,13 +121,19 @@ def test_errors_are_scene_errors_at_the_field(ctx):
             {"kind": "threshold", "interval": [0, 100], "rect": [0, 0, "150%", 10]},
         ],
     )
-    fails_at(
-        ctx,
-        "layers/0/interval",
-        "empty",
-        src="horse.png",
-        layers=[{"kind": "threshold", "interval": [200, 100]}],
-    )
+    with pytest.raises(
+        ValidationError, match="empty"
+    ) as err:  # caught by the schema, before any pixel
+        leaf.Image.model_validate(
+            {
+                "kind": "image",
+                "src": "horse.png",
+                "at": [0, 0],
+                "width": 10,
+                "layers": [{"kind": "threshold", "interval": [200, 100]}],
+            }
+        )
+    assert err.value.errors()[0]["loc"] == ("layers", 0, "threshold", "interval")
     fails_at(
         ctx,
         "foreground/anchors/1",

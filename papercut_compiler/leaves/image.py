@@ -24,7 +24,7 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING, Annotated, Literal
 
-from pydantic import BeforeValidator, Field, WithJsonSchema, model_validator
+from pydantic import BeforeValidator, Field, WithJsonSchema, field_validator, model_validator
 
 from ..image.coords import COORD_PATTERN, parse_coord
 from ..registry import node_kind
@@ -156,6 +156,15 @@ class ThresholdLayer(_Layer):
 
     kind: Literal["threshold"]
     interval: tuple[Level, Level]
+
+    @field_validator("interval")
+    @classmethod
+    def _not_empty(cls, interval: tuple[float, float]) -> tuple[float, float]:
+        if interval[0] > interval[1]:
+            raise ValueError(
+                f"the interval [{interval[0]:g}, {interval[1]:g}] is empty: write [low, high] with low <= high"
+            )
+        return interval
 
 
 class CannyLayer(_Layer):
