@@ -1,0 +1,100 @@
+"""The gallery (issue 7): every scene in scenes/ compiles to one piece of paper on its sheet.
+
+Each scene is compiled once (a module-scoped fixture) and its build shared by the checks. The
+image scenes take several seconds each: deselect them with `-m "not slow"`.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from conftest import SCENES
+from shapely.geometry import Point
+
+from papercut_compiler.pipeline import compile_scene
+from papercut_compiler.regions import Region
+
+GALLERY = sorted(SCENES.glob("*.yaml"))
+IMAGE_SCENES = {"portrait", "flower_positive", "flower_negative", "edges"}
+
+
+def _param(path):
+    marks = [pytest.mark.slow] if path.stem in IMAGE_SCENES else []
+    return pytest.param(path, id=path.stem, marks=marks)
+
+
+_BUILDS: dict = {}
+
+
+def _build(path):
+    """A scene compiled to PDF, once per test session."""
+    if path not in _BUILDS:
+        _BUILDS[path] = compile_scene(path, formats=["pdf"])
+    return _BUILDS[path]
+
+
+@pytest.fixture(scope="module", params=[_param(p) for p in GALLERY])
+def built(request):
+    """(scene path, Build, report JSON) for one gallery scene."""
+    path = request.param
+    build = _build(path)
+    return path, build, json.loads(build.files[path.stem + ".json"])
+
+
+def test_the_gallery_has_the_papers_figures():
+    names = {p.stem for p in GALLERY}
+    wanted = {"portrait", "flower_positive", "flower_negative", "fig7_tilings", "fig8_motifs"}
+    wanted |= {"fig9_letters", "xor", "fig12_teapot", "fig15_fu", "rosette"}
+    assert wanted <= names
+
+
+def test_scene_is_one_piece_on_its_sheet(built):
+    path, build, report = built
+    assert isinstance(build.region, Region)
+    assert report["valid"] is True
+    assert report["pieces"] == 1
+    assert report["holes"] == len(build.region.polygon.interiors) > 0
+    sheet = build.loaded.scene.sheet
+    x0, y0, x1, y1 = build.region.polygon.bounds
+    m = sheet.margin - 1e-6
+    assert x0 >= m and y0 >= m and x1 <= sheet.width - m and y1 <= sheet.height - m
+
+
+def test_scene_is_manufacturable(built):
+    path, build, report = built
+    made = report["manufacturability"]
+    assert made["errors"] == 0, made["violations"]
+    assert build.files[path.stem + ".pdf"].startswith(b"%PDF")
+
+
+@pytest.fixture(scope="module")
+def teapot():
+    """Figure 12's paper, and a map from the teapot's drawing frame (its foot at (100, 100),
+    scaled 1.45 and moved by (30, -48.75)) to the sheet."""
+    region = _build(SCENES / "fig12_teapot.yaml").region.polygon
+
+    def at(x: float, y: float) -> Point:
+        return Point(100 + 1.45 * (x - 100) + 30, 100 + 1.45 * (y - 100) - 48.75)
+
+    return region, at
+
+
+def test_fig12_teapot_holes_cut_through_the_screen(teapot):
+    # OVER: the teapot's holes are holes of the whole design, so no lattice bar crosses them.
+    region, at = teapot
+    for x, y in [(100, 122), (100, 131.5), (100, 138.5)]:  # the flower's eye, a petal, a bead
+        assert not region.contains(at(x, y))
+    assert region.contains(at(100, 102.5))  # the body below the beads is paper
+
+
+def test_fig12_cups_are_added_by_xor(teapot):
+    # Where a cup overlaps the teapot the paper is cut away; where it stands over the lattice
+    # it is paper; the teapot's outline is kept across the cup as a line.
+    region, _ = teapot
+    left_cup_over_teapot = Point(93, 55)
+    left_cup_over_lattice = Point(72, 50)
+    assert not region.contains(left_cup_over_teapot)
+    assert region.contains(left_cup_over_lattice)
+    right_cup_over_teapot = Point(167, 55)
+    assert not region.contains(right_cup_over_teapot)
