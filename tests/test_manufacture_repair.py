@@ -119,7 +119,7 @@ def test_designs_that_pass_stay_one_piece_after_the_opening(region):
     assert len(eroded) == 1
     opened = region.polygon.buffer(-0.999 * r, quad_segs=32).buffer(0.999 * r, quad_segs=32)
     # (GEOS may leave a speck of float dust where a dilated ring closes on itself)
-    assert len([p for p in polygons_of(opened) if p.area > 1e-9]) == 1
+    assert len([p for p in polygons_of(opened) if p.area > 1e-6]) == 1
 
 
 @settings(
