@@ -18,12 +18,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .cells import FAR, cheapest_crossing, enlist, find, sweep
 from .thicken_kernel import neighbour, thicken_kernel
-
-_BUCKETS = 256
-"""One more than the largest pixel cost: every queued key lies within that of the current one."""
-_FAR = np.int32(2**31 - 1)
-"""Not reached. Path sums stay far below it: 255 per pixel on paths of millions of pixels."""
 
 
 @njit(cache=True)
@@ -65,163 +61,6 @@ def _pop(heap, n):
 
 
 @njit(cache=True)
-def _find(parent, x):
-    root = x
-    while parent[root] != root:
-        root = parent[root]
-    while parent[x] != root:
-        nxt = parent[x]
-        parent[x] = root
-        x = nxt
-    return root
-
-
-@njit(cache=True)
-def _grow(pool):
-    bigger = np.empty((pool.shape[0] * 2, 2), np.int64)
-    bigger[: pool.shape[0]] = pool
-    return bigger
-
-
-@njit(cache=True)
-def _sweep(sources, nsources, step, w, h, dist, cell, pred, changed, parent):
-    """Decrease-only Dijkstra from `sources` (at distance 0 in their cells): every pixel that
-    gets closer (step cost >= 0) moves to its source's cell. Given the union-find `parent`, the
-    pixels that changed cell are listed in `changed` (None compiles the branch away).
-    Returns (changed, count).
-
-    The queue is Dial's: a ring of 256 stacks (keys lie within 255 of the current one), held
-    in one 256-row array whose rows grow together; a binary heap over millions of pixels is
-    several times slower, as is a ring of linked chunks.
-    """
-    stacks = np.empty((_BUCKETS, 16), np.int32)
-    count = np.zeros(_BUCKETS, np.int64)
-    live = 0
-    nchanged = 0
-    current = 0
-    i = 0
-    while True:
-        if i < nsources:  # the sources first, at distance 0, without queueing them
-            p = sources[i]
-            i += 1
-        else:
-            if live == 0:
-                break
-            b = current & (_BUCKETS - 1)
-            if count[b] == 0:
-                current += 1
-                continue
-            count[b] -= 1
-            live -= 1
-            p = stacks[b, count[b]]
-            if dist[p] != current:
-                continue
-        for k in range(4):
-            q = neighbour(p, k, w, h)
-            if q < 0 or step[q] < 0:
-                continue
-            nd = dist[p] + step[q]
-            if nd < dist[q] and nd < _FAR:
-                if parent is not None:
-                    if dist[q] >= _FAR or _find(parent, cell[q]) != _find(parent, cell[p]):
-                        if nchanged == changed.shape[0]:
-                            changed = _longer(changed)
-                        changed[nchanged] = q
-                        nchanged += 1
-                dist[q] = nd
-                cell[q] = cell[p]
-                pred[q] = p
-                b = nd & (_BUCKETS - 1)
-                if count[b] == stacks.shape[1]:
-                    stacks = _wider(stacks)
-                stacks[b, count[b]] = q
-                count[b] += 1
-                live += 1
-    return changed, nchanged
-
-
-@njit(cache=True)
-def _wider(stacks):
-    bigger = np.empty((stacks.shape[0], 2 * stacks.shape[1]), stacks.dtype)
-    bigger[:, : stacks.shape[1]] = stacks
-    return bigger
-
-
-@njit(cache=True)
-def _longer(items):
-    bigger = np.empty(2 * items.shape[0], items.dtype)
-    bigger[: items.shape[0]] = items
-    return bigger
-
-
-@njit(cache=True)
-def _enlist(items, nitems, root, parent, members, nmembers, first, last, cell, dist, w, h):
-    """List items[:nitems] as frontier members of cell `root` (or, with root < 0, of their own
-    cells); with root >= 0 the items have just joined it, so their neighbours in other cells
-    now border it and are listed in theirs. Lists are chains of (pixel, next) in `members`."""
-    for i in range(nitems):
-        p = items[i]
-        for k in range(-1, 4 if root >= 0 else 0):
-            if k < 0:
-                q = p
-                label = root if root >= 0 else cell[p]
-            else:
-                q = neighbour(p, k, w, h)
-                if q < 0 or dist[q] >= _FAR:
-                    continue
-                label = _find(parent, cell[q])
-                if label == root:
-                    continue
-            if nmembers == members.shape[0]:
-                members = _grow(members)
-            members[nmembers, 0] = q
-            members[nmembers, 1] = -1
-            if first[label] < 0:
-                first[label] = nmembers
-            else:
-                members[last[label], 1] = nmembers
-            last[label] = nmembers
-            nmembers += 1
-    return members, nmembers
-
-
-@njit(cache=True)
-def _cheapest_crossing(a, parent, members, first, last, cell, dist, w, h):
-    """The cheapest (u, v): u in a's cell, v a neighbour in another. Members that have left the
-    cell or no longer border another are dropped from its list (lists hold only frontiers)."""
-    best = _FAR
-    bu = -1
-    bv = -1
-    prev = -1
-    e = first[a]
-    while e >= 0:
-        u = members[e, 0]
-        nxt = members[e, 1]
-        border = False
-        if _find(parent, cell[u]) == a:
-            for k in range(4):
-                v = neighbour(u, k, w, h)
-                if v < 0 or dist[v] >= _FAR or _find(parent, cell[v]) == a:
-                    continue
-                border = True
-                c = dist[u] + dist[v]
-                if c < best:
-                    best = c
-                    bu = u
-                    bv = v
-        if border:
-            prev = e
-        elif prev < 0:
-            first[a] = nxt
-        else:
-            members[prev, 1] = nxt
-        if nxt < 0:
-            last[a] = prev
-        e = nxt
-    return bu, bv
-
-
-@njit(cache=True)
 def greedy_connect(lab, cost, free, n):
     """Merge components of label image `lab` (1..n, 0 = not paper) until one is left.
 
@@ -234,7 +73,7 @@ def greedy_connect(lab, cost, free, n):
     npx = h * w
     parent = np.arange(n + 1)
     size = np.zeros(n + 1, np.int64)
-    dist = np.full(npx, _FAR, np.int32)
+    dist = np.full(npx, FAR, np.int32)
     cell = np.zeros(npx, np.int32)
     pred = np.full(npx, -1, np.int32)
     step = np.full(npx, -1, np.int16)
@@ -257,22 +96,22 @@ def greedy_connect(lab, cost, free, n):
                     nsources += 1
                     break
     changed = np.empty(1024, np.int64)
-    changed, nchanged = _sweep(sources, nsources, step, w, h, dist, cell, pred, changed, None)
+    changed, nchanged = sweep(sources, nsources, step, w, h, dist, cell, pred, changed, None)
     members = np.empty((npx // 4 + 1024, 2), np.int64)
     nmembers = 0
     first = np.full(n + 1, -1, np.int64)
     last = np.full(n + 1, -1, np.int64)
     nfront = 0
     for i in range(npx):
-        if dist[i] >= _FAR:
+        if dist[i] >= FAR:
             continue
         for k in range(4):
             q = neighbour(i, k, w, h)
-            if q >= 0 and dist[q] < _FAR and cell[q] != cell[i]:
+            if q >= 0 and dist[q] < FAR and cell[q] != cell[i]:
                 sources[nfront] = i
                 nfront += 1
                 break
-    members, nmembers = _enlist(
+    members, nmembers = enlist(
         sources, nfront, -1, parent, members, nmembers, first, last, cell, dist, w, h
     )
     comps = np.empty(n + 16, np.int64)
@@ -293,7 +132,7 @@ def greedy_connect(lab, cost, free, n):
         if parent[a] != a or size[a] != key >> 32:
             continue
         it += 1
-        u, v = _cheapest_crossing(a, parent, members, first, last, cell, dist, w, h)
+        u, v = cheapest_crossing(a, parent, members, first, last, cell, dist, w, h)
         if u < 0:
             return darkness, merges, a
         npath = 0
@@ -307,7 +146,7 @@ def greedy_connect(lab, cost, free, n):
                 path[npath] = p
                 npath += 1
                 p = pred[p]
-        other = _find(parent, cell[v])
+        other = find(parent, cell[v])
         added, dark = thicken_kernel(labf, cost, free, path, npath, a, w, h, mark, it)
         darkness += dark
         merges += 1
@@ -322,8 +161,8 @@ def greedy_connect(lab, cost, free, n):
                     q = neighbour(added[i], k, w, h)
                     if q < 0 or labf[q] == 0:
                         continue
-                    rb = _find(parent, labf[q])
-                ra = _find(parent, a)
+                    rb = find(parent, labf[q])
+                ra = find(parent, a)
                 if ra == rb:
                     continue
                 if size[ra] < size[rb]:
@@ -340,25 +179,25 @@ def greedy_connect(lab, cost, free, n):
                     last[ra] = last[rb]
                     first[rb] = -1
                     last[rb] = -1
-        root = _find(parent, a)
+        root = find(parent, a)
         nmoved = 0
         for i in range(added.shape[0]):
             p = added[i]
-            if dist[p] >= _FAR or _find(parent, cell[p]) != root:
+            if dist[p] >= FAR or find(parent, cell[p]) != root:
                 sources[nmoved] = p
                 nmoved += 1
             dist[p] = 0
             cell[p] = root
             pred[p] = -1
-        members, nmembers = _enlist(
+        members, nmembers = enlist(
             sources, nmoved, root, parent, members, nmembers, first, last, cell, dist, w, h
         )
         for i in range(added.shape[0]):
             step[added[i]] = -1
-        changed, nchanged = _sweep(
+        changed, nchanged = sweep(
             added, added.shape[0], step, w, h, dist, cell, pred, changed, parent
         )
-        members, nmembers = _enlist(
+        members, nmembers = enlist(
             changed, nchanged, root, parent, members, nmembers, first, last, cell, dist, w, h
         )
         comps, ncomps = _push(comps, ncomps, (size[root] << 32) | root)
