@@ -2,6 +2,8 @@
 
 Entry points (each module imports shapely; this package itself stays light for `papercut check`):
 
+- `stage.manufacturability(region, material, sheet, values, positions)`: the pipeline's stage
+  in one call (repair when the scene asks, check, name each violation's node)
 - `rules.check_manufacturable(region, material, sheet) -> list[Violation]`
 - `repair.repair(region, material, sheet) -> (Region, list[str])`
 - `provenance.attribute(violations, node_values, node_positions) -> list[Violation]`

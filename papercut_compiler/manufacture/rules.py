@@ -62,13 +62,11 @@ def point_contacts(
         touch = shapely.shortest_line(rings[i], rings[j])
         (ax, ay), (bx, by) = touch.coords
         what = "the outline touches a hole" if i == 0 else "two holes touch"
-        out.append(
-            _contact(((ax + bx) / 2, (ay + by) / 2), material, severity, what, rings[i], rings[j])
-        )
+        out.append(_contact(((ax + bx) / 2, (ay + by) / 2), material, severity, what))
     return out
 
 
-def _contact(at, material, severity, what, *rings) -> Violation:
+def _contact(at, material, severity, what) -> Violation:
     x, y = at
     d = material.min_bridge
     return Violation(
