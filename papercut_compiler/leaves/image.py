@@ -227,6 +227,7 @@ class Image(NodeModel):
 
 @node_kind(Image)
 def image(node: Image, ctx: EvalContext):
+    """Run Section 3's steps on the node's image; a Region, or a scene error at the field."""
     from ..image import StepError
     from ..image.pipeline import run_image
     from ..regions import NotOnePiece, as_region
@@ -235,6 +236,8 @@ def image(node: Image, ctx: EvalContext):
         geom = run_image(node, ctx)
     except StepError as exc:
         ctx.fail(str(exc), *exc.loc)
+    rings = [geom.exterior, *geom.interiors] if geom.geom_type == "Polygon" else []
+    ctx.check_vertices(sum(len(r.coords) for r in rings))
     try:
         return as_region(geom)
     except NotOnePiece as exc:
