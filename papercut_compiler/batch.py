@@ -104,24 +104,32 @@ def _read_manifest(out: Path) -> dict:
 
 
 def _write_manifest(out: Path, results: list[SceneResult]) -> None:
-    """Merge this run's entries into the manifest, under a lock (shards may share a folder)."""
+    """Merge this run's entries into the manifest, under a lock (shards may share a folder).
+    A run that built nothing leaves the folder as it was."""
     import fcntl
 
     from .pipeline import write_outputs
 
+    if not any(r.entry is not None for r in results):
+        return
     out.mkdir(parents=True, exist_ok=True)
     with open(out / ".manifest.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         manifest = _read_manifest(out)
         scenes = manifest["scenes"]
         for r in results:
-            if r.entry is not None:
-                scenes[r.scene] = {"out": r.sub, **r.entry}
-            elif r.status == "failed":
-                scenes.pop(r.scene, None)
+            key = scene_key(Path(r.scene), out)
+            if r.entry is not None:  # a failed scene keeps its entry: its inputs show it stale
+                scenes[key] = {"out": r.sub, **r.entry}
         manifest["scenes"] = dict(sorted(scenes.items()))
         text = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
         write_outputs(out, {MANIFEST: text.encode()})
+
+
+def scene_key(scene: Path, out: Path) -> str:
+    """How the manifest names a scene: relative to the output folder, so no absolute path
+    is written and a checkout can move."""
+    return Path(os.path.relpath(scene.resolve(), out.resolve())).as_posix()
 
 
 def shard(specs: list, index: int, count: int) -> list:
@@ -139,7 +147,7 @@ def build_scenes(
     results: dict[int, SceneResult] = {}
     todo: list[int] = []
     for i, (scene, sub) in enumerate(specs):
-        key = scene.as_posix()
+        key = scene_key(scene, out)
         entry = manifest.get(key)
         if options.force and not options.check:
             reason = "forced"
@@ -148,9 +156,9 @@ def build_scenes(
                 want = _settings(options)
             reason = _stale_reason((scene, sub), entry, out, want)
         if not reason:
-            results[i] = SceneResult(key, sub.as_posix(), "up to date", entry=entry)
+            results[i] = SceneResult(scene.as_posix(), sub.as_posix(), "up to date", entry=entry)
         elif options.check:
-            results[i] = SceneResult(key, sub.as_posix(), "stale", 1, reason=reason)
+            results[i] = SceneResult(scene.as_posix(), sub.as_posix(), "stale", 1, reason=reason)
         else:
             todo.append(i)
     done = len(results)

@@ -96,9 +96,10 @@ def _default_cache() -> str:
 class _Progress:
     """One updating line on a terminal; a plain line per scene elsewhere (CI logs)."""
 
-    def __init__(self, quiet: bool):
+    def __init__(self, quiet: bool, out: Path):
         self.tty = sys.stderr.isatty()
         self.quiet = quiet
+        self.out = out
 
     def __call__(self, r, done: int, total: int) -> None:
         if r.diagnostics:
@@ -106,7 +107,7 @@ class _Progress:
                 print("\r\033[K", end="", file=sys.stderr)
             print_diagnostics(r.diagnostics)
         if r.status == "built":
-            line = f"{r.scene}: built -> {Path(r.sub)} ({', '.join(r.written)})"
+            line = f"{r.scene}: built -> {self.out / r.sub} ({', '.join(r.written)})"
         elif r.status == "stale":
             line = f"{r.scene}: out of date ({r.reason})"
         elif r.status == "failed":
@@ -145,7 +146,7 @@ def cmd_build(ns: argparse.Namespace) -> int:
         check=ns.check,
         force=ns.force,
     )
-    results, code = _run(build_scenes, files, options, _Progress(ns.quiet))
+    results, code = _run(build_scenes, files, options, _Progress(ns.quiet, options.out))
     if results is None:
         return code
     if ns.catalogue and not ns.check:

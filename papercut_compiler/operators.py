@@ -55,18 +55,18 @@ def fill_of(geom):
 def _formulas():
     import shapely
 
-    from .regions import GRID
+    from .regions import GRID, area_only
 
     def union(a, b):
         return shapely.union(a, b, grid_size=GRID)
 
     def inter(first, *rest):
         for g in rest:
-            first = shapely.intersection(first, g, grid_size=GRID)
+            first = area_only(shapely.intersection(first, g, grid_size=GRID))
         return first
 
     def minus(x, y):
-        return shapely.difference(x, y, grid_size=GRID)
+        return area_only(shapely.difference(x, y, grid_size=GRID))
 
     # Each row is the cell table of ALGEBRA.md rewritten so that a large operand meets only one
     # overlay: A OVER B keeps A and the part of B outside fill(A), and so on.
@@ -174,12 +174,12 @@ def xor_geometry(A, B, thicken: str, width: float):
     """(A △ B) ∪ (the chosen operand's boundary, `width` wide, inside A ∪ B)."""
     import shapely
 
-    from .regions import GRID
+    from .regions import GRID, area_only
 
     edges = (B if thicken == "b" else A).boundary.buffer(width / 2, quad_segs=4)
     both = shapely.union(A, B, grid_size=GRID)
     kept = shapely.symmetric_difference(A, B, grid_size=GRID)
-    return shapely.union(kept, shapely.intersection(edges, both, grid_size=GRID), grid_size=GRID)
+    return shapely.union(kept, area_only(shapely.intersection(edges, both, grid_size=GRID)), grid_size=GRID)
 
 
 @node_kind(Xor, operands=("a", "b"))

@@ -144,7 +144,7 @@ def compile_scene(
     """Compile one scene to the bytes of its outputs (nothing is written here)."""
     from .emit import Job
     from .emit.report import report, sha256
-    from .plan import plan_cuts
+    from .plan import CutAreaError, plan_cuts
     from .registry import EMITTERS
 
     loaded, graph = check_scene(path, limits)
@@ -156,15 +156,29 @@ def compile_scene(
 
     region, warnings, made = check_manufacturable(loaded, region, values, all_values if cache else None)
     sheet = (scene.sheet.width, scene.sheet.height)
-    plan = plan_cuts(region, sheet, scene.machine)
-    job = Job(scene.name, region, plan, sheet, scene.machine)
+    try:
+        if scene.machine.split:  # a design larger than the cut area, on overlapping sheets
+            from .devices.sheets import plan_sheets
+
+            plans = plan_sheets(region, sheet, scene.machine)
+        else:
+            plans = [plan_cuts(region, sheet, scene.machine)]
+    except CutAreaError as exc:
+        raise SceneError([Diagnostic(loaded.positions.lookup(("machine",)), str(exc))]) from None
     stem = loaded.path.stem
     files: dict[str, bytes] = {}
-    for fmt in formats or scene.outputs:
-        module, suffix = EMITTERS[fmt]
-        files[stem + suffix] = _emitter(module)(job)
+    for plan in plans:
+        job = Job(scene.name, region, plan, plan.sheet, scene.machine)
+        name = stem if len(plans) == 1 else f"{stem}-sheet{plan.sheet_index + 1}"
+        for fmt in formats or scene.outputs:
+            module, suffix = EMITTERS[fmt]
+            files[name + suffix] = _emitter(module)(job)
+    plan = plans[0]
     inputs = {loaded.path.name: sha256(loaded.path.read_bytes()), **inputs}
     extra = {"plan": dict(sorted(plan.notes.items())), "manufacturability": made}
+    if len(plans) > 1:
+        extra["sheets"] = [dict(sorted(p.notes.items())) for p in plans]
+    job = Job(scene.name, region, plan, sheet, scene.machine)
     files[stem + ".json"] = report(job, inputs, files, extra)
     return Build(loaded, region, plan, values, files, inputs, warnings)
 

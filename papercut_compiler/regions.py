@@ -69,6 +69,13 @@ def polygons_of(geom: BaseGeometry) -> list[Polygon]:
     return parts
 
 
+def area_only(geom: BaseGeometry) -> BaseGeometry:
+    """The polygons of an overlay result: shapes that share an edge can return it as a line."""
+    from shapely.geometry import MultiPolygon
+
+    return MultiPolygon(polygons_of(geom)) if geom.geom_type == "GeometryCollection" else geom
+
+
 def _clean(geom: BaseGeometry) -> BaseGeometry:
     """Valid and on the grid. Rounding each vertex is enough when the result stays valid;
     GEOS's full snap-and-rebuild is used only where rounding breaks validity."""

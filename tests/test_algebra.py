@@ -142,3 +142,14 @@ def test_region_fill_and_holes():
     poly = Polygon([(0, 0), (10, 0), (10, 10), (0, 10)], [[(2, 2), (4, 2), (4, 4), (2, 4)]])
     r = as_region(poly)
     assert r.fill().area == 100 and r.holes().area == 4
+
+
+def test_operands_sharing_an_edge_give_area_only():
+    """B ∩ fill(A) is a square plus the edge B shares with A: the edge must not reach the union."""
+    a = box(0, 0, 10, 10)
+    b = shapely.union(box(5, 5, 15, 15), box(10, -5, 15, 5.5))
+    assert shapely.intersection(a, b).geom_type == "GeometryCollection"
+    for op in TABLE:
+        result = combine(op, a, b)
+        assert result.geom_type in ("Polygon", "MultiPolygon"), op
+    assert _pieces(combine("without", a, b)) == 1

@@ -6,11 +6,10 @@ profile, never a branch in an emitter (STYLE.md, after vpype's config files).
 
 from __future__ import annotations
 
+import tomllib
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
-
-import tomllib
 
 PROFILE_DIR = Path(__file__).parent
 FORMATS = ("hpgl", "gpgl", "svg", "dxf")
@@ -63,7 +62,7 @@ class Profile:
     tool: int = 1
     setup: tuple[str, ...] = ()
     trailer: tuple[str, ...] = ()
-    stroke_width: float = 0.01
+    stroke_width: float = 0.0254
     stroke_color: str = "#ff0000"
     layer: str = "CUT"
     source: str = field(default="", compare=False)

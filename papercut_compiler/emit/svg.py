@@ -10,8 +10,6 @@ import numpy as np
 from . import Job
 from .paths import format_pairs
 
-HAIRLINE_MM = 0.025
-
 
 def path_data(points: np.ndarray, height: float, closed: bool) -> str:
     pts = np.column_stack([points[:, 0], height - points[:, 1]])
@@ -22,14 +20,24 @@ def path_data(points: np.ndarray, height: float, closed: bool) -> str:
     return d + ("Z" if closed else "")
 
 
+def _stroke(job: Job) -> tuple[str, float]:
+    """The laser profile's cut colour and hairline width (the scene's machine, or laser-svg)."""
+    from ..devices.settings import Machine
+
+    machine = job.machine if job.machine is not None else Machine()
+    profile = machine.settings("svg").profile
+    return profile.stroke_color, profile.stroke_width
+
+
 def emit(job: Job) -> bytes:
     width, height = job.sheet
+    color, stroke = _stroke(job)
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:g}mm" height="{height:g}mm" '
         f'viewBox="0 0 {width:g} {height:g}">',
         f"<title>{escape(job.name)}</title>",
-        f'<g id="cut" fill="none" stroke="#ff0000" stroke-width="{HAIRLINE_MM}">',
+        f'<g id="cut" fill="none" stroke="{color}" stroke-width="{stroke:g}">',
     ]
     for i, cut in enumerate(job.plan.cuts):
         lines.append(
