@@ -1,5 +1,12 @@
 # yaml-language-server: $schema=../schemas/scene.schema.json
-# Figure 15 (left): a couple dancing among procedurally generated trees.
+# Figure 15 (left): a couple dancing among procedurally generated trees. The trees are made by
+# repetition rather than drawn: a round tree's crown is a disc with a rosette of 14 scallops, a
+# rosette of 8 leaves round an eye, and 18 willow leaves on a ring whose sizes and turns are
+# jittered from a seed; a pine is three tiers pierced by sawtooth needles. The left pair is
+# mirrored to make the right pair. The couple are silhouettes: heads, torsos and a flaring skirt
+# as path data, limbs as bands stretched along strokes (skeletal strokes), a tapered ribbon in
+# her hand; crescents and petals are cut in their clothes. Everything stands on a hill with
+# grass and flowers cut along it, under a sun and two clouds hanging from the frame.
 version: 1
 name: fig15_couple
 sheet: {width: 280mm, height: 180mm, margin: 8mm}
@@ -17,8 +24,15 @@ nodes:
     min_width: 0.8mm
     size: 7mm
     spacing: 12mm
-    stroke: "M 24 25 C 90 29 190 21 256 25"
-  ground: {kind: intersect, a: hill, b: ground_flowers}
+    stroke: "M 24 20.5 C 90 24.5 190 16.5 256 20.5"
+  grass:
+    kind: motifs
+    motif: sawtooth
+    min_width: 0.8mm
+    size: 7mm
+    spacing: 4.2mm
+    stroke: "M 20 31.5 C 90 34.5 190 28.5 260 31.5"
+  ground: {kind: intersect, a: hill, b: {kind: group, of: [ground_flowers, grass]}}
 
   # --- the sun hangs from the frame, its rays cut as petals ----------------------------------
   sun_disc: {kind: circle, center: [140, 166], radius: 16}
