@@ -1,5 +1,14 @@
 # yaml-language-server: $schema=../schemas/scene.schema.json
-# Figure 12: a composition built from primitive designs with the operators and XOR.
+# Figure 12: a composition built from primitive designs with the paper's operators and XOR.
+# The source designs: a teapot (body, spout, handle, lid and knob as path data, a flower,
+# beads and ruyi clouds cut into it), a cup on its saucer (used twice, once mirrored), and a
+# screen (a cracked-ice lattice in a frame, standing behind a table with clouds cut along it).
+# Two cups are added to the teapot with XOR: where a cup overlaps the teapot the paper is cut
+# away and the teapot's outline stays as a line across it (thicken: b), so both shapes show
+# (Figure 11); where it stands clear of the teapot it is paper. The tea set is then placed OVER
+# the screen: its holes (the pattern, the handle's loop, the cut overlaps) cut through the
+# lattice, so the screen is seen only around it. `repair` fills the few slivers left where a
+# lattice bar meets the teapot's outline at a grazing angle (reported in the JSON).
 version: 1
 name: fig12_teapot
 sheet: {width: 260mm, height: 180mm, margin: 8mm}
