@@ -1,7 +1,10 @@
 """The image leaf's steps in the paper's order, from node fields to geometry in mm.
 
 Section 3.1: foreground, blur, value, layers; then polarity; Section 3.2: connectivity,
-two closes, vectorisation. Each failure is a StepError at the field that caused it.
+two closes, vectorisation. Between connecting and closing, the raster is fitted to the scene's
+material (not in the paper, which cut by hand): strips and bridges thinner than min_bridge or
+min_strip are widened, and the closes are at least min_hole wide, so a one-pixel path of
+Section 3.2 becomes a bridge a blade can leave. Each failure is a StepError at its field.
 """
 
 from __future__ import annotations
