@@ -17,6 +17,16 @@
 
 Steps run in that order (see papercut_compiler.image). Image coordinates are [x, y] from the
 image's top-left corner, in pixels or percentages; sizes are mm (bare numbers) or `px`.
+
+    foreground: {kind: mask, src: mask.png}                        # white = subject
+              | {kind: grabcut, rect: [x0, y0, x1, y1]}            # and/or scribbles:
+              | {kind: grabcut, paper: [[[x, y], ...]], background: [[[x, y], ...]]}
+              | {kind: scissors, anchors: [[x, y], [x, y], [x, y], ...]}
+    layers: [{kind: threshold, interval: [lo, hi]}                 # 0..255, inclusive
+             | {kind: canny, low: 50, high: 150, width: 1px}
+             | {kind: dog, sigma: 1px, k: 1.6, threshold: 2, width: 1px}]
+            each with an optional rect: [x0, y0, x1, y1] or polygon: [[x, y], ...], and
+            merge: or | and | xor (a layer changes the pixels of its region only)
 """
 
 from __future__ import annotations
