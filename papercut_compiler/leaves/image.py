@@ -146,6 +146,7 @@ Foreground = Annotated[
 
 
 class _Layer(NodeModel):
+    kind: str
     rect: Rect | None = Field(
         None, description="[x0, y0, x1, y1]: the layer's region (default: the whole image)"
     )
