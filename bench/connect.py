@@ -62,7 +62,9 @@ def run(value: np.ndarray, t: int, strategy: str) -> tuple[float, int, int]:
 def main() -> None:
     quick = "--quick" in sys.argv
     small = cameraman(64)
+    start = time.perf_counter()
     connect_components(small < 100, small, strategy="fast")  # compile or load the kernel first
+    print(f"compiled kernel ready in {time.perf_counter() - start:.1f} s (not counted below)")
     value = cameraman(1024)
     print("1024 x 1024 cameraman")
     print(f"{'components':>10} {'strategy':>8} {'time s':>8} {'darkness':>12} {'merges':>7}")
