@@ -2,7 +2,8 @@
 # Figure 12: a composition built from primitive designs with the paper's operators and XOR.
 # The source designs: a teapot (body, spout, handle, lid and knob as path data, a flower,
 # beads and ruyi clouds cut into it), a cup on its saucer (used twice, once mirrored), and a
-# screen (a cracked-ice lattice in a frame, standing behind a table with clouds cut along it).
+# screen (a frame holding a cracked-ice lattice window above a table with clouds cut along it;
+# between them the wall is left open, so the cups stand out against it).
 # Two cups are added to the teapot with XOR: where a cup overlaps the teapot the paper is cut
 # away and the teapot's outline stays as a line across it (thicken: b), so both shapes show
 # (Figure 11); where it stands clear of the teapot it is paper. The tea set is then placed OVER
@@ -29,7 +30,7 @@ nodes:
   handle:
     kind: path
     at: [100, 100]
-    d: "M -33 38 C -54 42 -57 10 -31 9 L -34 13.5 C -50 17 -48 35 -34 32 Z"
+    d: "M -33 40 C -54 44 -56 18 -32 15 L -34 19.5 C -47 22 -47 36 -34 34 Z"
   lid:
     kind: path
     at: [100, 100]
@@ -77,16 +78,16 @@ nodes:
   saucer: {kind: path, at: [100, 100], d: "M -12 -1 L 12 -1 L 16 2 C 16.8 2.6 16.4 3 15.5 3 L -15.5 3 C -16.4 3 -16.8 2.6 -16 2 Z"}
   cup:
     kind: scale
-    factor: 1.25
+    factor: 1.1
     about: [100, 100]
     of: {kind: group, of: [cup_bowl, cup_handle, saucer]}
-  cup_left: {kind: translate, by: [-18, -54.25], of: {kind: mirror, axis: x, about: [100, 100], of: cup}}
-  cup_right: {kind: translate, by: [78, -54.25], of: cup}
+  cup_left: {kind: translate, by: [-16, -54.4], of: {kind: mirror, axis: x, about: [100, 100], of: cup}}
+  cup_right: {kind: translate, by: [66, -54.4], of: cup}
 
-  # --- the screen: a lattice window in its frame, standing behind a table -------------------
+  # --- the screen: a lattice window in its frame, above a table ------------------------------
   frame: {kind: frame, border: 7, corner_radius: 6}
-  window: {kind: rectangle, center: [130, 104.5], size: [232, 123]}
-  lattice: {kind: tiling, preset: ice-ray, cell: 11mm, line: 1.8mm, clip: window}
+  window: {kind: rectangle, center: [130, 121.5], size: [232, 89]}
+  lattice: {kind: tiling, preset: ice-ray, cell: 11mm, line: 1.8mm, border: 3mm, clip: window}
   table_top: {kind: rectangle, center: [130, 29.5], size: [232, 31]}
   table_clouds:
     kind: motifs

@@ -89,12 +89,15 @@ def test_fig12_teapot_holes_cut_through_the_screen(teapot):
 
 
 def test_fig12_cups_are_added_by_xor(teapot):
-    # Where a cup overlaps the teapot the paper is cut away; where it stands over the lattice
-    # it is paper; the teapot's outline is kept across the cup as a line.
+    # Where a cup overlaps the teapot the paper is cut away, but for the teapot's outline kept
+    # across it as a line; where it stands clear of it (before the wall below the window) it
+    # is paper.
     region, _ = teapot
     left_cup_over_teapot = Point(93, 55)
-    left_cup_over_lattice = Point(72, 50)
+    left_cup_over_wall = Point(76, 50)
     assert not region.contains(left_cup_over_teapot)
-    assert region.contains(left_cup_over_lattice)
+    assert region.contains(left_cup_over_wall)
+    teapot_outline_across_the_cup = Point(88.3, 52)  # the foot's slanted edge, thickened
+    assert region.contains(teapot_outline_across_the_cup)
     right_cup_over_teapot = Point(167, 55)
     assert not region.contains(right_cup_over_teapot)
