@@ -22,6 +22,7 @@ it then becomes paper or holes by the node's `as` field. Node modules import hea
 from __future__ import annotations
 
 import importlib
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Annotated, Any, Union
@@ -92,8 +93,10 @@ def node_types() -> tuple[Any, Any]:
         models = tuple(k.model for k in kinds)
         node = Annotated[Union[models], Field(discriminator="kind")]  # noqa: UP007
         operand = Union[str, node]  # noqa: UP007
-        namespace = {"Operand": operand, "Node": node}
-        for m in models:
-            m.model_rebuild(_types_namespace=namespace)
+        # Node models are built lazily (defer_build): the Scene model builds the union once,
+        # and a model used on its own resolves `Operand` from its module, where it is put here.
+        for m in {k.model.__module__ for k in kinds}:
+            module = sys.modules[m]
+            module.Operand, module.Node = operand, node
         _UNION = (node, operand)
     return _UNION

@@ -41,7 +41,7 @@ Point = tuple[Length, Length]
 class NodeModel(BaseModel):
     """Base of every node kind: frozen, unknown keys rejected, `kind` is the tag."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
 
 
 class ShapeRole(NodeModel):
