@@ -1,7 +1,8 @@
 """Manufacturability on a large design: time per rule, shapely's buffer against manifold3d's offset.
 
 A 250 x 210 mm card with 3,000 round holes on a 4 mm grid (jittered radii and positions, so
-some webs are too thin) and a few hundred square holes. Run: python bench/manufacture.py
+some webs are too thin) and a few hundred square holes. Times are CPU seconds.
+Run: python bench/manufacture.py
 """
 
 from __future__ import annotations
@@ -34,9 +35,10 @@ def large_design():
 
 
 def timed(fn, *args):
-    t = time.perf_counter()
+    # CPU time of this process: the machine is shared, and wall time then measures the others
+    t = time.process_time()
     out = fn(*args)
-    return time.perf_counter() - t, out
+    return time.process_time() - t, out
 
 
 def main() -> None:

@@ -111,8 +111,12 @@ def thin_parts(
     r: float,
     backend: str = BACKEND,
     keep: Callable[[ThinPart], bool] | None = None,
+    contacts: bool = True,
 ) -> list[ThinPart]:
     """Every part of `geom` narrower than 2r (that `keep` accepts), measured; sorted by position.
+
+    With `contacts` false, parts are only told apart by the pieces they meet (1 contact for
+    any), which is all the bridge rule needs, and much cheaper.
 
     Pieces are the connected parts of the erosion by r (where a disc of radius r can travel).
     A part narrower than 2r lies outside the opening, or where two pieces' dilations overlap
@@ -132,7 +136,7 @@ def thin_parts(
     if not parts:
         return []
     edges = Segments(pieces) if pieces else None
-    found = [_classify(part, edges, eps, r) for part in parts]
+    found = [_classify(part, edges, eps, r, contacts) for part in parts]
     found = [t for t in found if keep is None or keep(t)]
     if not found:
         return []
@@ -163,12 +167,16 @@ def _waists(pieces: list[Polygon], r: float) -> list[BaseGeometry]:
     return out
 
 
-def _classify(part: Polygon, edges: Segments | None, eps: float, r: float) -> ThinPart:
+def _classify(
+    part: Polygon, edges: Segments | None, eps: float, r: float, count: bool = True
+) -> ThinPart:
     """Where `part` meets the opened shape: how many places, which pieces, how far it reaches."""
     near = edges.near(part, r + 3 * eps) if edges is not None else np.empty(0, dtype=int)
     if len(near) == 0:
         return ThinPart(part, 0, frozenset(), math.inf, math.nan, (math.nan, math.nan))
     ids = frozenset(int(i) for i in edges.labels[near])
+    if not count:
+        return ThinPart(part, 1, ids, math.nan, math.nan, (math.nan, math.nan))
     zone = shapely.buffer(shapely.union_all(edges.lines[near]), r + 3 * eps, quad_segs=QUAD_SEGS)
     contacts = max(1, len(polygons_of(shapely.intersection(part, zone))))
     vertices = shapely.points(shapely.get_coordinates(part))

@@ -86,7 +86,8 @@ def bridges(polygon, material, sheet, severity, backend) -> list[Violation]:
     """Necks narrower than min_bridge that hold two parts of the paper together."""
     limit = material.min_bridge
     out = []
-    for p in thin_parts(polygon, limit / 2, backend, keep=lambda p: len(p.pieces) != 1):
+    parts = thin_parts(polygon, limit / 2, backend, lambda p: len(p.pieces) != 1, contacts=False)
+    for p in parts:
         if p.contacts > 0:
             what = f"bridge {p.width:.2f} mm wide holds two parts together"
             out.append(_thin(p, "bridge", limit, severity, what, "neck"))
