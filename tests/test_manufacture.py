@@ -209,6 +209,14 @@ def test_downgraded_for_a_command_line_option():
         Material().downgraded(["point_contact"])
 
 
+def test_profile_defaults_fill_only_what_the_scene_left_unset():
+    from papercut_compiler.manufacture.settings import TOOL_DEFAULTS
+
+    m = Material.model_validate({"min_bridge": "1mm"}).with_defaults(TOOL_DEFAULTS["laser"])
+    assert (m.min_bridge, m.min_hole, m.min_strip, m.min_web) == (1.0, 0.2, 0.25, 0.3)
+    assert Material().with_defaults(TOOL_DEFAULTS["knife"]) == Material()
+
+
 def test_point_contacts_cannot_be_downgraded():
     with pytest.raises(ValueError):
         Material(severity={"point_contact": "warning"})

@@ -24,7 +24,17 @@ def _yaml_word(value: object) -> object:
 Severity = Annotated[Literal["error", "warning", "off"], BeforeValidator(_yaml_word)]
 
 RULES: tuple[str, ...] = ("point_contact", "bridge", "web", "strip", "hole")
+LIMITS = ("min_bridge", "min_hole", "min_strip", "min_web")
 """Every rule, in the order they are checked and reported."""
+
+
+TOOL_DEFAULTS: dict[str, dict[str, float]] = {
+    # a drag knife tears paper finer than a few tenths of a millimetre (ALGEBRA.md)
+    "knife": {"min_bridge": 0.5, "min_hole": 0.6, "min_strip": 0.4, "min_web": 0.5},
+    # a laser's kerf is about 0.1 mm, but it chars paper along it, so bridges need some body
+    "laser": {"min_bridge": 0.3, "min_hole": 0.2, "min_strip": 0.25, "min_web": 0.3},
+}
+"""Limits by tool, for a device profile to pass to `Material.with_defaults`."""
 
 
 class Material(BaseModel):
@@ -55,6 +65,13 @@ class Material(BaseModel):
         description="Repair the design before cutting: widen thin bridges and strips locally, "
         "push holes apart, fill holes too small to cut, drop specks. The changes are reported.",
     )
+
+    def with_defaults(self, defaults: dict[str, float]) -> Material:
+        """The limits the scene did not set taken from `defaults` (a device profile's, by tool)."""
+        unset = {
+            k: v for k, v in defaults.items() if k in LIMITS and k not in self.model_fields_set
+        }
+        return self.model_copy(update=unset)
 
     def downgraded(self, rules: list[str] | tuple[str, ...]) -> Material:
         """The same material with `rules` (or "all") reported as warnings: a command-line option."""
