@@ -174,7 +174,7 @@ def cmd_check(ns: argparse.Namespace) -> int:
         if result is not None and ns.design:
             evaluated, code = _run(evaluate_scene, *result, ns.allow_dir)
             if evaluated is not None:
-                made, code = _run(check_manufacturable, result[0], *evaluated[:2])
+                made, code = _run(check_manufacturable, result[0], *evaluated[:2], None, ns.markup)
                 if made is not None and made[1]:
                     print_diagnostics(made[1])
         if code == EXIT_OK and not ns.quiet:
@@ -249,6 +249,7 @@ def parser() -> argparse.ArgumentParser:
         "--design", action="store_true", help="also evaluate the design and check it is one piece"
     )
     c.add_argument("--allow-dir", action="append", default=[])
+    c.add_argument("--markup", metavar="FILE.pdf", help="with --design: a page showing each violation in red")
     c.add_argument("-q", "--quiet", action="store_true")
     c.set_defaults(func=cmd_check)
 

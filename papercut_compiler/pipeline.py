@@ -119,12 +119,14 @@ def evaluate_scene(
     return root, values, ctx.inputs
 
 
-def check_manufacturable(loaded: LoadedScene, root, values, all_values=None):
+def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, markup=None):
     """The manufacturability stage: repair if the scene asks, then every rule; DesignError on
     errors, each at the node that made that part. Returns (region, warnings, report section).
 
     `all_values()` gives every node's value when `values` lacks some (a cached build), so that
-    a violation can still be traced to the node that made it."""
+    a violation can still be traced to the node that made it. `markup`, a file path, gets a
+    PDF page of the design with every violation marked in red (written even when it fails:
+    that is when it is wanted)."""
     from .manufacture.stage import manufacturability
 
     scene = loaded.scene
@@ -133,6 +135,11 @@ def check_manufacturable(loaded: LoadedScene, root, values, all_values=None):
     if m.violations and all_values is not None:
         m = manufacturability(root, scene.material, sheet, all_values(), loaded.positions)
     diagnostics = m.diagnostics(loaded.positions.lookup(("design",)))
+    if markup is not None:
+        from .manufacture.markup import markup_pdf
+
+        target = Path(markup)
+        write_outputs(target.parent, {target.name: markup_pdf(m.region, m.violations, sheet, scene.name)})
     if m.has_errors:
         raise DesignError(diagnostics)
     return m.region, diagnostics, m.to_json()

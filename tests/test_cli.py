@@ -147,3 +147,14 @@ def test_files_outside_the_scene_folder_are_refused(tmp_path):
 def test_readme_examples_exist():
     readme = (ROOT / "README.md").read_text()
     assert "papercut build scenes/" in readme
+
+
+def test_violations_name_their_nodes_and_the_markup_shows_them(tmp_path):
+    markup = tmp_path / "marked.pdf"
+    result = run_cli("check", "--design", "--markup", str(markup), "tests/scenes/thin_neck.yaml")
+    assert result.returncode == 1
+    assert "thin_neck.yaml:9:9: error: bridge 0.30 mm wide holds two parts together (min_bridge 0.5 mm)" in result.stderr
+    assert "thin_neck.yaml:10:9: error: hole 0.39 mm wide is too small to cut" in result.stderr
+    assert markup.read_bytes().startswith(b"%PDF")
+    build = run_cli("build", "tests/scenes/thin_neck.yaml", "-o", str(tmp_path / "out"), "--no-cache")
+    assert build.returncode == 1 and not (tmp_path / "out").exists()
