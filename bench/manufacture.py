@@ -50,12 +50,13 @@ def main() -> None:
         f"material: bridge {material.min_bridge}, strip {material.min_strip}, "
         f"hole {material.min_hole}, web {material.min_web} mm"
     )
-    print("\nthe primitive, opening (erode then dilate) of the whole design:")
-    print(f"{'r (mm)':>8} {'shapely s':>10} {'manifold s':>11} {'ratio':>6}")
-    for r in (0.25, 1.0):
-        ts, _ = timed(measure.opening, poly, r, "shapely")
-        tm, _ = timed(measure.opening, poly, r, "manifold")
-        print(f"{r:>8} {ts:>10.2f} {tm:>11.2f} {tm / ts:>6.1f}")
+    print("\nthe primitives on the whole design (manifold3d times include conversion):")
+    print(f"{'':>8} {'r (mm)':>7} {'shapely s':>10} {'manifold s':>11} {'ratio':>6}")
+    for r in (0.25, 1.0, 3.0):
+        for name, fn, arg in (("erode", measure.offset, -r), ("open", measure.opening, r)):
+            ts, _ = timed(fn, poly, arg, "shapely")
+            tm, _ = timed(fn, poly, arg, "manifold")
+            print(f"{name:>8} {r:>7} {ts:>10.2f} {tm:>11.2f} {tm / ts:>6.1f}")
     print("\ntime per rule (s), and what it found:")
     print(f"{'rule':>14} {'shapely':>8} {'manifold':>9} {'ratio':>6} {'found':>6}")
     totals = {"shapely": 0.0, "manifold": 0.0}
