@@ -192,3 +192,13 @@ def test_the_schema_is_regular_and_tagged():
         if "kind" in d.get("properties", {})
     }
     assert {"threshold", "canny", "dog", "mask", "grabcut", "scissors"} <= tags
+
+
+def test_the_same_scene_gives_the_same_geometry(ctx):
+    fields = dict(
+        src="dahlia.jpg",
+        foreground={"kind": "grabcut", "rect": ["24%", "14%", "72%", "86%"], "iterations": 2},
+        layers=[{"kind": "threshold", "interval": [0, 215]}],
+    )
+    first = build(ctx, **fields).polygon.wkb
+    assert build(ctx, **fields).polygon.wkb == first
