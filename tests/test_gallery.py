@@ -28,9 +28,9 @@ _BUILDS: dict = {}
 
 
 def _build(path):
-    """A scene compiled to PDF, once per test session."""
+    """A scene compiled to PDF and SVG, once per test session."""
     if path not in _BUILDS:
-        _BUILDS[path] = compile_scene(path, formats=["pdf"])
+        _BUILDS[path] = compile_scene(path, formats=["pdf", "svg"])
     return _BUILDS[path]
 
 
@@ -101,3 +101,12 @@ def test_fig12_cups_are_added_by_xor(teapot):
     assert region.contains(teapot_outline_across_the_cup)
     right_cup_over_teapot = Point(167, 55)
     assert not region.contains(right_cup_over_teapot)
+
+
+def test_seeded_trees_rebuild_byte_for_byte():
+    # The couple's trees are jittered from a seed: a second compile gives the same files.
+    path = SCENES / "fig15_couple.yaml"
+    again = compile_scene(path, formats=["pdf", "svg"])
+    first = _build(path)
+    for suffix in (".pdf", ".svg", ".json"):
+        assert again.files[path.stem + suffix] == first.files[path.stem + suffix]
