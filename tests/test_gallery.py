@@ -45,7 +45,8 @@ def built(request):
 def test_the_gallery_has_the_papers_figures():
     names = {p.stem for p in GALLERY}
     wanted = {"portrait", "flower_positive", "flower_negative", "fig7_tilings", "fig8_motifs"}
-    wanted |= {"fig9_letters", "xor", "fig12_teapot", "fig15_fu", "rosette"}
+    wanted |= {"fig9_letters", "xor", "fig11_xor", "fig12_teapot", "fig15_fu", "fig15_couple"}
+    wanted |= {"rosette", "edges"}
     assert wanted <= names
 
 
