@@ -6,12 +6,16 @@ can name a region without knowing the image's resolution.
 
 from __future__ import annotations
 
+# numpy is imported inside the functions: the schema imports this module, and `papercut check`
+# must not pay for numpy
 import re
 from collections.abc import Sequence
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from . import StepError
+
+if TYPE_CHECKING:
+    import numpy as np
 
 COORD_PATTERN = r"^\s*[-+]?(?:\d+(?:\.\d*)?|\.\d+)\s*(?:px|%)?\s*$"
 _COORD_RE = re.compile(r"^\s*([-+]?(?:\d+(?:\.\d*)?|\.\d+))\s*(px|%)?\s*$")
@@ -44,6 +48,8 @@ def point_px(point: Sequence[float | str], shape: tuple[int, int]) -> tuple[floa
 
 
 def _inside(points: np.ndarray, shape: tuple[int, int]) -> bool:
+    import numpy as np
+
     h, w = shape
     eps = 1e-6
     return bool(
@@ -58,6 +64,8 @@ def _inside(points: np.ndarray, shape: tuple[int, int]) -> bool:
 
 def rect_mask(rect: Sequence[float | str], shape: tuple[int, int], *loc: object) -> np.ndarray:
     """Pixels whose centres lie in [x0, y0, x1, y1]; StepError if it leaves the image or is empty."""
+    import numpy as np
+
     x0, y0 = point_px(rect[0:2], shape)
     x1, y1 = point_px(rect[2:4], shape)
     if not _inside(np.array([[x0, y0], [x1, y1]]), shape):
@@ -78,6 +86,7 @@ def polygon_mask(
     points: Sequence[Sequence[float | str]], shape: tuple[int, int], *loc: object
 ) -> np.ndarray:
     """Pixels whose centres lie inside the polygon; StepError if it leaves the image."""
+    import numpy as np
     from skimage import draw
 
     pts = np.array([point_px(p, shape) for p in points], dtype=np.float64)
