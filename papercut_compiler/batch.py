@@ -30,6 +30,7 @@ class BuildOptions:
     allow_dirs: tuple[str, ...] = ()
     check: bool = False
     force: bool = False
+    warn: tuple[str, ...] = ()  # manufacturability rules reported as warnings
 
 
 @dataclass
@@ -71,6 +72,7 @@ def _settings(options: BuildOptions) -> dict:
         "versions": versions(),
         "formats": list(options.formats) if options.formats else None,
         "allow_dirs": sorted(options.allow_dirs),
+        "warn": sorted(options.warn),
     }
 
 
@@ -83,7 +85,7 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
 
     cache = NodeCache(options.cache_dir, options.cache_max) if options.cache_dir else None
     try:
-        build = compile_scene(scene, options.allow_dirs, None, options.formats, cache)
+        build = compile_scene(scene, options.allow_dirs, None, options.formats, cache, options.warn)
         written = write_outputs(options.out / sub, build.files)
     except PapercutError as exc:
         return SceneResult(scene, sub, "failed", exc.exit_code, list(exc.diagnostics))

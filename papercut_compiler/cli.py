@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 EXIT_OK, EXIT_INVALID, EXIT_SCENE, EXIT_BUG = 0, 1, 2, 3
+MAX_SHOWN = 50  # diagnostics printed for one scene; a design that breaks badly can have thousands
 
 
 def _default_jobs() -> int:
@@ -49,8 +50,10 @@ def print_diagnostics(exc, stream=None) -> None:
     stream = stream or sys.stderr
     diagnostics = exc if isinstance(exc, list) else exc.diagnostics
     cache: dict = {}
-    for d in diagnostics:
+    for d in diagnostics[:MAX_SHOWN]:
         print(d.format(_source_lines(d.position.path, cache)), file=stream)
+    if len(diagnostics) > MAX_SHOWN:
+        print(f"... and {len(diagnostics) - MAX_SHOWN} more (the report lists every one)", file=stream)
     counts = []
     for severity in ("error", "warning"):
         n = sum(d.severity == severity for d in diagnostics)
@@ -121,6 +124,21 @@ class _Progress:
             print(f"[{done}/{total}] {line}")
 
 
+def _warn_rules(text: str | None) -> tuple[str, ...]:
+    """The rules `--warn` names (bridge, strip, hole, web, or all); SystemExit(2) otherwise."""
+    if not text:
+        return ()
+    from .manufacture.settings import Material
+
+    rules = tuple(r.strip() for r in text.split(",") if r.strip())
+    try:
+        Material().downgraded(rules)
+    except ValueError as exc:
+        print(f"papercut: --warn: {exc}", file=sys.stderr)
+        raise SystemExit(EXIT_SCENE) from None
+    return rules
+
+
 def cmd_build(ns: argparse.Namespace) -> int:
     from .batch import BuildOptions, build_scenes, shard
 
@@ -145,6 +163,7 @@ def cmd_build(ns: argparse.Namespace) -> int:
         allow_dirs=tuple(ns.allow_dir),
         check=ns.check,
         force=ns.force,
+        warn=_warn_rules(ns.warn),
     )
     results, code = _run(build_scenes, files, options, _Progress(ns.quiet, options.out))
     if results is None:
@@ -174,7 +193,9 @@ def cmd_check(ns: argparse.Namespace) -> int:
         if result is not None and ns.design:
             evaluated, code = _run(evaluate_scene, *result, ns.allow_dir)
             if evaluated is not None:
-                made, code = _run(check_manufacturable, result[0], *evaluated[:2], None, ns.markup)
+                made, code = _run(
+                    check_manufacturable, result[0], *evaluated[:2], None, ns.markup, _warn_rules(ns.warn)
+                )
                 if made is not None and made[1]:
                     print_diagnostics(made[1])
         if code == EXIT_OK and not ns.quiet:
@@ -240,6 +261,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--shard", metavar="I/N", help="build only the I-th of N shares of the scenes (CI matrices)")
     b.add_argument("--check", action="store_true", help="exit 1 if an output is missing or out of date; write nothing")
     b.add_argument("--force", action="store_true", help="rebuild scenes even when they are up to date")
+    b.add_argument("--warn", metavar="RULES", help="report these manufacturability rules as warnings: bridge,strip,hole,web or all")
     b.add_argument("-q", "--quiet", action="store_true")
     b.set_defaults(func=cmd_build)
 
@@ -250,6 +272,7 @@ def parser() -> argparse.ArgumentParser:
     )
     c.add_argument("--allow-dir", action="append", default=[])
     c.add_argument("--markup", metavar="FILE.pdf", help="with --design: a page showing each violation in red")
+    c.add_argument("--warn", metavar="RULES", help="with --design: report these rules as warnings (bridge,strip,hole,web or all)")
     c.add_argument("-q", "--quiet", action="store_true")
     c.set_defaults(func=cmd_check)
 

@@ -53,6 +53,7 @@ def digest(data: Any) -> str:
 
 def node_keys(graph: Any, scene: Any) -> dict[tuple, str]:
     """The key of every node of the graph, operands first."""
+    from .pipeline import effective_material
     from .registry import KINDS
 
     context = digest(
@@ -60,7 +61,7 @@ def node_keys(graph: Any, scene: Any) -> dict[tuple, str]:
             "versions": versions(),
             "sheet": scene.sheet.model_dump(mode="json"),
             "tolerance": scene.tolerance,
-            "material": scene.material.model_dump(mode="json"),
+            "material": effective_material(scene).model_dump(mode="json"),
         }
     )
     keys: dict[tuple, str] = {}

@@ -36,12 +36,6 @@ def paper_of(value: Value, ctx: EvalContext):
     return value.geometry
 
 
-def _on_backing(geom, ctx: EvalContext) -> bool:
-    s = ctx.sheet
-    x0, y0, x1, y1 = geom.bounds
-    return x0 >= s.margin and y0 >= s.margin and x1 <= s.width - s.margin and y1 <= s.height - s.margin
-
-
 def fill_of(geom):
     """Every piece with its holes filled in (the paper's A ∪ A_i)."""
     import shapely
@@ -144,10 +138,11 @@ def _binary(op: str):
         from .regions import Pattern, cut_holes
 
         if op == "intersect" and isinstance(b, Pattern) and not isinstance(a, Pattern):
-            # A ∩ (sheet − holes) is A − holes wherever A lies on the sheet
+            # cutting a pattern of holes into a shape: A − holes. (A ∩ (sheet − holes) would
+            # also clip A to the sheet, silently; the design's place on the sheet is checked
+            # once, at the root, where it can say so.)
             A = paper_of(a, ctx)
-            if _on_backing(A, ctx):
-                return _checked(op, cut_holes(A, b.geometry), A, A, ctx)
+            return _checked(op, cut_holes(A, b.geometry), A, A, ctx)
         A, B = paper_of(a, ctx), paper_of(b, ctx)
         return _checked(op, combine(op, A, B), A, B, ctx)
 

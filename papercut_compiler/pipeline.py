@@ -94,7 +94,7 @@ def evaluate_scene(
         positions=loaded.positions,
         allowed_dirs=tuple(Path(d) for d in allow_dirs),
         limits=limits or Limits(),
-        material=scene.material,
+        material=effective_material(scene),
     )
     keys = node_keys(graph, scene) if cache is not None else None
     values = evaluate(graph, ctx, cache, keys, everything)
@@ -119,7 +119,18 @@ def evaluate_scene(
     return root, values, ctx.inputs
 
 
-def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, markup=None):
+def effective_material(scene, warn: tuple[str, ...] = ()):
+    """The scene's material limits, with the limits it leaves unset taken from its tool (a
+    laser holds finer detail than a drag knife), and `warn` rules downgraded to warnings."""
+    from .devices.profile import load_profile
+    from .manufacture.settings import TOOL_DEFAULTS
+
+    tool = "laser" if load_profile(scene.machine.profile).format in ("svg", "dxf") else "knife"
+    material = scene.material.with_defaults(TOOL_DEFAULTS[tool])
+    return material.downgraded(warn) if warn else material
+
+
+def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, markup=None, warn=()):
     """The manufacturability stage: repair if the scene asks, then every rule; DesignError on
     errors, each at the node that made that part. Returns (region, warnings, report section).
 
@@ -131,9 +142,10 @@ def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, mar
 
     scene = loaded.scene
     sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
-    m = manufacturability(root, scene.material, sheet, values, loaded.positions)
+    material = effective_material(scene, warn)
+    m = manufacturability(root, material, sheet, values, loaded.positions)
     if m.violations and all_values is not None:
-        m = manufacturability(root, scene.material, sheet, all_values(), loaded.positions)
+        m = manufacturability(root, material, sheet, all_values(), loaded.positions)
     diagnostics = m.diagnostics(loaded.positions.lookup(("design",)))
     if markup is not None:
         from .manufacture.markup import markup_pdf
@@ -142,11 +154,17 @@ def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, mar
         write_outputs(target.parent, {target.name: markup_pdf(m.region, m.violations, sheet, scene.name)})
     if m.has_errors:
         raise DesignError(diagnostics)
+    _check_on_sheet(m.region, scene, loaded.positions)  # a repair may have grown the outline
     return m.region, diagnostics, m.to_json()
 
 
 def compile_scene(
-    path: str | os.PathLike, allow_dirs=(), limits: Limits | None = None, formats=None, cache=None
+    path: str | os.PathLike,
+    allow_dirs=(),
+    limits: Limits | None = None,
+    formats=None,
+    cache=None,
+    warn: tuple[str, ...] = (),
 ) -> Build:
     """Compile one scene to the bytes of its outputs (nothing is written here)."""
     from .emit import Job
@@ -161,7 +179,9 @@ def compile_scene(
     def all_values():
         return evaluate_scene(loaded, graph, allow_dirs, limits, cache, everything=True)[1]
 
-    region, warnings, made = check_manufacturable(loaded, region, values, all_values if cache else None)
+    region, warnings, made = check_manufacturable(
+        loaded, region, values, all_values if cache else None, None, warn
+    )
     sheet = (scene.sheet.width, scene.sheet.height)
     try:
         if scene.machine.split:  # a design larger than the cut area, on overlapping sheets

@@ -15,15 +15,19 @@ nodes:
     at: [10, 10]
     width: 180mm
     blur: 2px
+    value: luminance   # the coffee is dark in luminance but bright in max(R, G, B)
     layers:
-      - {kind: threshold, interval: [0, 70]}
+      - kind: threshold
+        interval: [0, 60]
+        polygon: &cup [[30%, 0%], [76%, 0%], [92%, 30%], [95%, 62%], [85%, 92%], [60%, 100%],
+                       [30%, 100%], [14%, 85%], [11%, 60%], [18%, 35%]]
+      - {kind: threshold, rect: [36%, 10%, 63%, 42%], interval: [0, 150]}   # the coffee
       - kind: canny
         low: 120
         high: 250
         width: 3px
         merge: or
-        polygon: [[30%, 0%], [76%, 0%], [92%, 30%], [95%, 62%], [85%, 92%], [60%, 100%],
-                  [30%, 100%], [14%, 85%], [11%, 60%], [18%, 35%]]
+        polygon: *cup
     connect: {drop_specks_below: 0.5mm2}
   border: {kind: frame, border: 5, corner_radius: 3}
 design: {kind: within, a: cup, b: border}

@@ -19,7 +19,9 @@ nodes:
     blur: 1.5px
     value: max
     layers:
-      - {kind: threshold, interval: [0, 215]}
+      - {kind: threshold, interval: [0, 200]}
+      - {kind: threshold, rect: [0%, 0%, 100%, 45%], interval: [0, 225]}   # the lit top of the flower
+      - {kind: dog, sigma: 2px, threshold: 2.0, width: 1px}                # petal edges (Gooch et al.)
     polarity: positive
     connect: {strategy: fast, drop_specks_below: 0.3mm2}
 design: dahlia

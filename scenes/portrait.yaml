@@ -2,7 +2,8 @@
 # Figure 3 of the paper: a portrait from three thresholded layers. The whole photograph keeps
 # only its darkest tones; a layer over the face lets in the mid tones of the eyes, brows, mouth
 # and hair; a layer over the suit keeps its folds and the helmet. Connectivity is enforced on
-# the merged layers, then the cut sits within a frame.
+# the merged layers, then the cut sits within a frame. A difference-of-Gaussians edge layer
+# over the face (Gooch et al.) keeps the eyes, brows and smile that thresholds lose.
 # Photograph: scikit-image's "astronaut" (Eileen Collins, NASA; public domain).
 version: 1
 name: portrait
@@ -13,14 +14,15 @@ nodes:
   photo:
     kind: image
     src: images/astronaut.png
-    at: [15, 15]
-    width: 170mm
-    blur: 1.2px
+    at: [0, -60]
+    width: 250mm
+    blur: 2px
     value: luminance
     layers:
       - {kind: threshold, interval: [0, 50]}                                      # everything
-      - {kind: threshold, rect: [28%, 3%, 58%, 33%], interval: [0, 125]}          # the face
-      - {kind: threshold, rect: [0%, 33%, 100%, 100%], interval: [0, 80]}         # the suit
+      - {kind: threshold, rect: [30%, 8%, 56%, 30%], interval: [0, 140]}          # the face
+      - {kind: threshold, rect: [0%, 33%, 100%, 100%], interval: [0, 60]}         # the suit
+      - {kind: dog, rect: [30%, 8%, 56%, 30%], sigma: 1.5px, width: 1px}          # eyes, brows, smile
     connect: {strategy: fast, drop_specks_below: 0.4mm2}
     close: 3px
   border: {kind: frame, border: 6, corner_radius: 4}
