@@ -35,9 +35,9 @@ nodes:
   ground: {kind: intersect, a: hill, b: {kind: group, of: [ground_flowers, grass]}}
 
   # --- the sun hangs from the frame, its rays cut as petals ----------------------------------
-  sun_disc: {kind: circle, center: [140, 166], radius: 16}
-  ray: {kind: ellipse, center: [140, 155], radii: [1.6, 4], as: holes}
-  rays: {kind: rosette, of: ray, order: 16, symmetry: cyclic, center: [140, 166]}
+  sun_disc: {kind: circle, center: [140, 157], radius: 15}
+  ray: {kind: ellipse, center: [140, 147.5], radii: [1.5, 3.6], as: holes}
+  rays: {kind: rosette, of: ray, order: 12, symmetry: cyclic, center: [140, 157]}
   sun: {kind: intersect, a: sun_disc, b: rays}
 
   # --- the man, dancing on his right foot, his left arm raised to her hand -------------------
