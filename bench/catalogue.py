@@ -40,19 +40,21 @@ def main() -> None:
         count = len(list(scenes.rglob("*.yaml")))
         cold = build(scenes, out, cache, args.jobs)
         warm = build(scenes, out, cache, args.jobs)
-        # touch one node: move the cloud of the composition by a millimetre
-        target = scenes / "composition.yaml"
-        target.write_text(target.read_text().replace("at: [106, 15]", "at: [107, 15]"))
+        # touch one node: the portrait's frame, not its photograph (whose leaf is the costly one)
+        target = scenes / "portrait.yaml"
+        frame = "border: {kind: frame, border: 6, corner_radius: 4}"
+        target.write_text(target.read_text().replace(frame, frame.replace("4}", "5}")))
         touched = build(scenes, out, cache, args.jobs)
-        # the same edit, rebuilt without the node cache (only the manifest skips other scenes)
-        target.write_text(target.read_text().replace("at: [107, 15]", "at: [108, 15]"))
+        # the same kind of edit, rebuilt with an empty node cache (the manifest still skips the
+        # other scenes): what the node cache saves
+        target.write_text(target.read_text().replace(frame.replace("4}", "5}"), frame.replace("4}", "6}")))
         shutil.rmtree(cache)
         uncached = build(scenes, out, cache, args.jobs)
     print(f"{count} scenes, -j {args.jobs}")
     print(f"  cold build                         {cold:8.2f} s")
     print(f"  warm rebuild, nothing changed      {warm:8.2f} s   ({cold / warm:.0f}x faster than cold; target < 1 s)")
     print(f"  rebuild after touching one node    {touched:8.2f} s   ({cold / touched:.1f}x faster than cold)")
-    print(f"  the same, with an empty node cache {uncached:8.2f} s   (node cache saves {uncached - touched:.2f} s)")
+    print(f"  the same, with an empty node cache {uncached:8.2f} s   ({uncached / touched:.1f}x the cached rebuild)")
 
 
 if __name__ == "__main__":
