@@ -84,6 +84,7 @@ def node_types() -> tuple[Any, Any]:
     global _UNION
     if _UNION is None:
         from pydantic import Field
+        from typing_extensions import TypeAliasType
 
         for module in NODE_MODULES:
             importlib.import_module(module)
@@ -91,8 +92,10 @@ def node_types() -> tuple[Any, Any]:
         rank = {m: i for i, m in enumerate(NODE_MODULES)}
         kinds = sorted(KINDS.values(), key=lambda k: rank.get(k.evaluate.__module__, len(rank)))
         models = tuple(k.model for k in kinds)
-        node = Annotated[Union[models], Field(discriminator="kind")]  # noqa: UP007
-        operand = Union[str, node]  # noqa: UP007
+        # named types: pydantic builds each once and refers to it, instead of rebuilding the
+        # union of every kind at each of the dozens of operand fields
+        node = TypeAliasType("Node", Annotated[Union[models], Field(discriminator="kind")])  # noqa: UP007
+        operand = TypeAliasType("Operand", Union[str, node])  # noqa: UP007
         # Node models are built lazily (defer_build): the Scene model builds the union once,
         # and a model used on its own resolves `Operand` from its module, where it is put here.
         for m in {k.model.__module__ for k in kinds}:

@@ -7,9 +7,8 @@ import sys
 
 
 def add_arguments(subparsers) -> None:
-    """Register `send` and `devices` on an argparse subparsers object."""
-    from .send.link import FLOWS
-
+    """Register `send` and `devices` on an argparse subparsers object (without importing the
+    sender: every command builds this parser, and `papercut check` must start fast)."""
     s = subparsers.add_parser(
         "send",
         help="stream a job file (.plt, .gpgl) to a cutter on a serial port",
@@ -20,7 +19,7 @@ def add_arguments(subparsers) -> None:
     s.add_argument("job", help="the job file written by papercut build")
     s.add_argument("--port", help="serial device or pyserial URL")
     s.add_argument("--baud", type=int, help="line speed (default: the profile's, 9600 for HPGL)")
-    s.add_argument("--flow", choices=FLOWS, help="flow control (default: the profile's)")
+    s.add_argument("--flow", help="flow control: xonxoff, rtscts, escb or none (default: the profile's)")
     s.add_argument(
         "--timeout", type=float, default=10.0, help="seconds without progress before giving up (10)"
     )
@@ -78,7 +77,11 @@ class _Bar:
 
 def cmd_send(ns: argparse.Namespace) -> int:
     from .send import SendError, send_job
+    from .send.link import FLOWS
 
+    if ns.flow is not None and ns.flow not in FLOWS:
+        print(f"papercut send: --flow must be one of {', '.join(FLOWS)}, not '{ns.flow}'", file=sys.stderr)
+        return 2
     dry = None
     if ns.dry_run is not None:
         dry = ns.dry_run or ns.job + ".transcript.txt"

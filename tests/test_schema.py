@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from conftest import ROOT, SCENES
+from conftest import ROOT, SCENES, run_cli
 
 from papercut_compiler.schema.scene import json_schema
 
@@ -12,8 +12,20 @@ SCHEMA_FILE = ROOT / "schemas" / "scene.schema.json"
 
 
 def test_checked_in_schema_is_current():
-    current = json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n"
-    assert SCHEMA_FILE.read_text() == current, "stale: run `papercut schema -o schemas/scene.schema.json`"
+    # as a user makes it: `papercut schema` in a fresh process (a test process has built some
+    # node models on their own already, and pydantic then lays out $defs differently)
+    result = run_cli("schema")
+    assert result.returncode == 0, result.stderr
+    assert SCHEMA_FILE.read_text() == result.stdout, "stale: run `papercut schema -o schemas/scene.schema.json`"
+
+
+def test_schema_in_process_is_the_same_language():
+    fresh = json.loads(SCHEMA_FILE.read_text())
+    here = json_schema()
+    assert set(here["$defs"]) == set(fresh["$defs"])
+    for name, model in fresh["$defs"].items():
+        if "properties" in model:
+            assert set(here["$defs"][name]["properties"]) == set(model["properties"]), name
 
 
 def test_schema_dialect_is_2020_12():
