@@ -116,6 +116,9 @@ def _is_str_branch_noise(err: dict) -> bool:
     )
 
 
+_OPERAND_TYPES = {"string_type", "model_attributes_type", "dict_type", "model_type", "union_tag_not_found"}
+
+
 def validate_scene(data: Any, positions: PositionMap) -> Any:
     """The Scene model for `data`; SceneError with every problem, each at its position."""
     from pydantic import ValidationError
@@ -137,10 +140,25 @@ def validate_scene(data: Any, positions: PositionMap) -> Any:
     except ValidationError as exc:
         diags = []
         seen = set()
-        for err in exc.errors():
-            if _is_str_branch_noise(err):
+        errors = exc.errors()
+        # an operand that is neither a name nor a mapping fails both branches of `name | node`:
+        # say that once, in those words
+        operand_locs = {
+            _clean_loc(e["loc"], data)
+            for e in errors
+            if e["type"] == "string_type" and e["loc"][-1:] == ("str",) and not isinstance(e.get("input"), dict)
+        }
+        for err in errors:
+            operand = _clean_loc(err["loc"], data) in operand_locs and err["type"] in _OPERAND_TYPES
+            if operand and err["type"] != "string_type":
+                continue
+            if not operand and _is_str_branch_noise(err):
                 continue
             loc, message, at_key = _message(err, data)
+            if operand:
+                got = err.get("input")
+                field = next((p for p in reversed(loc) if isinstance(p, str)), "operand")
+                message = f"{field}: expected a node name or a node (a mapping with a kind), got {got!r}"
             d = Diagnostic(positions.lookup(loc, key=at_key), message)
             if (d.position, d.message) not in seen:
                 seen.add((d.position, d.message))
