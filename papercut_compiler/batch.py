@@ -115,7 +115,13 @@ def _write_manifest(out: Path, results: list[SceneResult]) -> None:
     if not any(r.entry is not None for r in results):
         return
     out.mkdir(parents=True, exist_ok=True)
-    with open(out / ".manifest.lock", "w") as lock:
+    # the lock lives in the temporary folder, keyed by the output folder, so that outputs
+    # hold only outputs
+    import hashlib
+    import tempfile
+
+    key = hashlib.sha256(str(out.resolve()).encode()).hexdigest()[:16]
+    with open(Path(tempfile.gettempdir()) / f"papercut-manifest-{key}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         manifest = _read_manifest(out)
         scenes = manifest["scenes"]

@@ -29,7 +29,7 @@ def test_build_writes_all_outputs_and_report(tmp_path):
     result = run_cli("build", str(scene), "-o", str(tmp_path / "out"))
     assert result.returncode == 0, result.stderr
     names = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert names == [".manifest.lock", "manifest.json", "scene.json", "scene.pdf", "scene.plt", "scene.svg"]
+    assert names == ["manifest.json", "scene.json", "scene.pdf", "scene.plt", "scene.svg"]
     report = json.loads((tmp_path / "out" / "scene.json").read_text())
     assert report["valid"] is True and report["pieces"] == 1 and report["holes"] == 1
     assert set(report["outputs"]) == {"scene.pdf", "scene.plt", "scene.svg"}
@@ -74,7 +74,7 @@ def test_build_folder_builds_every_scene(tmp_path):
     _scene(tmp_path / "s", GOOD.replace("name: good", "name: two"), "two.yaml")
     result = run_cli("build", str(tmp_path / "s"), "-o", str(tmp_path / "out"))
     assert result.returncode == 0, result.stderr
-    assert {p.stem for p in (tmp_path / "out").iterdir() if not p.name.startswith(".")} == {"one", "two", "manifest"}
+    assert {p.stem for p in (tmp_path / "out").iterdir()} == {"one", "two", "manifest"}
 
 
 def test_missing_scene_file_is_a_scene_error(tmp_path):

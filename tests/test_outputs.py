@@ -98,7 +98,7 @@ def test_same_bytes_in_two_time_zones(tmp_path):
         env = {"TZ": tz, "PYTHONHASHSEED": seed, "LC_ALL": "C"}
         result = run_cli("build", str(SCENES / "operators.yaml"), str(SCENE), "-o", str(out), env=env)
         assert result.returncode == 0, result.stderr
-        outs.append({p.name: p.read_bytes() for p in sorted(out.iterdir()) if p.name != ".manifest.lock"})
+        outs.append({p.name: p.read_bytes() for p in sorted(out.iterdir())})
     assert outs[0].keys() == outs[1].keys() and len(outs[0]) == 9  # 2 x (pdf, plt, svg, json), manifest
     for name in outs[0]:
         assert outs[0][name] == outs[1][name], name
