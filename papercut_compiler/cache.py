@@ -48,8 +48,8 @@ class NodeCache:
     def _path(self, key: str) -> Path:
         return self.root / FORMAT / key[:2] / f"{key}.wkb"
 
-    def get(self, key: str) -> tuple[Any, list] | None:
-        """(value, reads) when an entry exists and every file it read is unchanged."""
+    def get(self, key: str) -> tuple[Any, list, Any] | None:
+        """(value, reads, extra) when an entry exists and every file it read is unchanged."""
         import shapely
 
         from .regions import Pattern, Pieces, Region
@@ -72,15 +72,16 @@ class NodeCache:
         except OSError:
             pass
         self.hits += 1
-        return kind(geom), reads
+        return kind(geom), reads, meta.get("extra")
 
-    def put(self, key: str, value: Any, reads: list) -> None:
+    def put(self, key: str, value: Any, reads: list, extra: Any = None) -> None:
+        """Store `value` (and JSON-able `extra`, e.g. a stage's report) under `key`."""
         import shapely
 
         from .regions import Pattern, Pieces
 
         kind = "pattern" if isinstance(value, Pattern) else "pieces" if isinstance(value, Pieces) else "region"
-        head = json.dumps({"type": kind, "reads": sorted(set(reads))}).encode()
+        head = json.dumps({"type": kind, "reads": sorted(set(reads)), "extra": extra}).encode()
         body = shapely.to_wkb(value.geometry, output_dimension=2)
         path = self._path(key)
         try:

@@ -47,7 +47,7 @@ def evaluate(
         if cache is not None:
             hit = cache.get(keys[loc])
             if hit is not None:
-                values[loc], reads[loc] = hit
+                values[loc], reads[loc], _ = hit
                 ctx.record(reads[loc])
                 return values[loc]
         node = graph.nodes[loc]

@@ -158,6 +158,31 @@ def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, mar
     return m.region, diagnostics, m.to_json()
 
 
+def _checked_design(loaded, graph, region, values, all_values, cache, warn):
+    """check_manufacturable, through the cache: a design that passed with nothing to say is
+    not measured again until it, its material or the versions change. (Designs with warnings
+    are not cached: their messages carry source positions, which edits move.)"""
+    if cache is None:
+        return check_manufacturable(loaded, region, values, None, None, warn)
+    from .keys import digest, node_keys
+
+    scene = loaded.scene
+    key = digest(
+        {
+            "stage": "manufacturability",
+            "design": node_keys(graph, scene)[graph.root],
+            "material": effective_material(scene, warn).model_dump(mode="json"),
+        }
+    )
+    hit = cache.get(key)
+    if hit is not None:
+        return hit[0], [], hit[2]
+    region, warnings, made = check_manufacturable(loaded, region, values, all_values, None, warn)
+    if not warnings:
+        cache.put(key, region, [], made)
+    return region, warnings, made
+
+
 def compile_scene(
     path: str | os.PathLike,
     allow_dirs=(),
@@ -179,9 +204,7 @@ def compile_scene(
     def all_values():
         return evaluate_scene(loaded, graph, allow_dirs, limits, cache, everything=True)[1]
 
-    region, warnings, made = check_manufacturable(
-        loaded, region, values, all_values if cache else None, None, warn
-    )
+    region, warnings, made = _checked_design(loaded, graph, region, values, all_values, cache, warn)
     sheet = (scene.sheet.width, scene.sheet.height)
     try:
         if scene.machine.split:  # a design larger than the cut area, on overlapping sheets

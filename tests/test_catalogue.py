@@ -45,7 +45,7 @@ def test_cache_recomputes_only_what_depends_on_an_edit(tmp_path):
 
     warm = NodeCache(cache_dir)
     again = compile_scene(scene, cache=warm)
-    assert warm.computed == [] and warm.hits == 1  # the root alone is loaded
+    assert warm.computed == [] and warm.hits == 2  # the root alone is loaded, and its check
     assert again.files == first.files
 
     scene.write_text(TWO_BRANCHES.replace("radius: 8", "radius: 9"))
