@@ -44,10 +44,6 @@ class SceneResult:
     entry: dict | None = None  # the manifest entry
     reason: str = ""
 
-    @property
-    def out_dir(self) -> str:
-        return self.sub
-
 
 def _stale_reason(spec: tuple[Path, Path], entry: dict | None, out: Path, want: dict) -> str:
     """Why a scene must be rebuilt, or '' when it is up to date."""
@@ -202,6 +198,3 @@ def build_scenes(
             NodeCache(options.cache_dir, options.cache_max).prune()
     return ordered
 
-
-def default_jobs() -> int:
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)

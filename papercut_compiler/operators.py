@@ -142,7 +142,7 @@ def _binary(op: str):
             # also clip A to the sheet, silently; the design's place on the sheet is checked
             # once, at the root, where it can say so.)
             A = paper_of(a, ctx)
-            return _checked(op, cut_holes(A, b.geometry), A, A, ctx)
+            return _checked(op, cut_holes(A, b.geometry), A, b.geometry, ctx)
         A, B = paper_of(a, ctx), paper_of(b, ctx)
         return _checked(op, combine(op, A, B), A, B, ctx)
 
@@ -193,10 +193,13 @@ class Group(NodeModel):
 
 @node_kind(Group, operands=("of",))
 def group(node: Group, ctx: EvalContext, of: list[Value]):
+    from shapely.geometry import GeometryCollection
+
     from .regions import Pattern, as_pattern, as_pieces, union_parts
 
     holes = [isinstance(v, Pattern) for v in of]
     if any(holes) and not all(holes):
         ctx.fail("a group is all holes or all paper; combine paper and holes with an operator", "of")
-    geom = union_parts([v.geometry for v in of])
-    return as_pattern(geom) if all(holes) else as_pieces(geom)
+    if all(holes):  # as_pattern merges overlapping holes itself
+        return as_pattern(GeometryCollection([v.geometry for v in of]))
+    return as_pieces(union_parts([v.geometry for v in of]))

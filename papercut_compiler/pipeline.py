@@ -78,10 +78,17 @@ def _check_on_sheet(region, scene, positions) -> None:
 
 
 def evaluate_scene(
-    loaded: LoadedScene, graph, allow_dirs=(), limits: Limits | None = None, cache=None, everything=False
+    loaded: LoadedScene,
+    graph,
+    allow_dirs=(),
+    limits: Limits | None = None,
+    cache=None,
+    everything=False,
+    keys: dict | None = None,
 ):
     """The checked root Region, the nodes' values (with a cache, only those it had to evaluate,
-    unless `everything`), and the inputs read."""
+    unless `everything`), and the inputs read. `keys` are the nodes' cache keys, when the
+    caller has them already."""
     from .evaluate import evaluate
     from .keys import node_keys
     from .regions import NotOnePiece, Pattern, Region, as_region
@@ -96,7 +103,8 @@ def evaluate_scene(
         limits=limits or Limits(),
         material=effective_material(scene),
     )
-    keys = node_keys(graph, scene) if cache is not None else None
+    if cache is not None and keys is None:
+        keys = node_keys(graph, scene)
     values = evaluate(graph, ctx, cache, keys, everything)
     root = values[graph.root]
     if not isinstance(root, Region):
@@ -158,19 +166,19 @@ def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, mar
     return m.region, diagnostics, m.to_json()
 
 
-def _checked_design(loaded, graph, region, values, all_values, cache, warn):
+def _checked_design(loaded, root_key, region, values, all_values, cache, warn):
     """check_manufacturable, through the cache: a design that passed with nothing to say is
     not measured again until it, its material or the versions change. (Designs with warnings
     are not cached: their messages carry source positions, which edits move.)"""
     if cache is None:
         return check_manufacturable(loaded, region, values, None, None, warn)
-    from .keys import digest, node_keys
+    from .keys import digest
 
     scene = loaded.scene
     key = digest(
         {
             "stage": "manufacturability",
-            "design": node_keys(graph, scene)[graph.root],
+            "design": root_key,
             "material": effective_material(scene, warn).model_dump(mode="json"),
         }
     )
@@ -199,12 +207,18 @@ def compile_scene(
 
     loaded, graph = check_scene(path, limits)
     scene = loaded.scene
-    region, values, inputs = evaluate_scene(loaded, graph, allow_dirs, limits, cache)
+    keys = None
+    if cache is not None:
+        from .keys import node_keys
+
+        keys = node_keys(graph, scene)
+    region, values, inputs = evaluate_scene(loaded, graph, allow_dirs, limits, cache, keys=keys)
 
     def all_values():
-        return evaluate_scene(loaded, graph, allow_dirs, limits, cache, everything=True)[1]
+        return evaluate_scene(loaded, graph, allow_dirs, limits, cache, everything=True, keys=keys)[1]
 
-    region, warnings, made = _checked_design(loaded, graph, region, values, all_values, cache, warn)
+    root_key = keys[graph.root] if keys else None
+    region, warnings, made = _checked_design(loaded, root_key, region, values, all_values, cache, warn)
     sheet = (scene.sheet.width, scene.sheet.height)
     try:
         if scene.machine.split:  # a design larger than the cut area, on overlapping sheets

@@ -109,9 +109,7 @@ def union_parts(geoms) -> BaseGeometry:
     for label in np.unique(labels):
         members = parts[labels == label]
         out.append(members[0] if len(members) == 1 else shapely.union_all(members, grid_size=GRID))
-    return shapely.union_all(out) if len(out) < 2 else shapely.MultiPolygon(
-        [p for g in out for p in polygons_of(g)]
-    )
+    return out[0] if len(out) == 1 else shapely.MultiPolygon([p for g in out for p in polygons_of(g)])
 
 
 def as_region(geom: BaseGeometry) -> Region:
