@@ -42,6 +42,10 @@ class _Machine:
         self.master = master
         self.buf = bytearray()
         self.lock = threading.Lock()
+        # The XON/XOFF state and the byte that announces it change together: otherwise the
+        # receiver's XOFF can reach the wire after the executor's XON, and the sender waits
+        # for an XON that never comes.
+        self.flow_lock = threading.Lock()
         self.received = self.dropped = self.executed = 0
         self.errors: list[bytes] = []
         self.xoff = False
@@ -107,9 +111,11 @@ class _Machine:
                 return
             self.buf += b
             high = len(self.buf) >= self.capacity - 64
-        if self.flow == "xonxoff" and high and not self.xoff:
-            self.xoff = True
-            self._send(XOFF)
+        if self.flow == "xonxoff" and high:
+            with self.flow_lock:
+                if not self.xoff:
+                    self.xoff = True
+                    self._send(XOFF)
 
     # -- the machine ---------------------------------------------------------------------
     def _next_command(self) -> bytes | None:
@@ -126,9 +132,11 @@ class _Machine:
                 self.busy = True
             # XON once half empty, or when what is left is only part of a command
             low = starving or len(self.buf) <= self.capacity // 2
-        if self.flow == "xonxoff" and self.xoff and low:
-            self.xoff = False
-            self._send(XON)
+        if self.flow == "xonxoff" and low:
+            with self.flow_lock:
+                if self.xoff:
+                    self.xoff = False
+                    self._send(XON)
         return None if starving else cmd.strip()
 
     def _execute(self) -> None:
