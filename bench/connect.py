@@ -59,12 +59,23 @@ def run(value: np.ndarray, t: int, strategy: str) -> tuple[float, int, int]:
     return elapsed, result.darkness, result.merges
 
 
+def first_run() -> float:
+    """Seconds for a new interpreter to import the pipeline and connect one image: what the
+    first image build on a machine pays (no compile step: the kernel is built at install)."""
+    import subprocess
+
+    code = (
+        "from skimage import data; from papercut_compiler.image.connect import "
+        "connect_components as c; v = data.camera(); c(v < 100, v, strategy='fast')"
+    )
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], check=True)
+    return time.perf_counter() - start
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
-    small = cameraman(64)
-    start = time.perf_counter()
-    connect_components(small < 100, small, strategy="fast")  # compile or load the kernel first
-    print(f"compiled kernel ready in {time.perf_counter() - start:.1f} s (not counted below)")
+    print(f"a fresh process, imports and the first connect of a 512^2 photo: {first_run():.2f} s")
     value = cameraman(1024)
     print("1024 x 1024 cameraman")
     print(f"{'components':>10} {'strategy':>8} {'time s':>8} {'darkness':>12} {'merges':>7}")

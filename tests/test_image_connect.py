@@ -17,6 +17,8 @@ from papercut_compiler.image.connect import (
 )
 from papercut_compiler.image.thicken import CROSS, oriented_box, thicken_path
 
+PINNED_CAMERA_60 = "2755b58f01de25ec94b01faa30020188de5a29cef187ecc54ef73b4f005600f5"
+
 
 def pieces(mask: np.ndarray) -> int:
     return ndimage.label(mask, structure=CROSS)[1]
@@ -165,3 +167,39 @@ def test_every_strategy_vectorises_to_one_region(camera, strategy):
     shape = vectorize(result.paper, Placement(0.0, 0.0, 0.5, camera.shape[0]), tolerance=0.05)
     region = as_region(shape)  # raises unless exactly one piece
     assert region.polygon.is_valid and len(region.polygon.interiors) > 0
+
+
+def test_the_kernel_gives_the_same_pixels_on_every_machine():
+    # Pinned: the C kernel's result on the full cameraman (the numba kernel it replaced gave
+    # the same darkness and merges). A change here changes every image design's bytes.
+    import hashlib
+
+    value = data.camera()
+    result = connect_components(value < 60, value)
+    assert (result.darkness, result.merges, result.components) == (62124, 160, 161)
+    digest = hashlib.sha256(np.packbits(result.paper).tobytes()).hexdigest()
+    assert digest == PINNED_CAMERA_60
+
+
+def test_without_the_compiled_kernel_the_paper_strategy_stands_in(camera, monkeypatch, capsys):
+    from papercut_compiler.image import connect, connect_fast
+
+    monkeypatch.setattr(connect_fast, "kernel", lambda: None)
+    monkeypatch.setattr(connect, "_WARNED", False)
+    paper = camera < 70
+    result = connect_components(paper, camera)
+    assert "kernel was not built" in capsys.readouterr().err
+    paper_strategy = connect_components(paper, camera, strategy="paper")
+    assert np.array_equal(result.paper, paper_strategy.paper)
+    connect_components(paper, camera)
+    assert capsys.readouterr().err == ""  # said once
+
+
+def test_the_kernel_refuses_buffers_of_the_wrong_kind():
+    from papercut_compiler.image.connect_fast import greedy_connect
+
+    lab = np.zeros((4, 4), np.int32)
+    with pytest.raises(ValueError, match="cost"):
+        greedy_connect(lab, np.zeros(16, np.int64), np.ones(16, bool), 0)
+    with pytest.raises(ValueError, match="free"):
+        greedy_connect(lab, np.zeros(16, np.int32), np.ones(15, bool), 0)

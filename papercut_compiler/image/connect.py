@@ -9,7 +9,7 @@ Strategies:
   border (away from the image edge) costs more to reach than the path found, so no path leaving
   the window can be as cheap, and every pixel the answer depends on is settled identically.
 - `literal`: the same loop with every search swept over the whole image (the benchmark baseline).
-- `fast` (default): the same greedy loop compiled (connect_fast.py).
+- `fast` (default): the same greedy loop in C, over one shared distance field (connect_fast.py).
 
 The cost of a pixel is its source intensity (positive designs: darker is cheaper). Pixels that
 are not `free` (outside the foreground) are never added.
@@ -18,6 +18,7 @@ are not `free` (outside the foreground) are never added.
 from __future__ import annotations
 
 import heapq
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,7 +78,7 @@ def connect_components(
     labels = labels.astype(np.int32)
     if n <= 1:
         return Connection(paper, 0, n, 0)
-    if strategy == "fast":
+    if strategy == "fast" and _fast_kernel():
         from .connect_fast import greedy_connect
 
         flat_free = np.ascontiguousarray(free).ravel().copy()
@@ -87,7 +88,28 @@ def connect_components(
         if stuck:
             _stuck(labels, stuck)
         return Connection(labels != 0, int(darkness), n, int(merges))
-    return _greedy(labels, n, cost, free, window=strategy == "paper")
+    return _greedy(labels, n, cost, free, window=strategy != "literal")
+
+
+def _fast_kernel() -> bool:
+    """Whether the compiled kernel is there; if not, say once that `paper` stands in."""
+    from .connect_fast import kernel
+
+    global _WARNED
+    if kernel() is not None:
+        return True
+    if not _WARNED:
+        _WARNED = True
+        print(
+            "papercut: warning: the compiled connectivity kernel was not built (no C compiler "
+            "when the package was installed); images are connected with strategy: paper, "
+            "slower and slightly different. Reinstall with a C compiler to get the default.",
+            file=sys.stderr,
+        )
+    return False
+
+
+_WARNED = False
 
 
 def _stuck(labels: np.ndarray, label: int) -> None:
