@@ -1,12 +1,14 @@
 """Connectivity enforcement (Section 3.2): strategies timed on real images, with added darkness.
 
-    python bench/connect.py [--quick]
+    python bench/connect.py [--quick] [--survey]
 
 1024 x 1024 cameraman (scikit-image) thresholded to about 100 and about 1,000 components: the
 literal loop (a whole-image Dijkstra per component; at 100 only), the paper strategy as shipped
 (windowed, exact) and the default. Then the default at 2048 and 4096 square on scikit-image's
 gravel texture, mirror-tiled, thresholded to about 10,000 components. Added darkness is the sum
 of source intensities of the pixels added. --quick skips the literal loop and the 4096 run.
+--survey adds fast against paper on five scikit-image photos at every threshold (steps of 10)
+that gives 60 to 400 components: one threshold of one photo is one draw of the ties.
 """
 
 from __future__ import annotations
@@ -107,6 +109,36 @@ def main() -> None:
         print(
             f"{size} x {size} gravel: {n} components, fast {el:.2f} s, darkness {dark}, merges {merges}"
         )
+
+    if "--survey" in sys.argv:
+        survey()
+
+
+def survey() -> None:
+    from skimage import color
+
+    photos = {
+        "camera": data.camera(),
+        "coffee": np.rint(color.rgb2gray(data.coffee()) * 255),
+        "astronaut": data.astronaut().max(axis=2),
+        "chelsea": data.chelsea().max(axis=2),
+        "moon": data.moon(),
+    }
+    diffs = []
+    for name, photo in photos.items():
+        value = photo.astype(np.int64)
+        for t in range(20, 250, 10):
+            if 60 <= components(value < t) <= 400:
+                fast = connect_components(value < t, value, strategy="fast").darkness
+                paper = connect_components(value < t, value, strategy="paper").darkness
+                diffs.append(100 * (fast - paper) / paper)
+        print(f"survey: {name} done ({len(diffs)} cases so far)")
+    d = np.array(diffs)
+    print(
+        f"survey, fast darkness vs paper over {d.size} photo thresholds: median {np.median(d):+.2f}%, "
+        f"mean {d.mean():+.2f}%, range {d.min():+.2f}% .. {d.max():+.2f}%, "
+        f"within 2%: {np.mean(np.abs(d) <= 2) * 100:.0f}% of cases"
+    )
 
 
 if __name__ == "__main__":
