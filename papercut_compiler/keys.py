@@ -44,6 +44,10 @@ def versions() -> dict[str, str]:
             found[name] = version(name)
         except PackageNotFoundError:
             found[name] = "absent"
+    # Without the compiled connectivity kernel images are connected by `paper` (other pixels)
+    from importlib.util import find_spec
+
+    found["connect kernel"] = "c" if find_spec("papercut_compiler.image._greedy") else "absent"
     return found
 
 
