@@ -39,27 +39,41 @@ def _closed_walk(points: np.ndarray, overcut: float) -> np.ndarray:
 
 
 def _offset_loops(path: np.ndarray, r: float, closed: bool) -> np.ndarray:
-    """The pivot path that makes a tip trailing by `r` cut `path` (corner loops at turns)."""
+    """The pivot path that makes a tip trailing by `r` cut `path` (corner loops at turns).
+
+    Along segment i the pivot runs r ahead of the tip: from path[i] + r d[i] to
+    path[i + 1] + r d[i]. At a turn of at least CORNER_MIN_DEG it swings about the vertex on
+    an arc of radius r, in steps of at most ARC_STEP_DEG. Built for all segments at once."""
     keep = np.r_[True, np.any(np.abs(np.diff(path, axis=0)) > 1e-9, axis=1)]
     path = path[keep]
     if r <= 0 or len(path) < 2:
         return path
     seg = np.diff(path, axis=0)
     d = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
-    out = [path[0] + r * d[0]] if not closed else []
-    for i in range(len(seg)):
-        a, b = path[i] + r * d[i], path[i + 1] + r * d[i]
-        if i == 0 and closed:
-            out.append(a)
-        out.append(b)
-        if i + 1 < len(seg):
-            a0 = np.arctan2(d[i, 1], d[i, 0])
-            turn = (np.arctan2(d[i + 1, 1], d[i + 1, 0]) - a0 + np.pi) % (2 * np.pi) - np.pi
-            if abs(np.degrees(turn)) >= CORNER_MIN_DEG:
-                n = max(2, int(np.ceil(abs(np.degrees(turn)) / ARC_STEP_DEG)))
-                for t in np.linspace(a0, a0 + turn, n + 1)[1:]:
-                    out.append(path[i + 1] + r * np.array([np.cos(t), np.sin(t)]))
-    return np.asarray(out)
+    m = len(seg)
+    angle = np.arctan2(d[:, 1], d[:, 0])
+    turn = (angle[1:] - angle[:-1] + np.pi) % (2 * np.pi) - np.pi
+    degrees = np.abs(np.degrees(turn))
+    steps = np.where(
+        degrees >= CORNER_MIN_DEG, np.maximum(2, np.ceil(degrees / ARC_STEP_DEG)), 0
+    ).astype(np.int64)
+    steps = np.r_[steps, 0]  # no turn after the last segment
+    # Each segment's block: its end b_i, then the arc's points after it (as np.linspace).
+    block = 1 + steps
+    first = np.cumsum(block) - block
+    owner = np.repeat(np.arange(m), block)
+    k = np.arange(owner.size) - first[owner]
+    out = np.empty((owner.size + 1, 2))
+    out[0] = path[0] + r * d[0]
+    ends = path[1:] + r * d
+    out[1:] = ends[owner]
+    arc = k > 0
+    i, kk = owner[arc], k[arc]
+    start = angle[i]
+    stop = start + np.r_[turn, 0.0][i]
+    t = np.where(kk == steps[i], stop, kk * ((stop - start) / steps[i]) + start)
+    out[1:][arc] = path[i + 1] + r * np.column_stack([np.cos(t), np.sin(t)])
+    return out
 
 
 def knife_passes(cut: Cut, s: Settings) -> list[np.ndarray]:
