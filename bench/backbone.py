@@ -85,6 +85,7 @@ def main() -> None:
     ap.add_argument("--holes", type=int, default=4000)
     args = ap.parse_args()
 
+    from papercut_compiler.curves import TOLERANCE, fit_paths
     from papercut_compiler.emit import Job, hpgl, pdf, svg
     from papercut_compiler.evaluate import evaluate
     from papercut_compiler.pipeline import EvalContext, Sheet, check_scene
@@ -105,6 +106,10 @@ def main() -> None:
     sheet = (s.sheet.width, s.sheet.height)
     plan = timed("plan", lambda: plan_cuts(region, sheet, s.machine), rows)
     job = Job(s.name, region, plan, sheet, s.machine)
+    cuts = plan.cuts
+    t = time.perf_counter()
+    fitted = fit_paths([c.points for c in cuts], [c.closed for c in cuts])  # in pdf and svg each
+    fit_secs = time.perf_counter() - t
     data = timed("emit pdf (path operators)", lambda: pdf.emit(job), rows)
     base = timed("emit pdf (drawing API, baseline)", lambda: pdf_via_drawing_api(job), rows)
     timed("emit hpgl", lambda: hpgl.emit(job), rows)
@@ -116,6 +121,12 @@ def main() -> None:
     fast = dict(rows)["emit pdf (path operators)"]
     slow = dict(rows)["emit pdf (drawing API, baseline)"]
     print(f"pdf writer speed-up over the drawing API: {slow / fast:.1f}x ({len(base) / 1e6:.2f} MB baseline)")
+    edges = sum(len(c.points) - (not c.closed) for c in cuts)
+    cubics = int(fitted.cubic.sum())
+    print(
+        f"curves: {edges} polyline segments -> {fitted.segments} ({fitted.segments - cubics} lines, "
+        f"{cubics} cubics) within {TOLERANCE:g} mm, fitted in {fit_secs * 1000:.1f} ms"
+    )
 
 
 if __name__ == "__main__":

@@ -159,7 +159,9 @@ def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, mar
         from .manufacture.markup import markup_pdf
 
         target = Path(markup)
-        write_outputs(target.parent, {target.name: markup_pdf(m.region, m.violations, sheet, scene.name)})
+        write_outputs(
+            target.parent, {target.name: markup_pdf(m.region, m.violations, sheet, scene.name)}
+        )
     if m.has_errors:
         raise DesignError(diagnostics)
     _check_on_sheet(m.region, scene, loaded.positions)  # a repair may have grown the outline
@@ -200,7 +202,7 @@ def compile_scene(
     warn: tuple[str, ...] = (),
 ) -> Build:
     """Compile one scene to the bytes of its outputs (nothing is written here)."""
-    from .emit import Job
+    from .emit import Job, curve_tolerance
     from .emit.report import report, sha256
     from .plan import CutAreaError, plan_cuts
     from .registry import EMITTERS
@@ -215,10 +217,15 @@ def compile_scene(
     region, values, inputs = evaluate_scene(loaded, graph, allow_dirs, limits, cache, keys=keys)
 
     def all_values():
-        return evaluate_scene(loaded, graph, allow_dirs, limits, cache, everything=True, keys=keys)[1]
+        _, every, _ = evaluate_scene(
+            loaded, graph, allow_dirs, limits, cache, everything=True, keys=keys
+        )
+        return every
 
     root_key = keys[graph.root] if keys else None
-    region, warnings, made = _checked_design(loaded, root_key, region, values, all_values, cache, warn)
+    region, warnings, made = _checked_design(
+        loaded, root_key, region, values, all_values, cache, warn
+    )
     sheet = (scene.sheet.width, scene.sheet.height)
     try:
         if scene.machine.split:  # a design larger than the cut area, on overlapping sheets
@@ -232,7 +239,14 @@ def compile_scene(
     stem = loaded.path.stem
     files: dict[str, bytes] = {}
     for plan in plans:
-        job = Job(scene.name, region, plan, plan.sheet, scene.machine)
+        job = Job(
+            scene.name,
+            region,
+            plan,
+            plan.sheet,
+            scene.machine,
+            curve_tolerance=curve_tolerance(scene.tolerance),
+        )
         name = stem if len(plans) == 1 else f"{stem}-sheet{plan.sheet_index + 1}"
         for fmt in formats or scene.outputs:
             module, suffix = EMITTERS[fmt]

@@ -41,7 +41,10 @@ def watch(
                 code, read = build_once(scene, out)
                 builds += 1
                 if read:
-                    inputs = [scene, *(scene.parent / r for r in read if (scene.parent / r) != scene)]
+                    inputs = [
+                        scene,
+                        *(scene.parent / r for r in read if (scene.parent / r) != scene),
+                    ]
                 last = _signature(inputs)
             time.sleep(interval)
     except KeyboardInterrupt:
@@ -49,21 +52,36 @@ def watch(
     return 0
 
 
-def build_with_preview(scene: Path, out: Path, cache=None, allow_dirs=()) -> tuple[int, list[str], list, str]:
+def build_with_preview(
+    scene: Path, out: Path, cache=None, allow_dirs=()
+) -> tuple[int, list[str], list, str]:
     """One build for watch: (exit code, inputs read, diagnostics, summary line)."""
     from .errors import PapercutError
     from .pipeline import compile_scene, write_outputs
 
     try:
         build = compile_scene(scene, allow_dirs, None, None, cache)
-        from .emit import Job
+        from .emit import Job, curve_tolerance
         from .emit.png import emit as png
 
         sheet = (build.loaded.scene.sheet.width, build.loaded.scene.sheet.height)
-        job = Job(build.loaded.scene.name, build.region, build.plan, sheet, build.loaded.scene.machine)
+        s = build.loaded.scene
+        job = Job(
+            s.name,
+            build.region,
+            build.plan,
+            sheet,
+            s.machine,
+            curve_tolerance=curve_tolerance(s.tolerance),
+        )
         files = {**build.files, scene.stem + ".png": png(job)}
         write_outputs(out, files)
     except PapercutError as exc:
         return exc.exit_code, [], list(exc.diagnostics), f"{scene}: failed"
     holes = len(build.region.polygon.interiors)
-    return 0, sorted(build.inputs), list(build.warnings), f"{scene}: built, {holes} holes -> {out}{os.sep}"
+    return (
+        0,
+        sorted(build.inputs),
+        list(build.warnings),
+        f"{scene}: built, {holes} holes -> {out}{os.sep}",
+    )

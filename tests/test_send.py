@@ -153,11 +153,15 @@ def test_stall_is_reported_with_the_command_and_resumes(job, hpgl_bytes, flow, m
 def test_ctrl_c_lifts_the_tool_and_resume_finishes(job, hpgl_bytes):
     paper: list = []
     sim = SimCutter(flow="xonxoff", buffer=512, delay=0.002, paper=paper)
-    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
+    pressed = []
+
+    def ctrl_c_midway(p):  # a real SIGINT, at a point of the job, not of the clock
+        if p.commands_sent > 100 and not pressed:
+            pressed.append(p.commands_sent)
+            os.kill(os.getpid(), signal.SIGINT)
+
     with pytest.raises(Interrupted, match="the tool is lifted") as err:
-        run(sim, job, flow="xonxoff")
-    timer.cancel()
+        run(sim, job, flow="xonxoff", progress=ctrl_c_midway)
     sim.close()
     assert err.value.exit_code == 130
     assert sim.down is False  # the last thing the cutter did was lift the tool

@@ -20,3 +20,14 @@ class Job:
     sheet: tuple[float, float]
     machine: Any  # the scene's machine settings (devices.settings.Machine)
     extra: dict = field(default_factory=dict)
+    curve_tolerance: float | None = None
+    """How far (mm) the PDF's and SVG's curves may be from the cut polylines (None:
+    curves.TOLERANCE); for a scene, `curve_tolerance(scene.tolerance)`."""
+
+
+def curve_tolerance(chord_tolerance: float) -> float:
+    """The curve-fitting tolerance for outlines flattened to `chord_tolerance`: twice it. The
+    chords lie up to one tolerance inside the curve they flatten, so a curve that follows the
+    original shape is already that far from them; the second is the fit's own room. (At one
+    tolerance, finely flattened circles stay chords.)"""
+    return 2.0 * chord_tolerance

@@ -9,3 +9,37 @@ def format_pairs(points: np.ndarray, template: str) -> str:
     """`template` (two %-fields) applied to every row of `points`, joined: one C-level format."""
     flat = points.ravel().tolist()
     return (template * len(points)) % tuple(flat)
+
+
+def format_fit(fit, transform, move: str, line: str, cubic: str, close: str) -> list[str]:
+    """Each path of a `curves.Fit` as text: `move` (two %-fields) at its start, `line` (two) or
+    `cubic` (six) per segment, `close` after a closed path, whose last segment is left to the
+    close when it is a line back to the start. `transform` maps (n, 2) mm to the values written
+    (scaled, flipped, rounded). One C-level format for all the paths."""
+    offsets = fit.offsets
+    npath, nseg = len(fit), fit.segments
+    seg_path = np.repeat(np.arange(npath), np.diff(offsets))
+    last = np.zeros(nseg, dtype=bool)
+    last[offsets[1:][offsets[1:] > offsets[:-1]] - 1] = True
+    keep = ~(last & ~fit.cubic & fit.closed[seg_path])
+    kept = np.bincount(seg_path[keep], minlength=npath)
+    # rows: each path's start, then its kept segments; six values each, a mask of which count
+    first_row = np.r_[0, np.cumsum(kept + 1)[:-1]]
+    rows = np.zeros((npath + int(kept.sum()), 3, 2))
+    mask = np.zeros((len(rows), 3, 2), dtype=bool)
+    kind = np.zeros(len(rows), dtype=np.int64)
+    rows[first_row, 2] = transform(fit.starts)
+    mask[first_row, 2] = True
+    is_start = np.zeros(len(rows), dtype=bool)
+    is_start[first_row] = True
+    seg_rows = np.flatnonzero(~is_start)
+    rows[seg_rows] = transform(fit.ctrl[keep].reshape(-1, 2)).reshape(-1, 3, 2)
+    cub = fit.cubic[keep]
+    mask[seg_rows, 2] = True
+    mask[seg_rows[cub], :2] = True
+    kind[seg_rows] = np.where(cub, 2, 1)
+    templates = [(move, line, cubic)[k] for k in kind.tolist()]
+    for row, shut in zip((first_row + kept).tolist(), fit.closed.tolist(), strict=True):
+        templates[row] += (close if shut else "") + "\0"
+    text = "".join(templates) % tuple(rows[mask].tolist())
+    return text.split("\0")[:-1]

@@ -1,5 +1,6 @@
 """PDF: one page the size of the sheet, the paper filled as a preview, the cuts stroked as
-hairlines in the spot colour `CutContour` that print-and-cut workflows look for.
+hairlines in the spot colour `CutContour` that print-and-cut workflows look for. Smooth runs of
+a cut are written as cubic Béziers, corners and straight runs as lines (curves.py).
 
 reportlab's invariant mode keeps the bytes reproducible. Path operators are written directly
 (Canvas.addLiteral): building a path object point by point is too slow for 10^5+ vertices.
@@ -11,25 +12,31 @@ import io
 
 import numpy as np
 
+from ..curves import TOLERANCE, fit_paths
 from . import Job
-from .paths import format_pairs
+from .paths import format_fit
 
 PT_PER_MM = 72.0 / 25.4
 PAPER_CMYK = (0.0, 0.95, 0.85, 0.05)
 """The preview's paper colour: the red of Chinese paper-cuts."""
 
 
-def path_operators(cuts, scale: float = PT_PER_MM) -> str:
-    """PDF path construction operators (m, l, h) for closed cuts, in points."""
-    parts = []
-    for cut in cuts:
-        pts = np.round(cut.points * scale, 3)
-        parts.append("%.3f %.3f m\n" % tuple(pts[0]))
-        if len(pts) > 1:
-            parts.append(format_pairs(pts[1:], "%.3f %.3f l\n"))
-        if cut.closed:
-            parts.append("h\n")
-    return "".join(parts)
+def path_operators(cuts, scale: float = PT_PER_MM, tolerance: float = TOLERANCE) -> str:
+    """PDF path construction operators for the cuts, in points: smooth runs as cubics (c),
+    corners and straight runs as lines (l), within `tolerance` mm of the polyline (curves.py);
+    h closes a closed cut."""
+    cuts = list(cuts)
+    if not cuts:
+        return ""
+    fitted = fit_paths([c.points for c in cuts], [c.closed for c in cuts], tolerance)
+
+    def points(xy):
+        return np.round(xy * scale, 3)
+
+    text = format_fit(
+        fitted, points, "%.3f %.3f m\n", "%.3f %.3f l\n", "%.3f %.3f %.3f %.3f %.3f %.3f c\n", "h\n"
+    )
+    return "".join(text)
 
 
 def emit(job: Job) -> bytes:
@@ -53,7 +60,8 @@ def emit(job: Job) -> bytes:
     canvas.setStrokeColor(CMYKColorSep(0, 1, 0, 0, spotName="CutContour", density=1))
     canvas.setLineWidth(0)  # a hairline: the thinnest line the device can show
     # one path, filled even-odd (holes are rings) and stroked: B*
-    canvas.addLiteral(path_operators(job.plan.cuts) + "B*\n")
+    tolerance = TOLERANCE if job.curve_tolerance is None else job.curve_tolerance
+    canvas.addLiteral(path_operators(job.plan.cuts, tolerance=tolerance) + "B*\n")
     canvas.showPage()
     canvas.save()
     return buf.getvalue()

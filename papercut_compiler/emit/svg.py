@@ -1,5 +1,6 @@
 """SVG for laser cutters and viewers: sheet-sized in mm, one closed path per cut, in cut order,
-no fill, a hairline stroke. SVG's y axis points down, so y is flipped about the sheet."""
+no fill, a hairline stroke. SVG's y axis points down, so y is flipped about the sheet. Smooth runs
+of a cut are cubic Béziers (C), corners and straight runs lines (L) (curves.py)."""
 
 from __future__ import annotations
 
@@ -7,17 +8,26 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
+from ..curves import TOLERANCE, fit_paths
 from . import Job
-from .paths import format_pairs
+from .paths import format_fit
 
 
-def path_data(points: np.ndarray, height: float, closed: bool) -> str:
-    pts = np.column_stack([points[:, 0], height - points[:, 1]])
-    pts = np.round(pts, 4) + 0.0  # + 0.0 turns -0.0 into 0.0
-    d = "M%.4f %.4f" % tuple(pts[0])
-    if len(pts) > 1:
-        d += format_pairs(pts[1:], "L%.4f %.4f")
-    return d + ("Z" if closed else "")
+def path_data(points: np.ndarray, height: float, closed: bool, tolerance: float = TOLERANCE) -> str:
+    """The `d` of one cut: smooth runs as cubics (C), corners and straight runs as lines (L)."""
+    return path_datas([points], [closed], height, tolerance)[0]
+
+
+def path_datas(paths, closed, height: float, tolerance: float = TOLERANCE) -> list[str]:
+    """The `d` of every cut, fitted together (curves.fit_paths)."""
+    fitted = fit_paths(paths, closed, tolerance)
+
+    def points(xy):
+        return np.round(np.column_stack([xy[:, 0], height - xy[:, 1]]), 4) + 0.0  # no -0.0
+
+    return format_fit(
+        fitted, points, "M%.4f %.4f", "L%.4f %.4f", "C%.4f %.4f %.4f %.4f %.4f %.4f", "Z"
+    )
 
 
 def _stroke(job: Job) -> tuple[str, float]:
@@ -39,9 +49,11 @@ def emit(job: Job) -> bytes:
         f"<title>{escape(job.name)}</title>",
         f'<g id="cut" fill="none" stroke="{color}" stroke-width="{stroke:g}">',
     ]
-    for i, cut in enumerate(job.plan.cuts):
-        lines.append(
-            f'<path id="cut{i + 1}" data-role="{cut.role}" d="{path_data(cut.points, height, cut.closed)}"/>'
-        )
+    cuts = job.plan.cuts
+    tolerance = TOLERANCE if job.curve_tolerance is None else job.curve_tolerance
+    paths, closed = [c.points for c in cuts], [c.closed for c in cuts]
+    datas = path_datas(paths, closed, height, tolerance) if cuts else []
+    for i, (cut, d) in enumerate(zip(cuts, datas, strict=True)):
+        lines.append(f'<path id="cut{i + 1}" data-role="{cut.role}" d="{d}"/>')
     lines += ["</g>", "</svg>", ""]
     return "\n".join(lines).encode("utf-8")

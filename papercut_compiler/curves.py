@@ -1,0 +1,535 @@
+"""Polylines to lines and cubic Béziers, within a tolerance both ways: for the PDF and the SVG.
+
+The geometry of the compiler stays polygonal (shapely); only the vector emitters describe the
+smooth runs of an outline as cubics, so that a circle is a handful of curves and not hundreds
+of chords. A path is fitted in four steps:
+
+1. **Corners.** A vertex whose turning angle exceeds `CORNER_ANGLE` splits the path, and the
+   curves on either side take their own one-sided end tangents: the corner stays sharp.
+2. **Straight edges.** An edge too long for a smooth curve through its neighbours to follow it
+   within the tolerance (a rounded rectangle's side, a letter's stem) is straight; a run of
+   straight edges becomes lines by Douglas-Peucker at the tolerance, and the curves meeting it
+   leave along its direction (tangent continuity where the outline had it).
+3. **Curves.** Every other run is fitted by Schneider's method (*An Algorithm for Automatically
+   Fitting Digitized Curves*, Graphics Gems, 1990): chord-length parameters, least-squares
+   handle lengths along fixed end tangents, Newton reparametrisation, and a split at the vertex
+   of largest error when the fit is not good enough. A run that fits a straight line does.
+4. **The check.** A fit is accepted only when (a) every original vertex is within `tolerance`
+   of the curve, measured at its parameter (an upper bound of the true distance), and (b)
+   every point of the curve is within `tolerance` of the polyline: the curve is sampled finely
+   enough per edge that, with the bound `max|B''| h^2 / 8` on how far a cubic strays from the
+   chord between samples `h` apart, the check is a bound and not just an estimate.
+
+Each segment covers at least one edge, so a fitted path never has more segments than the
+polyline had edges. All of it is vectorised over every run of every path at once (one round per
+level of splitting), and deterministic: plain numpy, no randomness, nothing depends on the order
+of a dict or on the other paths in the batch.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+TOLERANCE = 0.01
+"""How far (mm) a fitted curve may be from the polyline, both ways. A hundredth of a millimetre
+is far below what a blade (a drag knife's offset is 0.25 mm or more) or a laser's kerf (about
+0.1 mm) resolves. Writing the control points rounded (PDF: 0.001 pt, SVG: 0.0001 mm) moves the
+curve by at most 0.00025 mm more: a Bézier is a convex combination of its control points."""
+
+CORNER_ANGLE = math.radians(40.0)
+"""A vertex turning by more than this (radians) is a corner: the path is split there and each
+side keeps its own tangent. A smooth curve can round a turn of 40 degrees within `TOLERANCE`
+only with a radius under 8 * 0.01 / 0.7^2 = 0.16 mm, so such a vertex looks sharp anyway, and a
+regular octagon (45 degrees) keeps its corners; densely flattened curves turn far less per
+vertex. Below the threshold nothing is rounded on trust: a vertex a curve cannot pass within the
+tolerance fails the check and stays a vertex (a 12-gon stays a 12-gon, in lines)."""
+
+STRAIGHT = 1.0
+"""An edge is straight when a smooth curve through its ends, with the tangents its neighbours
+imply, would stray more than `STRAIGHT * tolerance` from it (estimated as length x turn / 8)."""
+
+SNAP_ANGLE = math.radians(15.0)
+"""Where a curve meets a straight edge at a vertex that is not a corner, the curve leaves along
+the edge (tangent continuity) unless its own end tangent differs by more than this."""
+
+NEWTON_ROUNDS = 3
+"""Reparametrise-and-refit rounds per fit (Schneider's iteration)."""
+
+HOPELESS = 8.0
+"""A first fit whose vertex error exceeds this many tolerances is split without refinement."""
+
+_EPS = 1e-9  # mm: points closer than this are one point
+
+
+@dataclass(frozen=True, eq=False)
+class Fit:
+    """Fitted paths, batched. Path p starts at `starts[p]`; its segments are the rows
+    `offsets[p]:offsets[p + 1]` of `cubic` and `ctrl`. A segment runs from the end of the one
+    before (or the start) to `ctrl[s, 2]`; a cubic has control points `ctrl[s, 0]` and
+    `ctrl[s, 1]`, a line stores the points a third and two thirds along it there, so every
+    segment is also a valid cubic. A closed path's last segment ends at its start."""
+
+    starts: np.ndarray  # (P, 2)
+    closed: np.ndarray  # (P,) bool
+    offsets: np.ndarray  # (P + 1,) int
+    cubic: np.ndarray  # (S,) bool
+    ctrl: np.ndarray  # (S, 3, 2)
+
+    def __len__(self) -> int:
+        return len(self.starts)
+
+    @property
+    def segments(self) -> int:
+        return len(self.cubic)
+
+    def bezier(self, p: int) -> np.ndarray:
+        """Path p as an (S, 4, 2) array of cubics (lines as degenerate cubics)."""
+        lo, hi = int(self.offsets[p]), int(self.offsets[p + 1])
+        ends = self.ctrl[lo:hi, 2]
+        begins = np.vstack([self.starts[p][None], ends[:-1]]) if hi > lo else ends
+        return np.concatenate([begins[:, None], self.ctrl[lo:hi]], axis=1)
+
+    def sample(self, p: int, per_segment: int = 64) -> np.ndarray:
+        """Points along path p, `per_segment` + 1 per segment (the ends shared)."""
+        b = self.bezier(p)
+        if not len(b):
+            return self.starts[p][None].copy()
+        t = np.linspace(0.0, 1.0, per_segment + 1)[:-1, None]
+        mt = 1.0 - t
+        w = [mt**3, 3 * mt * mt * t, 3 * mt * t * t, t**3]
+        pts = sum(w[k][None] * b[:, k][:, None] for k in range(4)).reshape(-1, 2)
+        return np.vstack([pts, b[-1, 3][None]])
+
+
+def fit(
+    points: np.ndarray,
+    closed: bool = True,
+    tolerance: float = TOLERANCE,
+    corner_angle: float = CORNER_ANGLE,
+) -> Fit:
+    """One polyline (N x 2, mm; a closed one does not repeat its first point) fitted."""
+    return fit_paths([points], [closed], tolerance, corner_angle)
+
+
+def fit_paths(
+    paths: Sequence[np.ndarray],
+    closed: Sequence[bool],
+    tolerance: float = TOLERANCE,
+    corner_angle: float = CORNER_ANGLE,
+) -> Fit:
+    """Every polyline fitted with lines and cubics (see the module docstring); each starts where
+    its polyline does and keeps its direction."""
+    tol = float(tolerance)
+    if not tol > 0:
+        raise ValueError(f"tolerance must be positive, not {tolerance!r}")
+    seq = _sequences(paths, closed)
+    return _assemble(seq, _fit_runs(seq, _runs(seq, tol, corner_angle), tol))
+
+
+# --- the polylines as one array (points as complex numbers: x + iy) ----------------------
+
+
+@dataclass(frozen=True, eq=False)
+class _Seq:
+    """Every path as an open sequence of vertices, concatenated; a closed path repeats its start
+    at the end. Per vertex: the incoming and outgoing edge (-1 at an open end; round the start
+    of a closed path); per edge, indexed by its first vertex: unit direction and length."""
+
+    z: np.ndarray  # (M,) complex
+    first: np.ndarray  # (P,) index of each path's first vertex
+    count: np.ndarray  # (P,) vertices in each sequence
+    closed: np.ndarray  # (P,)
+    ein: np.ndarray  # (M,)
+    eout: np.ndarray  # (M,)
+    u: np.ndarray  # (M,) complex unit edge directions (0 at a sequence's last vertex)
+    length: np.ndarray  # (M,)
+    s: np.ndarray  # (M,) arc length from the sequence's start
+
+
+def _sequences(paths, closed) -> _Seq:
+    pts = [np.asarray(p, dtype=float).reshape(-1, 2) for p in paths]
+    closed = np.asarray(list(closed), dtype=bool)
+    if len(closed) != len(pts):
+        raise ValueError("one closed flag per path")
+    npath = len(pts)
+    n = np.array([len(p) for p in pts], dtype=np.int64)
+    if npath and not n.all():
+        raise ValueError("a path without points")
+    raw = np.vstack(pts) if npath else np.zeros((0, 2))
+    zr = raw[:, 0] + 1j * raw[:, 1]
+    pid = np.repeat(np.arange(npath), n)
+    # drop repeated points, and a closed path's repeated start
+    keep = np.ones(len(zr), dtype=bool)
+    keep[1:] = (pid[1:] != pid[:-1]) | (np.abs(np.diff(zr)) > _EPS)
+    zr, pid = zr[keep], pid[keep]
+    n = np.bincount(pid, minlength=npath)
+    start = np.r_[0, np.cumsum(n)[:-1]].astype(np.int64)
+    tail = start + n - 1
+    rep = closed & (n > 1)
+    rep[rep] = np.abs(zr[tail[rep]] - zr[start[rep]]) <= _EPS
+    n = n - rep
+    closing = closed & (n > 1)
+    count = n + closing
+    first = np.r_[0, np.cumsum(count)[:-1]].astype(np.int64)
+    m = int(count.sum())
+    spid = np.repeat(np.arange(npath), count)
+    j = np.arange(m) - first[spid]
+    z = zr[start[spid] + np.where(j < n[spid], j, 0)]
+    last = j == count[spid] - 1
+    e = np.zeros(m, dtype=complex)
+    e[:-1] = np.diff(z)
+    e[last] = 0.0
+    length = np.abs(e)
+    u = np.divide(e, length, out=np.zeros_like(e), where=length > 0)
+    idx = np.arange(m)
+    wrap = closing[spid]
+    ein = np.where(j > 0, idx - 1, np.where(wrap, first[spid] + count[spid] - 2, -1))
+    eout = np.where(~last, idx, np.where(wrap, first[spid], -1))
+    # arc length from the sequence's start, summed in whole nanometres: exact, so a path's
+    # parameters do not depend on the paths before it in the batch
+    nm = _cumsum_int(length * 1e9)
+    s = (nm - nm[first[spid]]) * 1e-9
+    return _Seq(z, first, count, closed.copy(), ein, eout, u, length, s)
+
+
+# --- corners, straight edges, and the runs between them ---------------------------------
+
+
+def _cumsum_int(v: np.ndarray) -> np.ndarray:
+    """Exclusive cumulative sum of v rounded to integers (int64: exact, order-free)."""
+    out = np.zeros(len(v), dtype=np.int64)
+    np.cumsum(np.rint(v[:-1]).astype(np.int64), out=out[1:])
+    return out
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.abs(v)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+def _runs(seq: _Seq, tol: float, corner_angle: float):
+    """The runs between breaks (corners, path ends, where straight edges begin and end): first
+    and last vertex, straight or not, end tangents (unit, forward); and every vertex's central
+    tangent, which splits use."""
+    m = len(seq.z)
+    has = (seq.ein >= 0) & (seq.eout >= 0)
+    ei, eo = np.maximum(seq.ein, 0), np.maximum(seq.eout, 0)
+    ui, uo = seq.u[ei], seq.u[eo]
+    li, lo = seq.length[ei], seq.length[eo]
+    turn = np.where(has, np.abs(np.angle(uo * np.conj(ui))), 0.0)
+    corner = has & (turn > corner_angle)
+    # the tangent at a vertex of the circle through it and its two neighbours
+    tc = np.where(has, _unit(lo * ui + li * uo), np.where(seq.eout >= 0, uo, ui))
+
+    spid = np.repeat(np.arange(len(seq.first)), seq.count)
+    j = np.arange(m) - seq.first[spid]
+    end = (j == 0) | (j == seq.count[spid] - 1)
+    soft = np.where(corner, 0.0, turn)
+    edge = np.flatnonzero(~(j == seq.count[spid] - 1))
+    straight = np.zeros(m, dtype=bool)
+    sag = seq.length[edge] * np.maximum(soft[edge], soft[edge + 1]) / 8.0
+    straight[edge] = sag > STRAIGHT * tol
+    s_in = straight[ei] & (seq.ein >= 0)
+    s_out = straight[eo] & (seq.eout >= 0)
+    brk = end | corner | (has & (s_in != s_out))
+    bi = np.flatnonzero(brk)
+    same = spid[bi[1:]] == spid[bi[:-1]]
+    a, b = bi[:-1][same], bi[1:][same]
+    # a smooth run turning more than one cubic can follow is cut into equal turns at once,
+    # which saves the rounds of splitting that would find that out
+    more = _presplit(seq, a, b, straight[a], soft, tol)
+    if len(more):
+        brk[more] = True
+        bi = np.flatnonzero(brk)
+        same = spid[bi[1:]] == spid[bi[:-1]]
+        a, b = bi[:-1][same], bi[1:][same]
+
+    # one-sided tangents: the three-point circle's tangent at the vertex inside the run,
+    # reflected about the edge between (exact on a circle); a one-edge run takes the edge's
+    def one_sided(w, e):
+        t, ue = tc[w], seq.u[e]
+        return _unit(ue * ue * np.conj(t))
+
+    two = (b - a) >= 2
+    own_a = np.where(two, one_sided(np.where(two, a + 1, a), a), seq.u[a])
+    own_b = np.where(two, one_sided(np.where(two, b - 1, b), b - 1), seq.u[b - 1])
+    # a run's end tangent: the central one where the path goes on smoothly (a closed path's
+    # start), its own at a corner or an open end, a straight edge's where it meets one
+    end_open = (seq.ein < 0) | (seq.eout < 0)
+    line_a = s_in[a] & ~corner[a]
+    line_b = s_out[b] & ~corner[b]
+    dir_a, dir_b = seq.u[ei[a]], seq.u[eo[b]]
+    ta = np.where(~corner[a] & ~end_open[a] & ~line_a, tc[a], own_a)
+    tb = np.where(~corner[b] & ~end_open[b] & ~line_b, tc[b], own_b)
+    cos_snap = math.cos(SNAP_ANGLE)
+    ta = np.where(line_a & ((own_a * np.conj(dir_a)).real >= cos_snap), dir_a, ta)
+    tb = np.where(line_b & ((own_b * np.conj(dir_b)).real >= cos_snap), dir_b, tb)
+    return a, b, straight[a], ta, tb, tc
+
+
+def _presplit(seq: _Seq, a, b, straight, turn, tol):
+    """Vertices at which to cut smooth runs into pieces of equal turning, each no more than a
+    cubic can follow within half the tolerance: a cubic through an arc of angle t and radius r
+    strays about 1.8e-5 r t^6 from it (2.7e-4 r for a quarter circle)."""
+    turns = _cumsum_int(np.r_[turn, 0.0] * 1e9)  # turns[v]: turning at the vertices before v
+    total = (turns[b] - turns[a + 1]) * 1e-9  # at the vertices inside the run
+    arc = seq.s[b] - seq.s[a]
+    radius = arc / np.maximum(total, 1e-12)
+    limit = np.minimum((0.5 * tol / (1.8e-5 * np.maximum(radius, 1e-12))) ** (1 / 6), 2.5)
+    pieces = np.where(straight | (b - a < 4), 1, np.ceil(total / limit)).astype(np.int64)
+    cut = np.flatnonzero(pieces > 1)
+    if not len(cut):
+        return np.zeros(0, dtype=np.int64)
+    rid, g, off = _ranges(a[cut] + 1, b[cut] - 1)
+    # the piece each interior vertex begins, by the turning before it
+    done = turns[g] - turns[a[cut] + 1][rid]
+    tot = turns[b[cut]] - turns[a[cut] + 1]
+    piece = (done * pieces[cut][rid]) // np.maximum(tot[rid], 1)
+    step = np.r_[False, (piece[1:] != piece[:-1]) & (rid[1:] == rid[:-1])]
+    return g[step]
+
+
+# --- fitting, one round per level of splitting -------------------------------------------
+
+
+def _ranges(a: np.ndarray, b: np.ndarray):
+    """For runs [a, b]: the run and the vertex of every vertex, run-major, and run offsets."""
+    cnt = b - a + 1
+    off = np.r_[0, np.cumsum(cnt)]
+    rid = np.repeat(np.arange(len(a)), cnt)
+    return rid, a[rid] + np.arange(off[-1]) - off[rid], off
+
+
+def _seg_dist(p, a, ab, ab_len):
+    """Distance of points p to the segments from a along ab (length ab_len), complex."""
+    d = p - a
+    t = np.divide((d * np.conj(ab)).real, ab_len * ab_len, out=np.zeros(len(p)), where=ab_len > 0)
+    return np.abs(d - np.clip(t, 0.0, 1.0) * ab)
+
+
+def _first_argmax(values, off):
+    """Index (into values) of the first maximum of each block off[i]:off[i + 1] (non-empty)."""
+    mx = np.maximum.reduceat(values, off[:-1])
+    hit = np.flatnonzero(values == np.repeat(mx, np.diff(off)))
+    blk = np.searchsorted(off, hit, side="right") - 1
+    return hit[np.r_[True, blk[1:] != blk[:-1]]]
+
+
+def _fit_runs(seq: _Seq, runs, tol: float):
+    """Lines and cubics for every run, splitting until each fits: (a, b, cubic, c1, c2)."""
+    z, tc = seq.z, runs[5]
+    a, b, straight, ta, tb = runs[:5]
+    out = []
+    while len(a):
+        # a single edge is a line; so is any run within the tolerance of its chord
+        rid, g, off = _ranges(a, b)
+        ab = z[b] - z[a]
+        dev = _seg_dist(z[g], z[a][rid], ab[rid], np.abs(ab)[rid])
+        line = np.maximum.reduceat(dev, off[:-1]) <= tol
+        nil = np.zeros(int(line.sum()), dtype=complex)
+        out.append((a[line], b[line], np.zeros(len(nil), dtype=bool), nil, nil))
+        split_at = np.zeros(len(a), dtype=np.int64)
+        # straight runs that are not one line: split at the farthest vertex (Douglas-Peucker)
+        dp = ~line & straight
+        if dp.any():
+            split_at[dp] = g[_first_argmax(dev, off)[dp]]
+        smooth = np.flatnonzero(~line & ~straight)
+        if len(smooth):
+            ok, c1, c2, worst = _fit_cubics(seq, a[smooth], b[smooth], ta[smooth], tb[smooth], tol)
+            good = smooth[ok]
+            out.append((a[good], b[good], np.ones(len(good), dtype=bool), c1[ok], c2[ok]))
+            split_at[smooth[~ok]] = worst[~ok]
+        again = np.flatnonzero(split_at > 0)
+        k = split_at[again]
+        a, b = np.r_[a[again], k], np.r_[k, b[again]]
+        ta, tb = np.r_[ta[again], tc[k]], np.r_[tc[k], tb[again]]
+        straight = np.r_[straight[again], straight[again]]
+    return out
+
+
+class _Data:
+    """The points a fit of runs [a, b] follows: the vertices, then the edges' midpoints (the
+    curve should follow the polyline, not only its vertices), with chord-length parameters."""
+
+    def __init__(self, seq: _Seq, a, b):
+        s, length = seq.s, seq.length
+        self.rid, self.g, self.off = rid, g, off = _ranges(a, b)
+        self.nv = nv = len(g)
+        inner = np.flatnonzero(np.diff(rid) == 0)  # vertex positions that begin an edge
+        self.inner = inner
+        e_rid, e_g = rid[inner], g[inner]
+        self.e_rid, self.e_g = e_rid, e_g
+        self.pts = np.concatenate([seq.z[g], seq.z[e_g] + 0.5 * length[e_g] * seq.u[e_g]])
+        self.dr = np.concatenate([rid, e_rid])
+        chord = s[b] - s[a]
+        sa = s[a]
+        u = np.empty(len(self.pts))
+        u[:nv] = (s[g] - sa[rid]) / chord[rid]
+        u[nv:] = (s[e_g] + 0.5 * length[e_g] - sa[e_rid]) / chord[e_rid]
+        u[:nv] = np.clip(u[:nv], 0.0, 1.0)
+        u[off[:-1]] = 0.0
+        u[off[1:] - 1] = 1.0
+        self.u = u
+
+
+def _bincount(idx, w, n):
+    if np.iscomplexobj(w):
+        return np.bincount(idx, w.real, n) + 1j * np.bincount(idx, w.imag, n)
+    return np.bincount(idx, w, n)
+
+
+def _handles(d: _Data, p0, p3, ta, tb, u, arc):
+    """Least-squares control points along the end tangents (Schneider), per run; where the
+    system is singular or the handles come out negative or huge, a third of the chord."""
+    n = len(p0)
+    mt = 1.0 - u
+    b0, b1, b2, b3 = mt * mt * mt, 3.0 * mt * mt * u, 3.0 * mt * u * u, u * u * u
+    dr = d.dr
+    s11, s22, s12 = _bincount(dr, b1 * b1, n), _bincount(dr, b2 * b2, n), _bincount(dr, b1 * b2, n)
+    s01, s31 = _bincount(dr, b0 * b1, n), _bincount(dr, b3 * b1, n)
+    s02, s32 = _bincount(dr, b0 * b2, n), _bincount(dr, b3 * b2, n)
+    sp1, sp2 = _bincount(dr, d.pts * b1, n), _bincount(dr, d.pts * b2, n)
+    # residual sums: sum (pts - p0 (b0 + b1) - p3 (b2 + b3)) * b_k
+    r1 = sp1 - p0 * (s01 + s11) - p3 * (s12 + s31)
+    r2 = sp2 - p0 * (s02 + s12) - p3 * (s22 + s32)
+    c12 = -(ta * np.conj(tb)).real * s12  # tangent at the end points backwards: -tb
+    x1 = (r1 * np.conj(ta)).real
+    x2 = -(r2 * np.conj(tb)).real
+    det = s11 * s22 - c12 * c12
+    good = np.abs(det) > 1e-12 * s11 * s22
+    safe = np.where(good, det, 1.0)
+    al1 = (x1 * s22 - x2 * c12) / safe
+    al2 = (s11 * x2 - c12 * x1) / safe
+    span = np.abs(p3 - p0)
+    bad = ~good | (al1 < 1e-6 * span) | (al2 < 1e-6 * span) | (al1 > arc) | (al2 > arc)
+    al1 = np.where(bad, span / 3.0, al1)
+    al2 = np.where(bad, span / 3.0, al2)
+    return p0 + al1 * ta, p3 - al2 * tb
+
+
+def _power(p0, c1, c2, p3):
+    """Power-basis coefficients of the cubics: B(u) = k0 + k1 u + k2 u^2 + k3 u^3."""
+    return p0, 3.0 * (c1 - p0), 3.0 * (c2 - 2.0 * c1 + p0), p3 - p0 + 3.0 * (c1 - c2)
+
+
+def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
+    """Schneider's fit of each run [a, b] with end tangents ta, tb: (accepted, c1, c2, and the
+    vertex to split at where not accepted)."""
+    z = seq.z
+    nrun = len(a)
+    p0, p3 = z[a], z[b]
+    d = _Data(seq, a, b)
+    c1, c2 = _handles(d, p0, p3, ta, tb, d.u, seq.s[b] - seq.s[a])
+    nv, rid, off = d.nv, d.rid, d.off
+    k0, k1, k2, k3 = (k[rid] for k in _power(p0, c1, c2, p3))
+    uv = d.u[:nv]
+    err_v = np.abs(((k3 * uv + k2) * uv + k1) * uv + k0 - d.pts[:nv])
+    near = np.maximum.reduceat(err_v, off[:-1]) <= HOPELESS * tol
+    ok = np.zeros(nrun, dtype=bool)
+    split = _split_vertex(d, a, b, err_v, np.zeros(len(d.inner)))
+    sub = np.flatnonzero(near)
+    if len(sub):
+        ok_s, c1_s, c2_s, split_s = _refine(seq, a[sub], b[sub], ta[sub], tb[sub], tol)
+        ok[sub], c1[sub], c2[sub], split[sub] = ok_s, c1_s, c2_s, split_s
+    return ok, c1, c2, split
+
+
+def _refine(seq: _Seq, a, b, ta, tb, tol):
+    """Fit, then Newton-reparametrise and refit; check both ways; where to split if not."""
+    z, length, u_edge = seq.z, seq.length, seq.u
+    nrun = len(a)
+    p0, p3 = z[a], z[b]
+    d = _Data(seq, a, b)
+    dr, nv, rid, off = d.dr, d.nv, d.rid, d.off
+    u = d.u
+    arc = seq.s[b] - seq.s[a]
+    c1, c2 = _handles(d, p0, p3, ta, tb, u, arc)
+    starts, ends = off[:-1], off[1:] - 1
+    for _ in range(NEWTON_ROUNDS):
+        k0, k1, k2, k3 = (k[dr] for k in _power(p0, c1, c2, p3))
+        q = ((k3 * u + k2) * u + k1) * u + k0
+        q1 = (3.0 * k3 * u + 2.0 * k2) * u + k1
+        q2 = 6.0 * k3 * u + 2.0 * k2
+        diff = q - d.pts
+        num = (diff * np.conj(q1)).real
+        den = (q1 * np.conj(q1)).real + (diff * np.conj(q2)).real
+        step = np.divide(num, den, out=np.zeros_like(num), where=den > 0)
+        un = np.clip(u - step, 0.0, 1.0)
+        un[starts] = 0.0
+        un[ends] = 1.0
+        # a run whose vertices' parameters would fall out of order keeps its old ones
+        back = d.inner[np.diff(un[:nv])[d.inner] < 0]
+        undo = np.bincount(rid[back], minlength=nrun) > 0
+        u = np.where(undo[dr], u, un)
+        c1, c2 = _handles(d, p0, p3, ta, tb, u, arc)
+
+    # (a) every vertex near the curve, at its parameter
+    k0, k1, k2, k3 = _power(p0, c1, c2, p3)
+    uv = u[:nv]
+    err_v = np.abs(((k3[rid] * uv + k2[rid]) * uv + k1[rid]) * uv + k0[rid] - d.pts[:nv])
+    ok = np.maximum.reduceat(err_v, off[:-1]) <= tol
+    # (b) the curve near the polyline: between the parameters of an edge's two vertices, the
+    # curve against that edge, at samples close enough that it cannot stray between them by
+    # more than a tenth of the tolerance (|B''| is largest at an end: B'' is linear)
+    err_e = np.zeros(len(d.inner))
+    acc = np.maximum(np.abs(2.0 * k2), np.abs(6.0 * k3 + 2.0 * k2))
+    cand = ok[d.e_rid]
+    if cand.any():
+        e = np.flatnonzero(cand)
+        e_rid, e_g = d.e_rid[e], d.e_g[e]
+        u0, u1 = uv[d.inner[e]], uv[d.inner[e] + 1]
+        h = np.sqrt(0.8 * tol / np.maximum(acc, 1e-300))[e_rid]
+        k = np.clip(np.ceil((u1 - u0) / h), 1, 64).astype(np.int64)
+        soff = np.r_[0, np.cumsum(k + 1)]
+        sid = np.repeat(np.arange(len(k)), k + 1)
+        gap = (u1 - u0) / k
+        us = u0[sid] + (np.arange(soff[-1]) - soff[sid]) * gap[sid]
+        r = e_rid[sid]
+        qs = ((k3[r] * us + k2[r]) * us + k1[r]) * us + k0[r]
+        eg = e_g[sid]
+        ds = _seg_dist(qs, z[eg], length[eg] * u_edge[eg], length[eg])
+        err_e[e] = np.maximum.reduceat(ds, soff[:-1]) + acc[e_rid] * gap * gap / 8.0
+        worst_e = np.zeros(nrun)
+        head = np.flatnonzero(np.r_[True, e_rid[1:] != e_rid[:-1]])
+        worst_e[e_rid[head]] = np.maximum.reduceat(err_e[e], head)
+        ok &= worst_e <= tol
+    split = _split_vertex(d, a, b, err_v, err_e)
+    return ok, c1, c2, split
+
+
+def _split_vertex(d: _Data, a, b, err_v, err_e):
+    """Per run, the interior vertex of largest error (its own, or of the curve along either of
+    its edges), kept to the middle half of the run so that splits stay balanced."""
+    score = err_v.copy()
+    score[d.inner] = np.maximum(score[d.inner], err_e)
+    score[d.inner + 1] = np.maximum(score[d.inner + 1], err_e)
+    n_e = b - a
+    lo = np.maximum(a + n_e // 4, a + 1)[d.rid]
+    hi = np.minimum(b - n_e // 4, b - 1)[d.rid]
+    score = np.where((d.g >= lo) & (d.g <= hi), score, -1.0)
+    return d.g[_first_argmax(score, d.off)]
+
+
+def _assemble(seq: _Seq, out) -> Fit:
+    npath = len(seq.first)
+    a = np.concatenate([o[0] for o in out]) if out else np.zeros(0, dtype=np.int64)
+    b = np.concatenate([o[1] for o in out]) if out else np.zeros(0, dtype=np.int64)
+    cubic = np.concatenate([o[2] for o in out]) if out else np.zeros(0, dtype=bool)
+    c1 = np.concatenate([o[3] for o in out]) if out else np.zeros(0, dtype=complex)
+    c2 = np.concatenate([o[4] for o in out]) if out else np.zeros(0, dtype=complex)
+    order = np.argsort(a, kind="stable")
+    a, b, cubic, c1, c2 = a[order], b[order], cubic[order], c1[order], c2[order]
+    za, zb = seq.z[a], seq.z[b]
+    c1 = np.where(cubic, c1, za + (zb - za) / 3.0)
+    c2 = np.where(cubic, c2, za + 2.0 * (zb - za) / 3.0)
+    cz = np.stack([c1, c2, zb], axis=1)
+    ctrl = np.stack([cz.real, cz.imag], axis=2)
+    path_of = np.searchsorted(seq.first, a, side="right") - 1
+    offsets = np.r_[0, np.cumsum(np.bincount(path_of, minlength=npath))].astype(np.int64)
+    zs = seq.z[seq.first]
+    starts = np.column_stack([zs.real, zs.imag])
+    return Fit(starts, seq.closed, offsets, cubic, ctrl)
