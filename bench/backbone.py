@@ -120,7 +120,10 @@ def main() -> None:
         print(f"  {label:36s} {secs * 1000:9.1f} ms")
     fast = dict(rows)["emit pdf (path operators)"]
     slow = dict(rows)["emit pdf (drawing API, baseline)"]
-    print(f"pdf writer speed-up over the drawing API: {slow / fast:.1f}x ({len(base) / 1e6:.2f} MB baseline)")
+    print(
+        f"pdf writer (curves fitted) speed-up over the drawing API (polylines, no fitting): "
+        f"{slow / fast:.1f}x ({len(data) / 1e6:.2f} MB against {len(base) / 1e6:.2f} MB)"
+    )
     edges = sum(len(c.points) - (not c.closed) for c in cuts)
     cubics = int(fitted.cubic.sum())
     print(
