@@ -165,8 +165,9 @@ def build_scenes(
             results[i] = SceneResult(scene.as_posix(), sub.as_posix(), "stale", 1, reason=reason)
         else:
             todo.append(i)
-    done = len(results)
+    done = 0
     for i in sorted(results):
+        done += 1
         if progress:
             progress(results[i], done, len(specs))
 

@@ -86,9 +86,55 @@ def _run(fn, *args):
 
 
 def _size(text: str) -> int:
+    """A size in bytes from 512M, 2G, 100k or 4096 (argparse reports a bad one, exit 2)."""
     units = {"k": 1 << 10, "m": 1 << 20, "g": 1 << 30}
     t = text.strip().lower().rstrip("b")
-    return int(float(t[:-1]) * units[t[-1]]) if t and t[-1] in units else int(t)
+    try:
+        size = int(float(t[:-1]) * units[t[-1]]) if t and t[-1] in units else int(t)
+    except ValueError:
+        size = -1
+    if size < 0:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a size: write e.g. 512M, 2G, 100k or bytes")
+    return size
+
+
+FORMAT_ALIASES = {"plt": "hpgl", "hpg": "hpgl"}
+"""File suffixes people type for a format."""
+
+
+def _formats(values: list[str] | None) -> tuple[str, ...] | None:
+    """The `--format` values checked against the emitters; SystemExit(2) with a suggestion."""
+    if not values:
+        return None
+    from .errors import did_you_mean
+    from .registry import EMITTERS
+
+    out = []
+    for value in values:
+        key = value.strip().lower().lstrip(".")
+        name = FORMAT_ALIASES.get(key, key)
+        if name in EMITTERS:
+            out.append(name)
+            continue
+        if name == "json":
+            hint = " (the .json report is always written)"
+        else:
+            hint = did_you_mean(name, EMITTERS)
+        print(
+            f"papercut: --format: unknown format '{value}'{hint}; one of: {', '.join(EMITTERS)}",
+            file=sys.stderr,
+        )
+        raise SystemExit(EXIT_SCENE)
+    return tuple(dict.fromkeys(out))
+
+
+def _output_folder(path: str, flag: str = "-o") -> Path:
+    """An output folder that is not a file; SystemExit(2) otherwise."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        print(f"papercut: {flag} {path}: this is a file; give a folder for the outputs", file=sys.stderr)
+        raise SystemExit(EXIT_SCENE)
+    return out
 
 
 def _default_cache() -> str:
@@ -155,11 +201,11 @@ def cmd_build(ns: argparse.Namespace) -> int:
             return EXIT_SCENE
         files = shard(files, i, n)
     options = BuildOptions(
-        out=Path(ns.out),
+        out=_output_folder(ns.out),
         jobs=max(1, ns.jobs),
         cache_dir=None if ns.no_cache else Path(ns.cache),
-        cache_max=_size(ns.cache_size),
-        formats=tuple(ns.format) if ns.format else None,
+        cache_max=ns.cache_size,
+        formats=_formats(ns.format),
         allow_dirs=tuple(ns.allow_dir),
         check=ns.check,
         force=ns.force,
@@ -218,7 +264,7 @@ def cmd_watch(ns: argparse.Namespace) -> int:
         sys.stderr.flush()
         return code, read
 
-    return watch(Path(ns.scene), Path(ns.out), once, ns.interval, ns.max_builds)
+    return watch(Path(ns.scene), _output_folder(ns.out), once, ns.interval, ns.max_builds)
 
 
 def cmd_schema(ns: argparse.Namespace) -> int:
@@ -246,7 +292,7 @@ def parser() -> argparse.ArgumentParser:
     b = sub.add_parser("build", help="compile scenes to PDF, HPGL, SVG and a report")
     b.add_argument("scenes", nargs="+", help="scene files, folders or globs")
     b.add_argument("-o", "--out", default="build", help="output folder (default: build)")
-    b.add_argument("--format", action="append", help="write only this format (repeatable)")
+    b.add_argument("--format", action="append", help="write only this format (repeatable): pdf, hpgl, svg, gpgl, dxf, png")
     b.add_argument(
         "--allow-dir",
         action="append",
@@ -256,7 +302,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("-j", "--jobs", type=int, default=_default_jobs(), help="scenes built at once (default: the cores)")
     b.add_argument("--cache", default=_default_cache(), help="node cache folder (default: $PAPERCUT_CACHE or ~/.cache/papercut_compiler)")
     b.add_argument("--no-cache", action="store_true", help="evaluate every node afresh")
-    b.add_argument("--cache-size", default="512M", help="prune the cache to this size (default 512M)")
+    b.add_argument("--cache-size", default="512M", type=_size, help="prune the cache to this size (default 512M)")
     b.add_argument("--catalogue", metavar="FILE.pdf", help="also write every design into one PDF with an index")
     b.add_argument("--shard", metavar="I/N", help="build only the I-th of N shares of the scenes (CI matrices)")
     b.add_argument("--check", action="store_true", help="exit 1 if an output is missing or out of date; write nothing")

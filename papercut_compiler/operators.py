@@ -101,7 +101,7 @@ def _checked(op: str, geom, A, B, ctx: EvalContext):
                 "a and b do not overlap; the paper's operators keep one piece only when a ∩ b has positive area"
             )
         if op == "and":
-            notes.append("AND can split paper even when both operands are one piece (ALGEBRA.md)")
+            notes.append("AND can split paper even when both operands are one piece (a U and a bar across its arms)")
         from .errors import DesignError, Diagnostic
 
         raise DesignError(

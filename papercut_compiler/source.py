@@ -110,6 +110,16 @@ class _Builder:
         return out
 
 
+def _tab_at(text: str, mark) -> bool:
+    """Whether the YAML error's mark sits on a tab (libyaml marks the character itself)."""
+    lines = text.splitlines()
+    if not 0 <= mark.line < len(lines):
+        return False
+    line = lines[mark.line]
+    indent = line[: len(line) - len(line.lstrip())]
+    return line[mark.column : mark.column + 1] == "\t" or "\t" in indent
+
+
 def read_yaml(text: str, path: str, max_nodes: int = 200_000) -> tuple[object, PositionMap]:
     """Parse scene text into plain data and positions; SceneError lists every problem."""
     errors = ErrorCollector()
@@ -127,6 +137,8 @@ def read_yaml(text: str, path: str, max_nodes: int = 200_000) -> tuple[object, P
                 if "while" not in exc.context
                 else f"{problem} ({exc.context})"
             )
+        if mark and _tab_at(text, mark):
+            problem += "; it is a tab: YAML indents with spaces only"
         raise SceneError([Diagnostic(where, f"invalid YAML: {problem}")]) from None
     except yaml.YAMLError as exc:
         raise SceneError([Diagnostic(Position(path, 1, 1), f"invalid YAML: {exc}")]) from None

@@ -107,7 +107,6 @@ def describe_profiles() -> list[str]:
     for p in profiles().values():
         w, h = p.cut_area
         area = f"{w:g} x {h:g} mm"
-        lines.append(
-            f"{p.name:<16} {p.format:<6} {p.units_per_mm:g}/mm{'':<3} {area:<18} {p.description}"
-        )
+        units = f"{p.units_per_mm:g}/mm"
+        lines.append(f"{p.name:<16} {p.format:<6} {units:<8} {area:<18} {p.description}")
     return lines

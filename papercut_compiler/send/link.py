@@ -13,7 +13,7 @@ FLOWS = ("xonxoff", "rtscts", "escb", "none")
 class SendError(Exception):
     """A send that cannot go on; the message says why and where; the journal is kept."""
 
-    exit_code = 3
+    exit_code = 2
 
 
 class PortError(SendError):
