@@ -46,7 +46,7 @@ def _source_lines(path: str, cache: dict) -> list[str] | None:
 
 
 def print_diagnostics(exc, stream=None) -> None:
-    """Each diagnostic with its source line and caret, then a count of errors and warnings."""
+    """Each diagnostic with its source line and caret, then a count of errors, warnings, notes."""
     stream = stream or sys.stderr
     diagnostics = exc if isinstance(exc, list) else exc.diagnostics
     cache: dict = {}
@@ -55,11 +55,12 @@ def print_diagnostics(exc, stream=None) -> None:
     if len(diagnostics) > MAX_SHOWN:
         print(f"... and {len(diagnostics) - MAX_SHOWN} more (the report lists every one)", file=stream)
     counts = []
-    for severity in ("error", "warning"):
+    for severity in ("error", "warning", "note"):
         n = sum(d.severity == severity for d in diagnostics)
         if n:
             counts.append(f"{n} {severity}{'s' if n != 1 else ''}")
-    print(", ".join(counts), file=stream)
+    if counts:
+        print(", ".join(counts), file=stream)
 
 
 def _run(fn, *args):
@@ -235,7 +236,7 @@ def cmd_check(ns: argparse.Namespace) -> int:
         return EXIT_SCENE
     worst = EXIT_OK
     for path, _ in files:
-        result, code = _run(check_scene, path)
+        result, code = _run(check_scene, path, None, tuple(ns.allow_dir))
         if result is not None and ns.design:
             evaluated, code = _run(evaluate_scene, *result, ns.allow_dir)
             if evaluated is not None:

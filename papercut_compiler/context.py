@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
@@ -68,22 +69,10 @@ class EvalContext:
 
     def path(self, relpath: str, *loc: object) -> Path:
         """A file the scene names, relative to the scene's folder; sandboxed, recorded by sha256."""
-        p = Path(relpath)
-        full = (self.base_dir / p).resolve() if not p.is_absolute() else p.resolve()
-        roots = (self.base_dir.resolve(), *(d.resolve() for d in self.allowed_dirs))
-        if not any(full == r or r in full.parents for r in roots):
-            self.fail(
-                f"'{relpath}' is outside the scene's folder; pass --allow-dir to read files there",
-                *loc,
-            )
-        if not full.is_file():
-            self.fail(f"file '{relpath}' does not exist", *loc)
-        size = full.stat().st_size
-        if size > self.limits.max_file_bytes:
-            self.fail(
-                f"file '{relpath}' is {size} bytes, over the limit of {self.limits.max_file_bytes}",
-                *loc,
-            )
+        try:
+            full = find_file(relpath, self.base_dir, self.allowed_dirs, self.limits.max_file_bytes)
+        except FileProblem as exc:
+            self.fail(str(exc), *loc)
         key = self._input_key(full)
         if key not in self.inputs:
             self.inputs[key] = hashlib.sha256(full.read_bytes()).hexdigest()
@@ -108,3 +97,35 @@ class EvalContext:
                 f"this node makes {count} vertices, over the limit of {self.limits.max_vertices}",
                 *loc,
             )
+
+
+class FileProblem(ValueError):
+    """A file the scene names that cannot be read; the message says why, for a scene error."""
+
+
+def find_file(relpath: str, base_dir: Path, allowed_dirs=(), max_bytes: int | None = None) -> Path:
+    """The file `relpath` names, relative to `base_dir` (the scene's folder); FileProblem when
+    it lies outside that folder and `allowed_dirs`, is missing, is not a regular file (a
+    folder, say), or is over `max_bytes`. The one rule for files, for the build (which then
+    reads the file) and for `papercut check` (which only looks: a stat, nothing read)."""
+    try:
+        p = Path(relpath)
+        full = (base_dir / p).resolve() if not p.is_absolute() else p.resolve()
+        roots = (Path(base_dir).resolve(), *(Path(d).resolve() for d in allowed_dirs))
+    except (OSError, ValueError, RuntimeError) as exc:  # a NUL byte, a symlink loop
+        raise FileProblem(f"cannot use the file name '{relpath}': {exc}") from None
+    if not any(full == r or r in full.parents for r in roots):
+        raise FileProblem(
+            f"'{relpath}' is outside the scene's folder; pass --allow-dir to read files there"
+        )
+    try:
+        st = full.stat()
+    except OSError:
+        raise FileProblem(f"file '{relpath}' does not exist") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise FileProblem(f"'{relpath}' is a folder, not a file")
+    if not stat.S_ISREG(st.st_mode):
+        raise FileProblem(f"'{relpath}' is not a regular file")
+    if max_bytes is not None and st.st_size > max_bytes:
+        raise FileProblem(f"file '{relpath}' is {st.st_size} bytes, over the limit of {max_bytes}")
+    return full

@@ -32,12 +32,11 @@ class Build:
     warnings: list = field(default_factory=list)
 
 
-def load_scene(path: str | os.PathLike, limits: Limits | None = None) -> LoadedScene:
-    """Read and validate a scene file: SceneError with every problem, positioned."""
+def _read_scene(path: str | os.PathLike, limits: Limits):
+    """(file, display name, plain data, positions) of a scene file; SceneError if it cannot
+    be read or is not YAML."""
     from .source import read_yaml
-    from .validate import validate_scene
 
-    limits = limits or Limits()
     display = os.fspath(path)
     p = Path(path)
     try:
@@ -48,16 +47,44 @@ def load_scene(path: str | os.PathLike, limits: Limits | None = None) -> LoadedS
             [Diagnostic(Position(display, 1, 1), f"cannot read the scene: {reason}")]
         ) from None
     data, positions = read_yaml(text, display, limits.max_yaml_nodes)
+    return p, display, data, positions
+
+
+def load_scene(path: str | os.PathLike, limits: Limits | None = None) -> LoadedScene:
+    """Read and validate a scene file: SceneError with every problem, positioned."""
+    from .validate import validate_scene
+
+    p, display, data, positions = _read_scene(path, limits or Limits())
     return LoadedScene(p, display, validate_scene(data, positions), positions)
 
 
-def check_scene(path: str | os.PathLike, limits: Limits | None = None):
-    """Everything short of evaluation: YAML, schema, references, cycles. Fast, for editors."""
+def check_scene(path: str | os.PathLike, limits: Limits | None = None, allow_dirs=()):
+    """Everything short of evaluation: YAML, schema, references, cycles, and the files the
+    nodes name (each there, a file, inside the scene's folder or `allow_dirs`; none is read).
+    Fast, for editors. SceneError lists every problem found: the files of a node whose own
+    fields failed the schema are not looked at."""
     from .resolve import resolve
+    from .validate import file_problems, raw_scene_files, scene_files, validate_scene
 
     limits = limits or Limits()
-    loaded = load_scene(path, limits)
-    return loaded, resolve(loaded.scene, loaded.positions, limits.max_depth, limits.max_nodes)
+    p, display, data, positions = _read_scene(path, limits)
+
+    def files(named):
+        dirs = tuple(Path(d) for d in allow_dirs)
+        return file_problems(named, positions, p.parent, dirs, limits.max_file_bytes)
+
+    try:
+        scene = validate_scene(data, positions)
+    except SceneError as exc:
+        raise SceneError([*exc.diagnostics, *files(raw_scene_files(data))]) from None
+    problems = files(scene_files(scene))
+    try:
+        graph = resolve(scene, positions, limits.max_depth, limits.max_nodes)
+    except SceneError as exc:
+        raise SceneError([*exc.diagnostics, *problems]) from None
+    if problems:
+        raise SceneError(problems)
+    return LoadedScene(p, display, scene, positions), graph
 
 
 def _check_on_sheet(region, scene, positions) -> None:
@@ -140,20 +167,27 @@ def effective_material(scene, warn: tuple[str, ...] = ()):
 
 def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, markup=None, warn=()):
     """The manufacturability stage: repair if the scene asks, then every rule; DesignError on
-    errors, each at the node that made that part. Returns (region, warnings, report section).
+    errors, each at the node that made that part. Returns (region, diagnostics, report
+    section): the diagnostics are a note for each change repair made, then the warnings.
 
     `all_values()` gives every node's value when `values` lacks some (a cached build), so that
-    a violation can still be traced to the node that made it. `markup`, a file path, gets a
-    PDF page of the design with every violation marked in red (written even when it fails:
-    that is when it is wanted)."""
+    a violation (or a repair) can still be traced to the node that made it. `markup`, a file
+    path, gets a PDF page of the design with every violation marked in red (written even when
+    it fails: that is when it is wanted)."""
+    region, diagnostics, made, _ = _manufacturable(loaded, root, values, all_values, markup, warn)
+    return region, diagnostics, made
+
+
+def _manufacturable(loaded, root, values, all_values, markup, warn):
+    """check_manufacturable, and the Manufacturability it found."""
     from .manufacture.stage import manufacturability
 
     scene = loaded.scene
     sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
     material = effective_material(scene, warn)
     m = manufacturability(root, material, sheet, values, loaded.positions)
-    if m.violations and all_values is not None:
-        m = manufacturability(root, material, sheet, all_values(), loaded.positions)
+    if (m.violations or m.changes) and all_values is not None:
+        m = m.attributed(all_values(), loaded.positions)
     diagnostics = m.diagnostics(loaded.positions.lookup(("design",)))
     if markup is not None:
         from .manufacture.markup import markup_pdf
@@ -165,13 +199,15 @@ def check_manufacturable(loaded: LoadedScene, root, values, all_values=None, mar
     if m.has_errors:
         raise DesignError(diagnostics)
     _check_on_sheet(m.region, scene, loaded.positions)  # a repair may have grown the outline
-    return m.region, diagnostics, m.to_json()
+    return m.region, diagnostics, m.to_json(), m
 
 
-def _checked_design(loaded, root_key, region, values, all_values, cache, warn):
-    """check_manufacturable, through the cache: a design that passed with nothing to say is
-    not measured again until it, its material or the versions change. (Designs with warnings
-    are not cached: their messages carry source positions, which edits move.)"""
+def _checked_design(loaded, keys, root_key, region, values, all_values, cache, warn):
+    """check_manufacturable, through the cache: a design that passed with nothing to warn
+    about is not measured (nor repaired) again until it, its material or the versions change.
+    (Designs with warnings are not cached: their messages carry source positions, which edits
+    move. What repair changed is cached by the content address of the node that made each
+    part, and positioned afresh at that node on every use.)"""
     if cache is None:
         return check_manufacturable(loaded, region, values, None, None, warn)
     from .keys import digest
@@ -180,17 +216,53 @@ def _checked_design(loaded, root_key, region, values, all_values, cache, warn):
     key = digest(
         {
             "stage": "manufacturability",
+            "format": 2,  # the extra holds the report and the repairs' nodes
             "design": root_key,
             "material": effective_material(scene, warn).model_dump(mode="json"),
         }
     )
+    fallback = loaded.positions.lookup(("design",))
     hit = cache.get(key)
-    if hit is not None:
-        return hit[0], [], hit[2]
-    region, warnings, made = check_manufacturable(loaded, region, values, all_values, None, warn)
-    if not warnings:
-        cache.put(key, region, [], made)
-    return region, warnings, made
+    extra = hit[2] if hit is not None else None
+    if isinstance(extra, dict) and {"report", "repairs"} <= set(extra):
+        notes = [
+            _cached_change(c, keys, loaded.positions).diagnostic(fallback) for c in extra["repairs"]
+        ]
+        return hit[0], notes, extra["report"]
+    region, diagnostics, made, m = _manufacturable(loaded, region, values, all_values, None, warn)
+    if not m.violations:
+        repairs = [
+            {
+                "text": c.text,
+                "at": list(c.location),
+                "width": c.width,
+                "limit": c.limit,
+                "node": None if c.node is None else list(c.node),
+                "key": None if c.node is None else keys.get(c.node),
+            }
+            for c in m.changes
+        ]
+        cache.put(key, region, [], {"report": made, "repairs": repairs})
+    return region, diagnostics, made
+
+
+def _cached_change(entry: dict, keys: dict, positions):
+    """A cached repair, at the node that made its part in this scene: the same data path if it
+    still holds the same subtree, else a node that does (nodes may have been renamed)."""
+    from .manufacture.repair import Change
+
+    node = None if entry["node"] is None else tuple(entry["node"])
+    if node is not None and keys.get(node) != entry["key"]:
+        same = sorted((loc for loc, k in keys.items() if k == entry["key"]), key=repr)
+        node = same[0] if same else None
+    return Change(
+        entry["text"],
+        tuple(entry["at"]),
+        entry["width"],
+        entry["limit"],
+        node,
+        None if node is None else positions.lookup(node),
+    )
 
 
 def compile_scene(
@@ -207,7 +279,7 @@ def compile_scene(
     from .plan import CutAreaError, plan_cuts
     from .registry import EMITTERS
 
-    loaded, graph = check_scene(path, limits)
+    loaded, graph = check_scene(path, limits, allow_dirs)
     scene = loaded.scene
     keys = None
     if cache is not None:
@@ -224,7 +296,7 @@ def compile_scene(
 
     root_key = keys[graph.root] if keys else None
     region, warnings, made = _checked_design(
-        loaded, root_key, region, values, all_values, cache, warn
+        loaded, keys, root_key, region, values, all_values, cache, warn
     )
     sheet = (scene.sheet.width, scene.sheet.height)
     try:

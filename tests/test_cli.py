@@ -158,3 +158,39 @@ def test_violations_name_their_nodes_and_the_markup_shows_them(tmp_path):
     assert markup.read_bytes().startswith(b"%PDF")
     build = run_cli("build", "tests/scenes/thin_neck.yaml", "-o", str(tmp_path / "out"), "--no-cache")
     assert build.returncode == 1 and not (tmp_path / "out").exists()
+
+
+def test_repairs_are_printed_as_notes(tmp_path):
+    scene = tmp_path / "thin.yaml"
+    text = (ROOT / "tests/scenes/thin_neck.yaml").read_text()
+    scene.write_text(text.replace("nodes:\n", "material: {repair: true}\nnodes:\n", 1))
+    neck = f"{scene}:10:9: note: repaired: widened a 0.30 mm bridge to 0.60 mm at (50.01, 30.00) mm"
+    hole = f"{scene}:11:9: note: repaired: filled a 0.39 mm hole at (30.00, 30.00) mm"
+    build = run_cli("build", str(scene), "-o", str(tmp_path / "out"), "--cache", str(tmp_path / "c"))
+    assert build.returncode == 0, build.stderr
+    assert neck in build.stderr and hole in build.stderr and "note: made by node nodes.neck" in build.stderr
+    again = run_cli("build", str(scene), "-o", str(tmp_path / "out"), "--cache", str(tmp_path / "c"), "--force")
+    assert neck in again.stderr and hole in again.stderr  # from the cache, still said
+    check = run_cli("check", "--design", str(scene))
+    assert check.returncode == 0 and neck in check.stderr and hole in check.stderr
+    assert "Traceback" not in build.stderr + again.stderr + check.stderr
+
+
+def test_check_reports_files_the_build_would_refuse(tmp_path):
+    (tmp_path / "scene").mkdir()
+    (tmp_path / "secret.png").write_bytes(b"x")
+    scene = _scene(
+        tmp_path / "scene",
+        GOOD.replace(
+            "design:",
+            "  pic: {kind: image, src: nothere.png, at: [10, 10], width: 20}\n"
+            "  far: {kind: image, src: ../secret.png, at: [10, 10], width: 20}\n"
+            "design:",
+        ),
+    )
+    for command in (["check"], ["build", "-o", str(tmp_path / "out")]):
+        result = run_cli(*command, str(scene))
+        assert result.returncode == 2, result.stderr
+        assert f"{scene}:7:27: error: file 'nothere.png' does not exist" in result.stderr
+        assert f"{scene}:8:27: error: '../secret.png' is outside the scene's folder" in result.stderr
+        assert "Traceback" not in result.stderr and "2 errors" in result.stderr

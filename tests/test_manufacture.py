@@ -4,6 +4,7 @@ place with the right width; designs without one pass; severities and limits are 
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 import shapely
@@ -290,3 +291,31 @@ def test_a_traced_image_is_measured_consistently():
     assert {v.rule for v in found} <= {"strip", "hole"} and len(found) <= 6
     fixed, changes = repair(bigger, material, Sheet(130, 110, 2))
     assert changes and check_manufacturable(fixed, material, Sheet(130, 110, 2)) == []
+
+
+def test_a_width_just_under_the_limit_reads_as_under_it():
+    from papercut_compiler.manufacture.violation import mm
+
+    assert mm(0.30, 0.5) == "0.30"  # plain cases keep two decimals
+    assert mm(0.4974, 0.5) == "0.497"  # not 0.50, which reads as no violation
+    assert mm(0.49996, 0.5) == "0.49996"
+    assert mm(0.4999999, 0.5) == "0.499999"  # rounded down, never up to the limit
+    assert mm(0.5, 0.5) == "0.500000"
+    (v,) = violations(neck(0.4974), Material(min_bridge=0.5))
+    assert (
+        v.rule == "bridge"
+        and "bridge 0.497 mm wide" in v.text()
+        and "(min_bridge 0.5 mm)" in v.text()
+    )
+    designs = [
+        box(10, 10, 30, 30).difference(Point(20, 20).buffer(0.2985)),  # a hole 0.597 mm wide
+        box(10, 10, 90, 90)
+        .difference(Point(30, 50).buffer(3))
+        .difference(Point(36.4985, 50).buffer(3)),  # two holes 0.4985 mm apart
+    ]
+    for design in designs:
+        (v,) = violations(design)
+        width, limit = re.search(
+            r"([\d.]+) mm (?:wide|apart).*\(min_\w+ ([\d.]+) mm\)", v.text()
+        ).groups()
+        assert len(width) > 4 and float(width) < float(limit), v.text()

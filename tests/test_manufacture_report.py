@@ -200,3 +200,42 @@ def test_stage_on_a_scene_names_the_node_and_repairs(tmp_path):
     fixed = manufacturability(region, Material(repair=True), sheet, values, loaded.positions)
     assert not fixed.has_errors and fixed.violations == []
     assert fixed.to_json()["repairs"][0].startswith("widened a 0.20 mm bridge to 0.60 mm")
+
+
+NECK_SCENE = textwrap.dedent(
+    """\
+    version: 1
+    name: neck
+    sheet: {width: 100mm, height: 80mm, margin: 5mm}
+    material: {min_bridge: 0.5mm, repair: true}
+    nodes:
+      left: {kind: rectangle, center: [30, 40], size: [20, 20]}
+      right: {kind: rectangle, center: [70, 40], size: [20, 20]}
+      bar: {kind: rectangle, center: [50, 40], size: [22, 0.2]}
+      pair: {kind: group, of: [left, right]}
+    design: {kind: union, a: pair, b: bar}
+    """
+)
+
+
+def test_repairs_are_notes_at_the_node_that_made_the_part(tmp_path):
+    from papercut_compiler.cache import NodeCache
+    from papercut_compiler.pipeline import compile_scene
+
+    scene = tmp_path / "neck.yaml"
+    scene.write_text(NECK_SCENE)
+    want = f"{scene}:8:8: note: repaired: widened a 0.20 mm bridge to 0.60 mm at (50.00, 40.00) mm"
+    for cache in (None, NodeCache(tmp_path / "c"), NodeCache(tmp_path / "c")):  # cold, then a hit
+        build = compile_scene(scene, cache=cache)
+        (note,) = build.warnings
+        assert note.severity == "note" and note.format().splitlines()[0] == want
+        assert note.notes == ("made by node nodes.bar",)
+        report = json.loads(build.files["neck.json"])["manufacturability"]
+        assert report["repairs"] == [want.split("repaired: ")[1]]
+    # a renamed node has the same content address: the cached repair follows it, positioned
+    # afresh (its value starts a column later)
+    cache = NodeCache(tmp_path / "c")
+    scene.write_text(NECK_SCENE.replace("bar", "neck"))
+    (note,) = compile_scene(scene, cache=cache).warnings
+    assert cache.hits and str(note.position) == f"{scene}:8:9"
+    assert note.notes == ("made by node nodes.neck",)

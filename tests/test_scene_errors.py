@@ -1,5 +1,8 @@
 """Golden tests of error messages: every broken scene in tests/scenes/errors/ against its
-.expected file (positions included). PAPERCUT_UPDATE_GOLDEN=1 rewrites the expectations."""
+.expected file (positions included), from `papercut build` and from `papercut check`, which
+finds the same errors without evaluating (a case whose first line starts `# evaluation error`
+is found only by evaluating: `check --design`). PAPERCUT_UPDATE_GOLDEN=1 rewrites the
+expectations (from build)."""
 
 from __future__ import annotations
 
@@ -22,6 +25,24 @@ def test_error_messages_match_golden(scene, tmp_path):
     if os.environ.get("PAPERCUT_UPDATE_GOLDEN"):
         expected.write_text(result.stderr)
     assert result.stderr == expected.read_text()
+
+
+def _evaluation_only(scene) -> bool:
+    return scene.read_text().startswith("# evaluation error")
+
+
+@pytest.mark.parametrize("scene", ERROR_SCENES, ids=[p.stem for p in ERROR_SCENES])
+def test_check_reports_what_build_reports(scene):
+    rel = scene.relative_to(ROOT).as_posix()
+    if _evaluation_only(scene):
+        plain = run_cli("check", rel)
+        assert plain.returncode == 0 and plain.stderr == "", plain.stderr
+        result = run_cli("check", "--design", rel)
+    else:
+        result = run_cli("check", rel)
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    assert result.stderr == scene.with_suffix(".expected").read_text()
 
 
 def test_every_error_line_has_a_position():

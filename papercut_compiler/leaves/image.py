@@ -108,8 +108,10 @@ Level = Annotated[float, Field(ge=0, le=255)]
 class MaskForeground(NodeModel):
     """A mask image the size of the source (or resized to it): white is foreground."""
 
+    file_fields = ("src",)
+
     kind: Literal["mask"]
-    src: str
+    src: str = Field(description="The mask image, relative to the scene file")
 
 
 class GrabCutForeground(NodeModel):
@@ -182,8 +184,8 @@ class CannyLayer(_Layer):
     """Canny edges as paper lines (hysteresis thresholds on the gradient)."""
 
     kind: Literal["canny"]
-    low: float = Field(50, ge=0)
-    high: float = Field(150, ge=0)
+    low: float = Field(50.0, ge=0)
+    high: float = Field(150.0, ge=0)
     width: PixelsOrLength = "1px"
 
 
@@ -204,11 +206,13 @@ class Connect(NodeModel):
     """How the paper is made one 4-connected piece (Section 3.2)."""
 
     strategy: Literal["fast", "paper"] = "fast"
-    drop_specks_below: Area = 0
+    drop_specks_below: Area = 0.0  # a float, as validation makes it: `float | str` warns on an int
 
 
 class Image(NodeModel):
     """An image made into one piece of paper: foreground, blur, layers, polarity, connect, close."""
+
+    file_fields = ("src",)
 
     kind: Literal["image"]
     src: str = Field(description="PNG or JPEG file, relative to the scene file")

@@ -29,6 +29,8 @@ MAX_MOTIFS = 200_000
 class Motifs(ShapeRole):
     """Motifs along a stroke, aligned to its tangent and bent to follow its curvature."""
 
+    file_fields = ("motif_file",)
+
     kind: Literal["motifs"]
     as_: Literal["paper", "holes"] = Field(
         "holes",

@@ -49,13 +49,25 @@ class Text(ShapeRole):
     line_spacing: float = Field(1.2, gt=0, description="Distance between baselines, in font sizes.")
     kerning: bool = Field(True, description="Apply the font's kerning pairs.")
 
+    file_fields = ("font",)
+
+    def named_files(self) -> dict[str, str]:
+        return super().named_files() if is_font_file(self.font) else {}
+
+
+def is_font_file(font: str) -> bool:
+    """Whether a `font` names a file (beside the scene) rather than a bundled face."""
+    return font not in BUNDLED_NAMES and (
+        font.lower().endswith((".ttf", ".otf", ".ttc")) or "/" in font
+    )
+
 
 def _font_file(node: Text, ctx: EvalContext):
     from ..patterns.text import bundled_font
 
     if node.font in BUNDLED_NAMES:
         return bundled_font(node.font)
-    if node.font.lower().endswith((".ttf", ".otf", ".ttc")) or "/" in node.font:
+    if is_font_file(node.font):
         return ctx.path(node.font, "font")
     from ..errors import did_you_mean
 

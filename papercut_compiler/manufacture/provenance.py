@@ -23,7 +23,10 @@ def attribute(
     node_values: dict[tuple, object],
     node_positions: dict[tuple, Position],
 ) -> list[Violation]:
-    """The violations with `.node` (a data path) and `.position` (file:line:col) set."""
+    """The violations with `.node` (a data path) and `.position` (file:line:col) set.
+
+    Anything with a violation's `location`, `width` and `limit` (a repair's Change) is named
+    the same way."""
     if not violations or not node_values:
         return list(violations)
     points = shapely.points([v.location for v in violations])

@@ -8,21 +8,44 @@ and bridges never get thinner and a few rounds settle; the caller checks the res
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import shapely
 from shapely.geometry import Point, box
 from shapely.geometry.base import BaseGeometry
 
 from ..context import Sheet
+from ..errors import Diagnostic, Position
 from ..regions import GRID, Region, as_region, polygons_of
 from .measure import QUAD_SEGS
 from .rules import check_manufacturable
 from .settings import Material
-from .violation import Violation
+from .violation import Violation, mm
 
 ROUNDS = 6
 MARGIN = 0.1
 """Widen to the limit plus this fraction of it, so the re-check passes despite chord error."""
+
+
+@dataclass(frozen=True)
+class Change:
+    """One local change repair made: what (with where, in mm), and the thin place it mended.
+
+    `location`, `width` and `limit` are the violation's, so that `provenance.attribute` can
+    name the scene node that made that part, as it does for violations (`node`, `position`).
+    """
+
+    text: str
+    location: tuple[float, float]
+    width: float
+    limit: float
+    node: tuple | None = None
+    position: Position | None = None
+
+    def diagnostic(self, fallback: Position) -> Diagnostic:
+        """A note at the node that made the part (or at `fallback`): `note: repaired: ...`."""
+        notes = () if self.node is None else (f"made by node {'.'.join(map(str, self.node))}",)
+        return Diagnostic(self.position or fallback, f"repaired: {self.text}", "note", notes)
 
 
 def repair(region: Region, material: Material, sheet: Sheet) -> tuple[Region, list[str]]:
@@ -30,8 +53,14 @@ def repair(region: Region, material: Material, sheet: Sheet) -> tuple[Region, li
 
     Stops after a few rounds; the caller checks the result again and reports what is left.
     """
+    fixed, changes = repair_changes(region, material, sheet)
+    return fixed, [c.text for c in changes]
+
+
+def repair_changes(region: Region, material: Material, sheet: Sheet) -> tuple[Region, list[Change]]:
+    """`repair`, with each change as a Change (its text and the place it mended)."""
     polygon = region.polygon
-    changes: list[str] = []
+    changes: list[Change] = []
     for _ in range(ROUNDS):
         found = check_manufacturable(Region(polygon), material, sheet)
         if not found:
@@ -60,8 +89,9 @@ def repair(region: Region, material: Material, sheet: Sheet) -> tuple[Region, li
 Fix = tuple[BaseGeometry, bool, str] | None
 
 
-def _at(note: str, v: Violation) -> str:
-    return f"{note} at ({v.location[0]:.2f}, {v.location[1]:.2f}) mm"
+def _at(note: str, v: Violation) -> Change:
+    x, y = v.location
+    return Change(f"{note} at ({x:.2f}, {y:.2f}) mm", (x, y), v.width, v.limit)
 
 
 def _main_piece(paper: BaseGeometry, material: Material) -> BaseGeometry:
@@ -71,7 +101,7 @@ def _main_piece(paper: BaseGeometry, material: Material) -> BaseGeometry:
     return shapely.union_all([parts[0], *(p for p in parts[1:] if p.area >= small)])
 
 
-def _drop(paper: BaseGeometry, drops: list) -> tuple[BaseGeometry, list[str]]:
+def _drop(paper: BaseGeometry, drops: list) -> tuple[BaseGeometry, list[Change]]:
     """The paper without its specks; a speck whose removal would cut paper off is widened."""
     notes = []
     for v, geom, note in drops:
@@ -103,7 +133,7 @@ def _widen(v: Violation, m: Material | None, sheet: Sheet | None, drop: bool = T
         return part.buffer(GRID, quad_segs=2), True, f"dropped a speck of paper {part.area:.3f} mm²"
     grow = max((v.limit - v.width) / 2, 0.0) + MARGIN * v.limit
     what = "bridge" if v.rule == "bridge" else "strip"
-    note = f"widened a {v.width:.2f} mm {what} to {v.width + 2 * grow:.2f} mm"
+    note = f"widened a {mm(v.width, v.limit)} mm {what} to {v.width + 2 * grow:.2f} mm"
     return part.buffer(grow, quad_segs=QUAD_SEGS), False, note
 
 
@@ -112,7 +142,11 @@ def _fill(v: Violation, m: Material, sheet: Sheet) -> Fix:
     # closes it from both sides, also where the part is a waist in the middle of a notch.
     part = v.geometry
     what = "hole" if v.kind == "small_hole" else "slit"
-    return part.buffer(v.limit / 2, quad_segs=QUAD_SEGS), False, f"filled a {v.width:.2f} mm {what}"
+    return (
+        part.buffer(v.limit / 2, quad_segs=QUAD_SEGS),
+        False,
+        f"filled a {mm(v.width, v.limit)} mm {what}",
+    )
 
 
 def _web(v: Violation, m: Material, sheet: Sheet) -> Fix:
@@ -126,7 +160,7 @@ def _web(v: Violation, m: Material, sheet: Sheet) -> Fix:
         return None
     small, large = sorted(holes, key=lambda h: (h.area, h.bounds))
     grow = shapely.intersection(large, small.buffer(need, quad_segs=QUAD_SEGS))
-    return grow, False, f"pushed two holes {v.width:.2f} mm apart to {need:.2f} mm"
+    return grow, False, f"pushed two holes {mm(v.width, v.limit)} mm apart to {need:.2f} mm"
 
 
 FIXES: dict[str, Callable[[Violation, Material, Sheet], Fix]] = {

@@ -22,7 +22,7 @@ from ..context import Sheet
 from ..regions import GRID, Region
 from .measure import BACKEND, ThinPart, cut_area, thin_parts
 from .settings import RULES, Material
-from .violation import Violation
+from .violation import Violation, mm
 
 CONTACT = 10 * GRID
 """Boundaries closer than this (1 µm) touch: the blade cuts both in one line."""
@@ -89,10 +89,10 @@ def bridges(polygon, material, sheet, severity, backend) -> list[Violation]:
     parts = thin_parts(polygon, limit / 2, backend, lambda p: len(p.pieces) != 1, contacts=False)
     for p in parts:
         if p.contacts > 0:
-            what = f"bridge {p.width:.2f} mm wide holds two parts together"
+            what = f"bridge {mm(p.width, limit)} mm wide holds two parts together"
             out.append(_thin(p, "bridge", limit, severity, what, "neck"))
         elif p.width < limit:
-            what = f"the whole design is narrower than a bridge (widest {p.width:.2f} mm)"
+            what = f"the whole design is narrower than a bridge (widest {mm(p.width, limit)} mm)"
             out.append(_thin(p, "bridge", limit, severity, what, "whole"))
     return out
 
@@ -105,12 +105,15 @@ def strips(polygon, material, sheet, severity, backend) -> list[Violation]:
         if p.contacts == 0:
             kind, what = (
                 "whole",
-                f"the whole design is thinner than {limit:g} mm (widest {p.width:.2f} mm)",
+                f"the whole design is thinner than {limit:g} mm (widest {mm(p.width, limit)} mm)",
             )
         elif p.contacts >= 2 or len(p.pieces) >= 2:
-            kind, what = "loop", f"strip of paper {p.width:.2f} mm wide"
+            kind, what = "loop", f"strip of paper {mm(p.width, limit)} mm wide"
         else:
-            kind, what = "tendril", f"strip of paper {p.width:.2f} mm wide, {p.reach:.2f} mm long"
+            kind, what = (
+                "tendril",
+                f"strip of paper {mm(p.width, limit)} mm wide, {p.reach:.2f} mm long",
+            )
         out.append(_thin(p, "strip", limit, severity, what, kind))
     return out
 
@@ -122,9 +125,9 @@ def holes(polygon, material, sheet, severity, backend) -> list[Violation]:
     cut = cut_area(polygon, 4 * limit)
     for p in thin_parts(cut, limit / 2, backend, keep=lambda p: _counts(p, limit)):
         if p.contacts == 0:
-            kind, what = "small_hole", f"hole {p.width:.2f} mm wide is too small to cut"
+            kind, what = "small_hole", f"hole {mm(p.width, limit)} mm wide is too small to cut"
         else:
-            kind, what = "slit", f"slit {p.width:.2f} mm wide is too narrow to cut"
+            kind, what = "slit", f"slit {mm(p.width, limit)} mm wide is too narrow to cut"
         out.append(_thin(p, "hole", limit, severity, what, kind))
     return out
 
@@ -178,7 +181,7 @@ def webs(polygon, material, sheet, severity, backend) -> list[Violation]:
                 ((ax + bx) / 2, (ay + by) / 2),
                 (min(ax, bx), min(ay, by), max(ax, bx), max(ay, by)),
                 severity,
-                f"two holes {d:.2f} mm apart (min_web {limit:g} mm)",
+                f"two holes {mm(d, limit)} mm apart (min_web {limit:g} mm)",
                 "holes",
                 geometry=pair,
             )
@@ -219,7 +222,7 @@ def _edge_webs(
                 (float(at[0]), float(at[1])),
                 _around(hole_polys[k].bounds, at),
                 severity,
-                f"hole {d:.2f} mm from the sheet's edge (min_web {limit:g} mm)",
+                f"hole {mm(d, limit)} mm from the sheet's edge (min_web {limit:g} mm)",
                 "edge",
                 geometry=hole_polys[k],
             )

@@ -1,7 +1,8 @@
 """The manufacturability stage of the pipeline in one call: repair if asked, check, attribute.
 
 m = manufacturability(region, scene.material, sheet, values, positions)
-if m.has_errors: raise DesignError(m.diagnostics(positions.lookup(("design",))))
+diagnostics = m.diagnostics(positions.lookup(("design",)))  # repair's notes, then violations
+if m.has_errors: raise DesignError(diagnostics)
 region = m.region                                  # repaired when material.repair is on
 report_extra["manufacturability"] = m.to_json()
 """
@@ -15,7 +16,7 @@ from ..context import Sheet
 from ..errors import Diagnostic, Position
 from ..regions import Region
 from .provenance import attribute
-from .repair import repair
+from .repair import Change, repair_changes
 from .rules import check_manufacturable
 from .settings import Material
 from .violation import Violation, has_errors
@@ -27,22 +28,34 @@ class Manufacturability:
 
     region: Region
     violations: list[Violation]
-    changes: list[str] = field(default_factory=list)
+    changes: list[Change] = field(default_factory=list)
 
     @property
     def has_errors(self) -> bool:
         return has_errors(self.violations)
 
     def diagnostics(self, fallback: Position) -> list[Diagnostic]:
-        """Errors and warnings, each at its node (or `fallback`), in the editor's format."""
-        return [v.diagnostic(fallback) for v in self.violations]
+        """What repair changed (notes), then errors and warnings, each at its node (or
+        `fallback`), in the editor's format."""
+        return [c.diagnostic(fallback) for c in self.changes] + [
+            v.diagnostic(fallback) for v in self.violations
+        ]
+
+    def attributed(self, node_values: dict[tuple, Any], positions: Any) -> Manufacturability:
+        """The same findings, each named by the node of `node_values` that made its part."""
+        where = _positions(positions, node_values)
+        return Manufacturability(
+            self.region,
+            attribute(self.violations, node_values, where),
+            attribute(self.changes, node_values, where),
+        )
 
     def to_json(self) -> dict[str, Any]:
         return {
             "violations": [v.to_json() for v in self.violations],
             "errors": sum(v.severity == "error" for v in self.violations),
             "warnings": sum(v.severity == "warning" for v in self.violations),
-            "repairs": list(self.changes),
+            "repairs": [c.text for c in self.changes],
         }
 
 
@@ -58,16 +71,19 @@ def manufacturability(
     `positions` is a dict from node data path to Position, or anything with `lookup(loc)`
     (the scene's PositionMap).
     """
-    changes: list[str] = []
+    changes: list[Change] = []
     if material.repair:
-        region, changes = repair(region, material, sheet)
+        region, changes = repair_changes(region, material, sheet)
     found = check_manufacturable(region, material, sheet)
-    if found and node_values:
-        if isinstance(positions, dict):
-            where = positions
-        elif positions is not None:
-            where = {loc: positions.lookup(loc) for loc in node_values}
-        else:
-            where = {}
-        found = attribute(found, node_values, where)
-    return Manufacturability(region, found, changes)
+    m = Manufacturability(region, found, changes)
+    if (found or changes) and node_values:
+        m = m.attributed(node_values, positions)
+    return m
+
+
+def _positions(positions: Any, node_values: dict[tuple, Any]) -> dict[tuple, Position]:
+    if isinstance(positions, dict):
+        return positions
+    if positions is not None:
+        return {loc: positions.lookup(loc) for loc in node_values}
+    return {}

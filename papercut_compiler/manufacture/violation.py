@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -57,6 +58,17 @@ class Violation:
             "node": None if self.node is None else _path(self.node),
             "position": None if self.position is None else str(self.position),
         }
+
+
+def mm(width: float, limit: float) -> str:
+    """`width` in mm, to 2 decimals or as many more (up to 6) as it takes not to read as
+    `limit`: 0.4974 against 0.5 is `0.497`, not `0.50`, which would look like no violation."""
+    for digits in range(2, 7):
+        if round(width, digits) != round(limit, digits):
+            return f"{width:.{digits}f}"
+    if width < limit:  # closer than a micrometre: round down, so that it still reads as under
+        return f"{math.floor(width * 1e6) / 1e6:.6f}"
+    return f"{width:.6f}"
 
 
 def _path(loc: tuple) -> str:

@@ -6,7 +6,7 @@ written inline); `registry.build_node_union` resolves it once every node kind is
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
 
@@ -42,6 +42,16 @@ class NodeModel(BaseModel):
     """Base of every node kind: frozen, unknown keys rejected, `kind` is the tag."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
+
+    file_fields: ClassVar[tuple[str, ...]] = ()
+    """The fields that name a file to read, relative to the scene's folder. `papercut check`
+    sees that each one is there (and inside the allowed folders) without evaluating anything;
+    a model's nested models (a mask foreground) declare their own."""
+
+    def named_files(self) -> dict[str, str]:
+        """Field -> file name of the files this model reads: by default the `file_fields`
+        that are set. A model whose field is not always a file (a font name) narrows it."""
+        return {f: v for f in self.file_fields if isinstance(v := getattr(self, f), str)}
 
 
 class ShapeRole(NodeModel):
