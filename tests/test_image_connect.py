@@ -15,6 +15,7 @@ from papercut_compiler.image.connect import (
     connect_components,
     drop_specks,
 )
+from papercut_compiler.image.connect_fast import kernel
 from papercut_compiler.image.thicken import CROSS, oriented_box, thicken_path
 
 PINNED_CAMERA_60 = "2755b58f01de25ec94b01faa30020188de5a29cef187ecc54ef73b4f005600f5"
@@ -169,6 +170,14 @@ def test_every_strategy_vectorises_to_one_region(camera, strategy):
     assert region.polygon.is_valid and len(region.polygon.interiors) > 0
 
 
+NO_KERNEL = pytest.mark.skipif(
+    kernel() is None,
+    reason="the C connectivity kernel was not built (no C compiler at install); "
+    "`strategy: fast` falls back to `paper`, tested above",
+)
+
+
+@NO_KERNEL
 def test_the_kernel_gives_the_same_pixels_on_every_machine():
     # Pinned: the C kernel's result on the full cameraman (the numba kernel it replaced gave
     # the same darkness and merges). A change here changes every image design's bytes.
@@ -195,6 +204,7 @@ def test_without_the_compiled_kernel_the_paper_strategy_stands_in(camera, monkey
     assert capsys.readouterr().err == ""  # said once
 
 
+@NO_KERNEL
 def test_the_kernel_refuses_buffers_of_the_wrong_kind():
     from papercut_compiler.image.connect_fast import greedy_connect
 
