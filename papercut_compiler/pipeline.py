@@ -64,7 +64,7 @@ def check_scene(path: str | os.PathLike, limits: Limits | None = None, allow_dir
     Fast, for editors. SceneError lists every problem found: the files of a node whose own
     fields failed the schema are not looked at."""
     from .resolve import resolve
-    from .validate import file_problems, raw_scene_files, scene_files, validate_scene
+    from .validate import file_problems, scene_files, validate_scene
 
     limits = limits or Limits()
     p, display, data, positions = _read_scene(path, limits)
@@ -76,8 +76,8 @@ def check_scene(path: str | os.PathLike, limits: Limits | None = None, allow_dir
     try:
         scene = validate_scene(data, positions)
     except SceneError as exc:
-        raise SceneError([*exc.diagnostics, *files(raw_scene_files(data))]) from None
-    problems = files(scene_files(scene))
+        raise SceneError([*exc.diagnostics, *files(scene_files(data))]) from None
+    problems = files(scene_files(data))
     try:
         graph = resolve(scene, positions, limits.max_depth, limits.max_nodes)
     except SceneError as exc:

@@ -522,12 +522,6 @@ def validate_scene(data: Any, positions: PositionMap) -> Any:
 # ---- files: what the nodes name, checked by the build's rule without reading a byte ----------
 
 
-def _operands(node: Any) -> tuple[str, ...]:
-    from .registry import KINDS
-
-    return KINDS[node.kind].operands
-
-
 def _own_files(model: Any, loc: tuple, skip: tuple[str, ...] = ()) -> Iterator[tuple[tuple, str]]:
     """(data path, file name) of the files a model names, its nested models' included (but not
     those of the fields in `skip`: a node's operands are nodes of their own)."""
@@ -545,30 +539,6 @@ def _own_files(model: Any, loc: tuple, skip: tuple[str, ...] = ()) -> Iterator[t
         for i, item in items:
             if isinstance(item, NodeModel):
                 yield from _own_files(item, loc + ((key,) if i is None else (key, i)))
-
-
-def scene_files(scene: Any) -> list[tuple[tuple, str]]:
-    """(data path of the field, file name) of every file the nodes of a valid scene name,
-    every node written in it (a named node, or one written inline), in the order written."""
-    out: list[tuple[tuple, str]] = []
-
-    def visit(node: Any, loc: tuple) -> None:
-        if isinstance(node, str):
-            return
-        operands = _operands(node)
-        out.extend(_own_files(node, loc, operands))
-        for name in operands:
-            value = getattr(node, name)
-            if isinstance(value, (list, tuple)):
-                for i, v in enumerate(value):
-                    visit(v, loc + (name, i))
-            elif value is not None:
-                visit(value, loc + (name,))
-
-    for name, node in scene.nodes.items():
-        visit(node, ("nodes", name))
-    visit(scene.design, ("design",))
-    return out
 
 
 def _names_files(model: type, seen: set | None = None) -> bool:
@@ -601,10 +571,11 @@ def _is_node_kind(model: type) -> bool:
     return bool(tags) and tags[0] in KINDS and KINDS[tags[0]].model is model
 
 
-def raw_scene_files(data: Any) -> list[tuple[tuple, str]]:
-    """`scene_files` for a scene that failed its schema: the files of every node whose own
-    fields are valid (its operands stand in for nodes of their own); a node that failed names
-    none."""
+def scene_files(data: Any) -> list[tuple[tuple, str]]:
+    """(data path of the field, file name) of every file the nodes of scene data name, every
+    node written in it (a named node, or one written inline), in the order written. Each node
+    that may name a file is validated on its own (its operands stand in for nodes of their
+    own), so this serves a scene that failed its schema too: a node that failed names none."""
     from pydantic import ValidationError
 
     from .registry import KINDS

@@ -282,6 +282,7 @@ def test_what_each_model_says_it_reads():
         "font": "f/x.otf"
     }
     data, positions = read_yaml((SCENES / "portrait.yaml").read_text(), "portrait.yaml")
-    assert scene_files(validate_scene(data, positions)) == [
+    validate_scene(data, positions)
+    assert scene_files(data) == [
         (("nodes", "photo", "src"), "images/astronaut.png")
     ]
