@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -23,6 +24,18 @@ class Job:
     curve_tolerance: float | None = None
     """How far (mm) the PDF's and SVG's curves may be from the cut polylines (None:
     curves.TOLERANCE); for a scene, `curve_tolerance(scene.tolerance)`."""
+
+    @cached_property
+    def fitted(self):
+        """The cuts as lines and cubics (curves.Fit), fitted once for the PDF and the SVG; None
+        when there are no cuts."""
+        from ..curves import TOLERANCE, fit_paths
+
+        cuts = self.plan.cuts
+        if not cuts:
+            return None
+        tolerance = TOLERANCE if self.curve_tolerance is None else self.curve_tolerance
+        return fit_paths([c.points for c in cuts], [c.closed for c in cuts], tolerance)
 
 
 def curve_tolerance(chord_tolerance: float) -> float:

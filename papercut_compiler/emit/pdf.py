@@ -28,7 +28,13 @@ def path_operators(cuts, scale: float = PT_PER_MM, tolerance: float = TOLERANCE)
     cuts = list(cuts)
     if not cuts:
         return ""
-    fitted = fit_paths([c.points for c in cuts], [c.closed for c in cuts], tolerance)
+    return _operators(
+        fit_paths([c.points for c in cuts], [c.closed for c in cuts], tolerance), scale
+    )
+
+
+def _operators(fitted, scale: float) -> str:
+    """The operators of fitted cuts (curves.Fit), in points."""
 
     def points(xy):
         return np.round(xy * scale, 3)
@@ -60,8 +66,8 @@ def emit(job: Job) -> bytes:
     canvas.setStrokeColor(CMYKColorSep(0, 1, 0, 0, spotName="CutContour", density=1))
     canvas.setLineWidth(0)  # a hairline: the thinnest line the device can show
     # one path, filled even-odd (holes are rings) and stroked: B*
-    tolerance = TOLERANCE if job.curve_tolerance is None else job.curve_tolerance
-    canvas.addLiteral(path_operators(job.plan.cuts, tolerance=tolerance) + "B*\n")
+    ops = _operators(job.fitted, PT_PER_MM) if job.fitted is not None else ""
+    canvas.addLiteral(ops + "B*\n")
     canvas.showPage()
     canvas.save()
     return buf.getvalue()

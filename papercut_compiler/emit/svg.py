@@ -20,7 +20,11 @@ def path_data(points: np.ndarray, height: float, closed: bool, tolerance: float 
 
 def path_datas(paths, closed, height: float, tolerance: float = TOLERANCE) -> list[str]:
     """The `d` of every cut, fitted together (curves.fit_paths)."""
-    fitted = fit_paths(paths, closed, tolerance)
+    return _datas(fit_paths(paths, closed, tolerance), height)
+
+
+def _datas(fitted, height: float) -> list[str]:
+    """The `d` of each fitted cut (curves.Fit), y flipped about the sheet's `height`."""
 
     def points(xy):
         return np.round(np.column_stack([xy[:, 0], height - xy[:, 1]]), 4) + 0.0  # no -0.0
@@ -50,9 +54,7 @@ def emit(job: Job) -> bytes:
         f'<g id="cut" fill="none" stroke="{color}" stroke-width="{stroke:g}">',
     ]
     cuts = job.plan.cuts
-    tolerance = TOLERANCE if job.curve_tolerance is None else job.curve_tolerance
-    paths, closed = [c.points for c in cuts], [c.closed for c in cuts]
-    datas = path_datas(paths, closed, height, tolerance) if cuts else []
+    datas = _datas(job.fitted, height) if job.fitted is not None else []
     for i, (cut, d) in enumerate(zip(cuts, datas, strict=True)):
         lines.append(f'<path id="cut{i + 1}" data-role="{cut.role}" d="{d}"/>')
     lines += ["</g>", "</svg>", ""]
