@@ -108,7 +108,7 @@ def main() -> None:
     job = Job(s.name, region, plan, sheet, s.machine)
     cuts = plan.cuts
     t = time.perf_counter()
-    fitted = fit_paths([c.points for c in cuts], [c.closed for c in cuts])  # in pdf and svg each
+    fitted = fit_paths([c.points for c in cuts], [c.closed for c in cuts])  # the job fits once, in its first emitter (the PDF below)
     fit_secs = time.perf_counter() - t
     data = timed("emit pdf (path operators)", lambda: pdf.emit(job), rows)
     base = timed("emit pdf (drawing API, baseline)", lambda: pdf_via_drawing_api(job), rows)
