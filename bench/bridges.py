@@ -21,8 +21,8 @@ from PIL import Image, ImageDraw
 
 from papercut_compiler.bridge.solve import Options, plan_bridges
 from papercut_compiler.image.connect import connect_components
-from papercut_compiler.patterns.voronoi import lloyd, uniform_sites, voronoi_cells
 from papercut_compiler.regions import polygons_of
+from papercut_compiler.voronoi.sites import lloyd, uniform_sites, voronoi_cells
 
 SIZE = 320.0
 BORDER = 8.0

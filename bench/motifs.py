@@ -10,9 +10,9 @@ import time
 
 import shapely
 
-from papercut_compiler.patterns.motif_library import BUILTIN, builtin_motif
-from papercut_compiler.patterns.motifs import Placement, motif_length, motifs_along
-from papercut_compiler.patterns.stroke import Stroke, strokes_from_path
+from papercut_compiler.motifs.library import BUILTIN, builtin_motif
+from papercut_compiler.motifs.placement import Placement, motif_length, motifs_along
+from papercut_compiler.motifs.stroke import Stroke, strokes_from_path
 
 STROKE = "M 10 100 C 200 300 400 -100 600 100 S 1000 300 1190 100"
 TOLERANCE = 0.05

@@ -13,10 +13,10 @@ import time
 import numpy as np
 import shapely
 
-from papercut_compiler.patterns import tiling as ih
-from papercut_compiler.patterns import voronoi as vd
-from papercut_compiler.patterns.lattice import cell_holes, lattice
+from papercut_compiler.lattice import cell_holes, lattice
 from papercut_compiler.regions import GRID, as_region
+from papercut_compiler.tiling import isohedral as ih
+from papercut_compiler.voronoi import sites as vd
 
 LINE, BORDER, TOL = 0.8, 1.5, 0.05
 

@@ -428,7 +428,7 @@ def _register() -> None:
     """Pre-checks of the scale transform and the annuli: arithmetic on their fields, with the
     messages their evaluation gives."""
     from .registry import node_precheck
-    from .symmetry import Annuli
+    from .symmetry.node import Annuli
     from .transforms import Scale
 
     @node_precheck(Scale)

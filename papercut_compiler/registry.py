@@ -36,14 +36,14 @@ from typing import Annotated, Any, Union
 NODE_MODULES: tuple[str, ...] = (
     "papercut_compiler.leaves.shapes",
     "papercut_compiler.leaves.svgpath",
-    "papercut_compiler.leaves.image",
-    "papercut_compiler.leaves.tiling",
-    "papercut_compiler.leaves.voronoi",
-    "papercut_compiler.leaves.motif",
-    "papercut_compiler.leaves.text",
+    "papercut_compiler.image.node",
+    "papercut_compiler.tiling.node",
+    "papercut_compiler.voronoi.node",
+    "papercut_compiler.motifs.node",
+    "papercut_compiler.text.node",
     "papercut_compiler.operators",
     "papercut_compiler.transforms",
-    "papercut_compiler.symmetry",
+    "papercut_compiler.symmetry.node",
     "papercut_compiler.bridge.node",
 )
 """Every module that defines node kinds, in the order their kinds appear in the schema."""

@@ -125,7 +125,7 @@ def test_nested_islands_each_get_a_bridge():
 
 
 def test_bridged_holes_have_no_islands():
-    from papercut_compiler.patterns.text import Layout, bundled_font, text_outline
+    from papercut_compiler.text.glyphs import Layout, bundled_font, text_outline
 
     glyphs = text_outline("BOA8", bundled_font("Vera-Bold"), Layout(size=20, at=(50, 50)), 0.02)
     holes, plan = bridge_holes(glyphs, Options(width=WIDTH, clearance=0.6, style="stencil"))

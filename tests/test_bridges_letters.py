@@ -17,8 +17,8 @@ from papercut_compiler.context import Sheet
 from papercut_compiler.manufacture.measure import thin_parts
 from papercut_compiler.manufacture.rules import CHECKS, check_manufacturable
 from papercut_compiler.manufacture.settings import Material
-from papercut_compiler.patterns.text import Layout, bundled_font, text_outline
 from papercut_compiler.regions import as_pieces, as_region, polygons_of
+from papercut_compiler.text.glyphs import Layout, bundled_font, text_outline
 
 CHARS = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
 DEJAVU = Path("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")

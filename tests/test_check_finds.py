@@ -57,15 +57,15 @@ SITES: dict[str, str] = {
     "image/threshold.py | the interval [{lo:g}, {hi:g}] is empty:": UNREACHABLE
     + "the schema refuses the interval",
     "image/threshold.py | the first layer has nothing to merge wit": "first_layer_merge",
-    "leaves/image.py | str(exc)": UNREACHABLE + "re-raises a step's error at its field",
-    "leaves/image.py | the image did not become one piece of pa": GEOMETRY + "the connected paper",
-    "leaves/motif.py | invalid SVG path data in the stroke: {e}": UNREACHABLE
+    "image/node.py | str(exc)": UNREACHABLE + "re-raises a step's error at its field",
+    "image/node.py | the image did not become one piece of pa": GEOMETRY + "the connected paper",
+    "motifs/node.py | invalid SVG path data in the stroke: {e}": UNREACHABLE
     + "svgelements after the strict reader",
-    "leaves/motif.py | the stroke path draws nothing": "stroke_draws_nothing",
-    "leaves/motif.py | motif_path: {e}": "motif_path_no_height",
-    "leaves/motif.py | cannot read a motif from '{node.motif_fi": "motif_file_not_svg",
-    "leaves/motif.py | msg": "too_many_motifs",
-    "leaves/motif.py | no motif was placed: the stroke is empty": GEOMETRY + "the placed motifs",
+    "motifs/node.py | the stroke path draws nothing": "stroke_draws_nothing",
+    "motifs/node.py | motif_path: {e}": "motif_path_no_height",
+    "motifs/node.py | cannot read a motif from '{node.motif_fi": "motif_file_not_svg",
+    "motifs/node.py | msg": "too_many_motifs",
+    "motifs/node.py | no motif was placed: the stroke is empty": GEOMETRY + "the placed motifs",
     "leaves/shapes.py | the points do not make a simple polygon:": GEOMETRY + "self-intersection",
     "leaves/shapes.py | NO_AREA": "points_no_area",
     "leaves/shapes.py | problem": "frame_no_opening",
@@ -74,26 +74,26 @@ SITES: dict[str, str] = {
     + "svgelements after the strict reader",
     "leaves/svgpath.py | the path data draws no closed area": "path_not_closed",
     "leaves/svgpath.py | the path data encloses no area": "path_flat",
-    "leaves/text.py | unknown_font(node, ctx.base_dir)": "unknown_font",
-    "leaves/text.py | msg": "missing_glyph",
-    "leaves/text.py | str(e)": UNREACHABLE + "the glyphs are looked up in the cmap first",
-    "leaves/text.py | cannot read the font '{node.font}': {e}": "not_a_font",
-    "leaves/text.py | the text has no visible glyphs": "no_visible_glyphs",
-    "leaves/text.py | STENCIL_NEEDS_HOLES": "stencil_paper",
-    "leaves/tiling.py | str(exc)": "tiling_params",
-    "leaves/voronoi.py | fewer than two sites fit in the clip: ma": GEOMETRY + "Poisson-disk sites",
+    "text/node.py | unknown_font(node, ctx.base_dir)": "unknown_font",
+    "text/node.py | msg": "missing_glyph",
+    "text/node.py | str(e)": UNREACHABLE + "the glyphs are looked up in the cmap first",
+    "text/node.py | cannot read the font '{node.font}': {e}": "not_a_font",
+    "text/node.py | the text has no visible glyphs": "no_visible_glyphs",
+    "text/node.py | STENCIL_NEEDS_HOLES": "stencil_paper",
+    "tiling/node.py | str(exc)": "tiling_params",
+    "voronoi/node.py | fewer than two sites fit in the clip: ma": GEOMETRY + "Poisson-disk sites",
     "operators.py | a group is all holes or all paper; combi": GEOMETRY + "the operands' values",
-    "patterns/lattice.py | no {noun} fits inside the clip: make the": GEOMETRY
+    "lattice.py | no {noun} fits inside the clip: make the": GEOMETRY
     + "the clipped cells",
-    "patterns/tiling.py | {type_name(number)} is not one of the 81": UNREACHABLE
+    "tiling/isohedral.py | {type_name(number)} is not one of the 81": UNREACHABLE
     + "the schema refuses the type",
-    "patterns/tiling.py | problem": "tiling_edges",
-    "patterns/tiling.py | edge shape {i} of {type_name(tiling.tili": "tiling_straight_edge",
-    "patterns/tiling.py | with these parameters and edges the {typ": GEOMETRY
+    "tiling/isohedral.py | problem": "tiling_edges",
+    "tiling/isohedral.py | edge shape {i} of {type_name(tiling.tili": "tiling_straight_edge",
+    "tiling/isohedral.py | with these parameters and edges the {typ": GEOMETRY
     + "the tile's outline",
-    "patterns/tiling.py | the tiling would need {count} tiles; mak": "tiling_cells",
-    "symmetry.py | nothing of `of` lies in the folded wedge": GEOMETRY + "the folded operand",
-    "symmetry.py | band {i} is narrower than its rims: wide": "annuli_band",
+    "tiling/isohedral.py | the tiling would need {count} tiles; mak": "tiling_cells",
+    "symmetry/node.py | nothing of `of` lies in the folded wedge": GEOMETRY + "the folded operand",
+    "symmetry/node.py | band {i} is narrower than its rims: wide": "annuli_band",
     "transforms.py | a scale factor of 0 flattens the design": "scale_zero",
 }
 
@@ -393,7 +393,7 @@ def _path_data(draw) -> str:
 def test_the_strict_reader_reads_the_points_svgelements_reads(d):
     from svgelements import Close, Move, Path
 
-    from papercut_compiler.patterns.pathdata import parse_path_data
+    from papercut_compiler.pathdata import parse_path_data
 
     ours = [p for sp in parse_path_data(d).subpaths for seg in sp.segments for p in seg[1][1:]]
     theirs = []

@@ -10,7 +10,7 @@ import pytest
 from pydantic import ValidationError
 from scipy import ndimage
 
-import papercut_compiler.leaves.image as leaf
+import papercut_compiler.image.node as leaf
 from papercut_compiler import registry
 from papercut_compiler.context import EvalContext, Limits, Sheet
 from papercut_compiler.errors import Position, SceneError

@@ -15,9 +15,9 @@ from pydantic import ValidationError
 
 from papercut_compiler.context import EvalContext, Sheet
 from papercut_compiler.errors import SceneError
-from papercut_compiler.leaves import motif as leaf
-from papercut_compiler.patterns.motif_library import BUILTIN, builtin_motif
-from papercut_compiler.patterns.motifs import (
+from papercut_compiler.motifs import node as leaf
+from papercut_compiler.motifs.library import BUILTIN, builtin_motif
+from papercut_compiler.motifs.placement import (
     Placement,
     bend,
     centres,
@@ -26,7 +26,7 @@ from papercut_compiler.patterns.motifs import (
     motifs_along,
     poses,
 )
-from papercut_compiler.patterns.stroke import stroke_from_points, strokes_from_path
+from papercut_compiler.motifs.stroke import stroke_from_points, strokes_from_path
 from papercut_compiler.regions import Pattern, Pieces, polygons_of
 from papercut_compiler.source import PositionMap
 

@@ -9,7 +9,7 @@ import pytest
 from papercut_compiler import registry
 
 SCENES = Path(__file__).resolve().parent.parent / "scenes"
-MINE = ("papercut_compiler.leaves.motif", "papercut_compiler.leaves.text")
+MINE = ("papercut_compiler.motifs.node", "papercut_compiler.text.node")
 
 pytestmark = pytest.mark.skipif(
     not set(MINE) <= set(registry.NODE_MODULES),

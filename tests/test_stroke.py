@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from papercut_compiler.patterns.stroke import (
+from papercut_compiler.motifs.stroke import (
     Stroke,
     catmull_rom,
     stroke_from_points,

@@ -12,10 +12,10 @@ from hypothesis import strategies as st
 
 from papercut_compiler.context import EvalContext, Sheet
 from papercut_compiler.errors import SceneError
-from papercut_compiler.leaves import text as leaf
-from papercut_compiler.patterns.text import BUNDLED, Layout, bundled_font, text_outline
 from papercut_compiler.regions import Pattern, Pieces, Region, polygons_of
 from papercut_compiler.source import PositionMap
+from papercut_compiler.text import node as leaf
+from papercut_compiler.text.glyphs import BUNDLED, Layout, bundled_font, text_outline
 
 VERA = bundled_font("Vera")
 
@@ -167,7 +167,7 @@ def test_cubic_outlines_are_flattened_within_tolerance(tolerance):
     """CFF (OpenType) glyphs are cubic: the pen must flatten them too."""
     import numpy as np
 
-    from papercut_compiler.patterns.text import FlattenPen
+    from papercut_compiler.text.glyphs import FlattenPen
 
     pen = FlattenPen(None, tolerance)
     p0, p1, p2, p3 = (0, 0), (0, 800), (1000, 800), (1000, 0)

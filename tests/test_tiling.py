@@ -14,11 +14,11 @@ from hypothesis import strategies as st
 from papercut_compiler import registry
 from papercut_compiler.context import EvalContext, Sheet
 from papercut_compiler.errors import DesignError, SceneError
-from papercut_compiler.leaves import tiling as leaf
-from papercut_compiler.patterns import edges
-from papercut_compiler.patterns import tiling as ih
 from papercut_compiler.regions import Pattern, Pieces, Region, as_pattern, as_region
 from papercut_compiler.source import PositionMap
+from papercut_compiler.tiling import edges
+from papercut_compiler.tiling import isohedral as ih
+from papercut_compiler.tiling import node as leaf
 
 
 def ready(*models) -> None:
@@ -188,7 +188,7 @@ def test_rotation_and_offset_move_the_tiling():
 
 
 def test_a_waisted_cell_shrinks_into_separate_holes():
-    from papercut_compiler.patterns.lattice import cell_holes, lattice
+    from papercut_compiler.lattice import cell_holes, lattice
 
     hourglass = shapely.Polygon([(0, 0), (10, 0), (5.5, 5), (10, 10), (0, 10), (4.5, 5)])
     frame = shapely.box(-5, -5, 15, 15)

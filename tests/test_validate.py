@@ -270,10 +270,10 @@ def test_check_looks_at_files_without_loading_the_heavy_libraries(tmp_path):
 
 
 def test_what_each_model_says_it_reads():
-    from papercut_compiler.leaves.image import Image, MaskForeground
-    from papercut_compiler.leaves.motif import Motifs
-    from papercut_compiler.leaves.text import Text
+    from papercut_compiler.image.node import Image, MaskForeground
+    from papercut_compiler.motifs.node import Motifs
     from papercut_compiler.registry import node_types
+    from papercut_compiler.text.node import Text
     from papercut_compiler.validate import scene_files
 
     node_types()

@@ -13,10 +13,10 @@ from hypothesis import strategies as st
 from papercut_compiler import registry
 from papercut_compiler.context import EvalContext, Sheet
 from papercut_compiler.errors import SceneError
-from papercut_compiler.leaves import voronoi as leaf
-from papercut_compiler.patterns import voronoi as vd
 from papercut_compiler.regions import Pattern, Region, as_region
 from papercut_compiler.source import PositionMap
+from papercut_compiler.voronoi import node as leaf
+from papercut_compiler.voronoi import sites as vd
 
 
 def ready(*models) -> None:

@@ -128,7 +128,7 @@ def layer(spec: Any, values: np.ndarray, original: np.ndarray, pixel_mm: float) 
 
 def run_image(node: Any, ctx: EvalContext):
     """Every step of Section 3 for an `image` node; shapely geometry in mm on the sheet."""
-    from ..leaves.image import image_problems
+    from .node import image_problems
 
     rgb = read_image(ctx.path(node.src, "src"), ctx.limits.max_pixels)
     h, w = rgb.shape[:2]

@@ -1,1 +1,2 @@
-"""Leaf node kinds: one module per kind of source (shapes, SVG paths, images, patterns, text)."""
+"""Plain leaf node kinds: shapes and SVG paths. Leaves with algorithms of their own (image,
+tiling, voronoi, motifs, text) live in their own packages, node beside geometry."""

@@ -139,7 +139,7 @@ def path_problems(node: SvgPath, tolerance: float, max_segments: int, max_vertic
     """(message, character offset or None, field) of what is wrong with the node's path data
     without geometry: the data read strictly, its segment count, the vertices flattening it
     would make, whether it closes or encloses anything. For the pre-check and the build."""
-    from ..patterns.pathdata import (
+    from ..pathdata import (
         PathDataError,
         closed_rings,
         describe_problem,

@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 MotifName = Literal[
     "crescent", "sawtooth", "water", "fire", "cloud", "petal", "willow_leaf", "dot", "band", "brush"
 ]
-"""Built-in motifs (patterns/motif_library.py): Figure 8's seven, and dot, band, brush."""
+"""Built-in motifs (motifs/library.py): Figure 8's seven, and dot, band, brush."""
 
 MAX_MOTIFS = 200_000
 
@@ -108,7 +108,7 @@ def motif_problems(node: Motifs, limits: Limits, motif_file=None) -> list[tuple]
     would place, an SVG motif file's size in segments. For the pre-check and the build."""
     import math
 
-    from ..patterns.pathdata import (
+    from ..pathdata import (
         PathDataError,
         describe_problem,
         extent,
@@ -193,7 +193,7 @@ def svg_file_problem(path, max_segments: int) -> str | None:
     import re
     import xml.etree.ElementTree as ET
 
-    from ..patterns.pathdata import segments_at_least
+    from ..pathdata import segments_at_least
 
     try:
         data = Path(path).read_bytes()
@@ -231,7 +231,7 @@ def _motif_check(node: Motifs, pctx: PrecheckContext) -> list[Diagnostic]:
 def _strokes(node: Motifs, ctx: EvalContext) -> list:
     import numpy as np
 
-    from ..patterns.stroke import Stroke, stroke_from_points, strokes_from_path
+    from .stroke import Stroke, stroke_from_points, strokes_from_path
 
     tol = ctx.tolerance / node.scale
     if node.points is not None:
@@ -250,8 +250,8 @@ def _strokes(node: Motifs, ctx: EvalContext) -> list:
 
 
 def _motif(node: Motifs, ctx: EvalContext):
-    from ..patterns.motif_library import builtin_motif
-    from ..patterns.motifs import motif_from_path, motif_from_svg
+    from .library import builtin_motif
+    from .placement import motif_from_path, motif_from_svg
 
     if node.motif_path is not None:
         try:
@@ -274,8 +274,8 @@ def _motif(node: Motifs, ctx: EvalContext):
 def motifs(node: Motifs, ctx: EvalContext):
     import shapely
 
-    from ..patterns.motifs import Placement, motifs_along
     from ..regions import as_pattern, as_pieces
+    from .placement import Placement, motifs_along
 
     for msg, _, field in motif_problems(node, ctx.limits):
         ctx.fail(msg, field)

@@ -19,7 +19,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from ..regions import GRID
-from .motif_library import unit_frame
+from .library import unit_frame
 from .stroke import Stroke, flatten_path
 
 

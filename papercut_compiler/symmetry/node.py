@@ -8,12 +8,12 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import Field, model_validator
 
-from .registry import node_kind
-from .schema.base import Angle, NodeModel, NonNegativeLength, Point
+from ..registry import node_kind
+from ..schema.base import Angle, NodeModel, NonNegativeLength, Point
 
 if TYPE_CHECKING:
-    from .context import EvalContext
-    from .regions import Value
+    from ..context import EvalContext
+    from ..regions import Value
 
 Symmetry = Literal["cyclic", "dihedral"]
 
@@ -41,8 +41,8 @@ class Rosette(NodeModel):
 def rosette(node: Rosette, ctx: EvalContext, of: Value) -> Value:
     import shapely
 
-    from .patterns.symmetry import rosette as repeat
-    from .regions import Pattern, as_pattern, as_pieces
+    from ..regions import Pattern, as_pattern, as_pieces
+    from .geometry import rosette as repeat
 
     center = _center(node.center, ctx)
     dihedral = node.symmetry == "dihedral"
@@ -100,15 +100,15 @@ def annuli(node: Annuli, ctx: EvalContext, fills: list[Value]) -> Value:
 
     import shapely
 
-    from .patterns.lattice import wide_enough
-    from .patterns.symmetry import annulus, rosette
-    from .regions import NotOnePiece, Pattern, as_region, overlay, overlay_all, polygons_of
+    from ..lattice import wide_enough
+    from ..regions import NotOnePiece, Pattern, as_region, overlay, overlay_all, polygons_of
+    from .geometry import annulus, rosette
 
     center = _center(node.center, ctx)
     kinds = node.symmetry if isinstance(node.symmetry, list) else [node.symmetry] * len(fills)
     r, rim = node.radii, node.rim
     min_hole = rim if node.min_hole is None else node.min_hole
-    # Circles whose vertices every band's group maps onto themselves (see patterns.symmetry).
+    # Circles whose vertices every band's group maps onto themselves (see symmetry.geometry).
     multiple = math.lcm(*node.orders) * 2
     disc = annulus(center, 0.0, r[-1], ctx.tolerance, multiple, node.axis)
     holes = []

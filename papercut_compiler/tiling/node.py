@@ -7,9 +7,9 @@ from typing import TYPE_CHECKING, Annotated, Literal
 
 from pydantic import BeforeValidator, Field, WithJsonSchema, model_validator
 
-from ..patterns.presets import PRESETS
 from ..registry import node_kind, node_precheck
 from ..schema.base import Angle, NodeModel, NonNegativeLength, Point, PositiveLength
+from .presets import PRESETS
 
 if TYPE_CHECKING:
     from ..context import EvalContext
@@ -209,8 +209,8 @@ def _tiling_check(node: Tiling, pctx: PrecheckContext) -> list[Diagnostic]:
 
 @node_kind(Tiling, operands=("clip",))
 def tiling(node: Tiling, ctx: EvalContext, clip: Value | None = None) -> Value:
-    from ..patterns import tiling as ih
-    from ..patterns.lattice import cell_holes, clip_area, finish
+    from ..lattice import cell_holes, clip_area, finish
+    from . import isohedral as ih
 
     s = _settings(node)
     area = clip_area(clip, ctx)

@@ -36,10 +36,10 @@ from typing import TYPE_CHECKING, Annotated, Literal
 
 from pydantic import BeforeValidator, Field, WithJsonSchema, field_validator, model_validator
 
-from ..image.coords import COORD_PATTERN, parse_coord
 from ..registry import node_kind, node_precheck
 from ..schema.base import NodeModel, NonNegativeLength, Point, PositiveLength
 from ..units import parse_length
+from .coords import COORD_PATTERN, parse_coord
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -273,7 +273,7 @@ def image_size(path: Path, max_pixels: int) -> tuple[tuple[int, int] | None, str
 
 
 def _px(value: float | str, extent: int) -> float:
-    from ..image.coords import to_pixels
+    from .coords import to_pixels
 
     return to_pixels(value, extent)
 
@@ -416,9 +416,9 @@ def _image_check(node: Image, pctx: PrecheckContext) -> list[Diagnostic]:
 @node_kind(Image)
 def image(node: Image, ctx: EvalContext):
     """Run Section 3's steps on the node's image; a Region, or a scene error at the field."""
-    from ..image import StepError
-    from ..image.pipeline import run_image
     from ..regions import NotOnePiece, as_region
+    from . import StepError
+    from .pipeline import run_image
 
     try:
         geom = run_image(node, ctx)

@@ -35,7 +35,7 @@ def make_tiling(number: int, params: Sequence[float] | None) -> IsohedralTiling:
     """The tactile tiling of type IH`number` with these tiling-vertex parameters (or defaults)."""
     if number not in TYPES:
         raise TilingProblem(f"{type_name(number)} is not one of the 81 isohedral types", "type")
-    from ..leaves.tiling import param_count_problem
+    from .node import param_count_problem
 
     tiling = IsohedralTiling(number)
     problem = param_count_problem(tiling, params)
@@ -53,7 +53,7 @@ def edge_shapes(tiling: IsohedralTiling) -> list[str]:
 
 def scale_for(tiling: IsohedralTiling, cell: float) -> float:
     """The factor that gives one tile the area `cell`^2 (a period holds num_aspects tiles)."""
-    from ..leaves.tiling import collapse_problem
+    from .node import collapse_problem
 
     problem = collapse_problem(tiling)
     if problem:
@@ -71,7 +71,7 @@ def prototile(
     tiling: IsohedralTiling, edges: Sequence[Control] | None, scale: float, tolerance: float
 ) -> np.ndarray:
     """The outline of the prototile in tiling coordinates, edges curved as `edges` say."""
-    from ..leaves.tiling import edge_count_problem
+    from .node import edge_count_problem
 
     letters = edge_shapes(tiling)
     problem = edge_count_problem(tiling, edges)

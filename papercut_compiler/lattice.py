@@ -17,11 +17,11 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from ..regions import GRID, polygons_of
+from .regions import GRID, polygons_of
 
 if TYPE_CHECKING:
-    from ..context import EvalContext
-    from ..regions import Value
+    from .context import EvalContext
+    from .regions import Value
 
 
 def cell_holes(
@@ -122,7 +122,7 @@ def finish(
     node: object, ctx: EvalContext, clip: Value | None, area: BaseGeometry, holes: list, noun: str
 ) -> Value:
     """The leaf's value: the holes as a Pattern, or the lattice as paper (checked)."""
-    from ..regions import NotOnePiece, Region, as_pattern, as_pieces, as_region
+    from .regions import NotOnePiece, Region, as_pattern, as_pieces, as_region
 
     if not holes:
         ctx.fail(

@@ -54,6 +54,6 @@ def edge_curve(shape: str, control: Control, length_mm: float, tolerance: float)
 
 def edge_problem(shape: str, control: Control) -> str | None:
     """Why these control points cannot shape this edge, or None when they can."""
-    from ..leaves.tiling import edge_shape_problem
+    from .node import edge_shape_problem
 
     return edge_shape_problem(shape, control)

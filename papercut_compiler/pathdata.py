@@ -229,7 +229,7 @@ def describe_problem(d: str, exc: PathDataError) -> str:
 
 
 def _arc_chords(radius: float, sweep: float, tolerance: float) -> int:
-    from ..flatten import segments_for_arc
+    from .flatten import segments_for_arc
 
     return segments_for_arc(radius, sweep, tolerance, minimum=1)
 

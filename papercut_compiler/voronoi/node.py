@@ -81,8 +81,8 @@ def _voronoi_check(node: Voronoi, pctx: PrecheckContext) -> list[Diagnostic]:
 def voronoi(node: Voronoi, ctx: EvalContext, clip: Value | None = None) -> Value:
     import numpy as np
 
-    from ..patterns import voronoi as vd
-    from ..patterns.lattice import cell_holes, clip_area, finish
+    from ..lattice import cell_holes, clip_area, finish
+    from . import sites as vd
 
     area = clip_area(clip, ctx)
     expected = int(area.area / node.spacing**2) + 1

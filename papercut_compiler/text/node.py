@@ -164,8 +164,8 @@ def _text_check(node: Text, pctx: PrecheckContext) -> list[Diagnostic]:
 def text(node: Text, ctx: EvalContext):
     import shapely
 
-    from ..patterns.text import Layout, MissingGlyph, text_outline
     from ..regions import as_pattern, as_pieces
+    from .glyphs import Layout, MissingGlyph, text_outline
 
     at = node.at if node.at is not None else (ctx.sheet.width / 2, ctx.sheet.height / 2)
     layout = Layout(

@@ -18,9 +18,9 @@ from fontTools.pens.basePen import BasePen
 from fontTools.ttLib import TTFont
 from shapely.geometry.base import BaseGeometry
 
-from ..leaves.text import BUNDLED_FILES as BUNDLED
+from ..motifs.placement import fill_even_odd
 from ..regions import GRID
-from .motifs import fill_even_odd
+from .node import BUNDLED_FILES as BUNDLED
 
 
 def bundled_font(name: str) -> Path:

@@ -1,0 +1,1 @@
+"""Round paper-cuts: the `rosette` and `annuli` nodes and their geometry."""
