@@ -15,8 +15,8 @@ from papercut_compiler.context import EvalContext, Sheet
 from papercut_compiler.errors import DesignError
 from papercut_compiler.regions import Pattern, Pieces, Region, as_pattern, as_pieces, as_region
 from papercut_compiler.source import PositionMap
-from papercut_compiler.symmetry.geometry import annulus
 from papercut_compiler.symmetry import node as sym
+from papercut_compiler.symmetry.geometry import annulus
 
 
 def ready(*models) -> None:
