@@ -15,6 +15,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from .errors import escape_controls
+
 PT_PER_MM = 72.0 / 25.4
 PAGE = (210 * PT_PER_MM, 297 * PT_PER_MM)  # A4
 ROWS = 7
@@ -55,7 +57,7 @@ def _index_pages(entries: list[Entry]) -> bytes:
     pages = max(1, -(-len(entries) // ROWS))
     for page in range(pages):
         c.setFont("Helvetica-Bold", 14)
-        c.drawString(MARGIN, PAGE[1] - MARGIN, f"Catalogue: {len(entries)} designs" + (f" ({page + 1}/{pages})" if pages > 1 else ""))
+        c.drawString(MARGIN, PAGE[1] - MARGIN, f"Catalogue: {len(entries)} design{'' if len(entries) == 1 else 's'}" + (f" ({page + 1}/{pages})" if pages > 1 else ""))
         for row, e in enumerate(entries[page * ROWS : (page + 1) * ROWS]):
             y = PAGE[1] - MARGIN - 14 * PT_PER_MM - (row + 1) * ROW_H
             c.setStrokeGray(0.8)
@@ -63,7 +65,7 @@ def _index_pages(entries: list[Entry]) -> bytes:
             x = MARGIN + THUMB + 8 * PT_PER_MM
             r = e.report
             c.setFont("Helvetica-Bold", 11)
-            c.drawString(x, y + THUMB - 4, e.title)
+            c.drawString(x, y + THUMB - 4, escape_controls(e.title))
             c.setFont("Helvetica", 9)
             plan = r.get("plan", {})
             lines = [
@@ -73,7 +75,7 @@ def _index_pages(entries: list[Entry]) -> bytes:
                 f"estimated cutting time {plan.get('estimated_time', 'n/a')}",
             ]
             for k, line in enumerate(lines):
-                c.drawString(x, y + THUMB - 18 - 12 * k, line)
+                c.drawString(x, y + THUMB - 18 - 12 * k, escape_controls(line))
         c.showPage()
     c.save()
     return buf.getvalue()
@@ -102,7 +104,7 @@ def make_catalogue(entries: list[Entry]) -> bytes:
         writer.add_page(page)
     writer.add_outline_item("Index", 0)
     for i, e in enumerate(entries):
-        writer.add_outline_item(e.title, first + i)
+        writer.add_outline_item(escape_controls(e.title), first + i)
     metadata = {"/Title": "papercut catalogue", "/Producer": "papercut_compiler"}
     epoch = os.environ.get("SOURCE_DATE_EPOCH", "").strip()
     if epoch.isdigit():  # a date appears only when the build asks for one

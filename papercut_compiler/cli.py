@@ -347,13 +347,13 @@ def cmd_build(ns: argparse.Namespace) -> int:
         target = Path(ns.catalogue)  # checked before the build
         write_outputs(target.parent, {target.name: make_catalogue(entries)})
         if not ns.quiet:
-            print(f"catalogue: {len(entries)} designs -> {target}")
+            print(f"catalogue: {len(entries)} design{'' if len(entries) == 1 else 's'} -> {target}")
     if ns.site and not ns.check:
         from .site import designs_for, write_site
 
         pages = write_site(designs_for(results, options.out), Path(ns.site))
         if not ns.quiet:
-            print(f"site: {pages} designs -> {Path(ns.site) / 'index.html'}")
+            print(f"site: {pages} design{'' if pages == 1 else 's'} -> {Path(ns.site) / 'index.html'}")
     if not ns.quiet or progress.tally.troubled:
         print(progress.tally.line())
     return max([r.code for r in results] + [EXIT_OK])

@@ -81,11 +81,12 @@ class _Bar:
 
 
 def cmd_send(ns: argparse.Namespace) -> int:
+    from .errors import escape_controls, quote
     from .send import SendError, send_job
     from .send.link import FLOWS
 
     if ns.flow is not None and ns.flow not in FLOWS:
-        print(f"papercut send: --flow must be one of {', '.join(FLOWS)}, not '{ns.flow}'", file=sys.stderr)
+        print(f"papercut send: --flow must be one of {', '.join(FLOWS)}, not {quote(ns.flow)}", file=sys.stderr)
         return 2
     dry = None
     if ns.dry_run is not None:
@@ -103,11 +104,11 @@ def cmd_send(ns: argparse.Namespace) -> int:
             buffer=ns.buffer,
             profile=ns.profile,
             progress=None if dry else _Bar(),
-            log=lambda m: print(m, file=sys.stderr),
+            log=lambda m: print(escape_controls(m), file=sys.stderr),
             force=ns.force,
         )
     except SendError as e:
-        print(f"papercut send: error: {e}", file=sys.stderr)
+        print(f"papercut send: error: {escape_controls(str(e))}", file=sys.stderr)
         return e.exit_code
     if not dry:
         print(
@@ -118,12 +119,13 @@ def cmd_send(ns: argparse.Namespace) -> int:
 
 def cmd_devices(ns: argparse.Namespace) -> int:
     from .devices.profile import describe_profiles, load_profile
+    from .errors import escape_controls
 
     if ns.name:
         try:
             p = load_profile(ns.name)
         except KeyError as e:
-            print(f"papercut devices: error: {e.args[0]}", file=sys.stderr)
+            print(f"papercut devices: error: {escape_controls(str(e.args[0]))}", file=sys.stderr)
             return 2
         for key, value in vars(p).items():
             if key != "source":

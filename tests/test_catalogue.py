@@ -195,3 +195,19 @@ def test_watch_rebuilds_on_save_and_keeps_a_preview(tmp_path):
     assert stdout.count(": built") == 2 and stdout.count(": failed") == 1
     assert "s.yaml:5:54: error: unknown key 'radus' in circle (did you mean 'radius'?)" in stderr
     assert (out / "s.png").read_bytes() != first
+
+
+def test_catalogue_shows_a_name_with_control_characters_escaped(tmp_path):
+    """A design named with an escape sequence (YAML's "\\x1b" in a double-quoted string) is
+    written in the catalogue's index, outline and title as the escape, not as the character."""
+    import pypdf
+
+    scene = _scene(tmp_path, TWO_BRANCHES.replace("name: two branches", 'name: "two\\x1b[31m branches"'))
+    result = run_cli("build", str(scene), "-o", str(tmp_path / "out"), "--catalogue", str(tmp_path / "c.pdf"), "--no-cache")
+    assert result.returncode == 0, result.stderr
+    assert "catalogue: 1 design ->" in result.stdout
+    reader = pypdf.PdfReader(tmp_path / "c.pdf")
+    index = reader.pages[0].extract_text()
+    assert "\x1b" not in index and "two\\x1b[31m branches" in index
+    assert [o.title for o in reader.outline][1] == "two\\x1b[31m branches"
+    assert "\x1b" not in pypdf.PdfReader(tmp_path / "out" / "s.pdf").metadata.title

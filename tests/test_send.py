@@ -284,3 +284,20 @@ def test_networked_cutter_over_socket_url(job, hpgl_bytes):
     t.join(5)
     server.close()
     assert bytes(got) == hpgl_bytes
+
+
+def test_cli_echoes_what_the_user_typed_escaped(job, capsys):
+    """A port, a flow or a profile name with a control character (an escape sequence that would
+    recolour or clear the terminal) is printed escaped, on one line."""
+    from papercut_compiler.cli import main
+
+    assert main(["send", str(job), "--flow", "x\x1b[2Jon"]) == 2
+    err = capsys.readouterr().err
+    assert "\x1b" not in err and "\\x1b" in err and err.count("\n") == 1
+    code = main(["send", str(job), "--port", "/dev/ttyPC\x1b[31m-none", "--timeout", "1"])
+    assert code == PortError.exit_code
+    err = capsys.readouterr().err
+    assert "\x1b" not in err and "\\x1b" in err and "does not exist" in err
+    assert main(["devices", "roland\x07"]) == 2
+    err = capsys.readouterr().err
+    assert "\x07" not in err and "\\x07" in err

@@ -14,6 +14,7 @@ import numpy as np
 import shapely
 
 from ..context import Sheet
+from ..errors import escape_controls
 from ..regions import Region, polygons_of
 from .violation import Violation
 
@@ -75,7 +76,7 @@ def markup_pdf(
     size = (sheet.width * MM, sheet.height * MM)
     buf = io.BytesIO()
     c = Canvas(buf, pagesize=size, invariant=1, pageCompression=1)
-    c.setTitle(title or "manufacturability")
+    c.setTitle(escape_controls(title) or "manufacturability")
     c.setFillColorRGB(*PAPER)
     c.setStrokeColorRGB(0, 0, 0)
     c.setLineWidth(0.3)
@@ -131,7 +132,7 @@ def pieces_pdf(pieces, sheet: Sheet, message: str, title: str = "") -> bytes:
     size = (sheet.width * MM, sheet.height * MM)
     buf = io.BytesIO()
     c = Canvas(buf, pagesize=size, invariant=1, pageCompression=1)
-    c.setTitle(title or "falls apart")
+    c.setTitle(escape_controls(title) or "falls apart")
     c.setStrokeColorRGB(0, 0, 0)
     c.setLineWidth(0.3)
     c.rect(0, 0, *size, stroke=1, fill=0)
