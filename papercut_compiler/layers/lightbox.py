@@ -1,0 +1,226 @@
+"""The light-box preview of a layered scene: the stack lit from behind, beside it lit from the front.
+
+Both views are composited in linear light from each layer's paper rasterised as a coverage mask
+(supersampled, so edges are antialiased), then written as sRGB.
+
+- Lit from behind (left): a warm panel behind the last layer. Paper is a diffuser: where a layer
+  has paper, it glows with the light that reaches its back, which is the view behind it blurred
+  and shifted by the gap to the sheet behind (a soft shadow of the layers behind), dimmed by its
+  opacity and tinted by its colour. Where it has a hole, the view behind shows through sharply.
+  So each overlap of paper is darker, as in a real light box.
+- Lit from the front (right): each pixel shows the colour of its front-most paper (or the back
+  of the box), darkened by the soft shadows of the layers in front of it, each shifted and
+  blurred in proportion to its distance.
+
+Deterministic: the same stack gives the same bytes (no metadata in the PNG, fixed compression).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
+    from shapely.geometry.base import BaseGeometry
+
+    from .stack import Stack
+
+MAX_PANEL_PIXELS = 4_000_000
+"""Pixels of one view at most: a larger `dpi` is lowered to fit (before any raster is made)."""
+SUPERSAMPLE = 3
+"""Each mask is drawn at this many times the resolution, then averaged down (antialiasing)."""
+SUBPIXEL_BITS = 4
+"""Fractional bits of the polygon coordinates given to OpenCV's fill."""
+
+PANEL = (1.0, 0.93, 0.80)
+"""The light box's panel, linear RGB: a warm white."""
+BOX_BACK = "#efe9dc"
+"""The back of the box in the front-lit view, behind every layer."""
+CANVAS = "#2e2e2e"
+"""Around and between the two views."""
+SHADOW_DIRECTION = (0.35, 0.5)
+"""Shadow offset per mm of depth, in mm (right, down): the light comes from the upper left."""
+BLUR_PER_MM = 0.6
+"""Gaussian sigma of a shadow per mm of depth between the caster and the surface, in mm."""
+EXPOSURE = 4.0
+"""Gain of the lit-from-behind view before its tone curve (1 - exp(-EXPOSURE x), scaled so the
+bare panel stays white): paper that lets 15% through glows at about half the panel's light, as
+a camera exposed for a light box shows it, and each layer more behind it is darker again."""
+TINT_DEPTH = 0.35
+"""How much a paper's lightness dims the light through it (its colour is kept): 1 would make
+light through a dark paper as dark as the paper looks, 0 would keep only its hue."""
+FRONT_SHADOW = 0.55
+"""The share of the front light a layer's shadow takes from the surfaces behind it."""
+FRONT_LIGHT = 0.92
+"""Front-lit brightness of an unshadowed surface (1 would clip white paper)."""
+
+
+def _linear(color: str) -> tuple[float, float, float]:
+    """'#rrggbb' -> linear RGB in 0..1 (the sRGB transfer undone)."""
+    h = color.lstrip("#")
+    out = []
+    for k in range(3):
+        c = int(h[2 * k : 2 * k + 2], 16) / 255.0
+        out.append(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4)
+    return out[0], out[1], out[2]
+
+
+def _srgb8(linear: np.ndarray) -> np.ndarray:
+    """Linear RGB floats -> sRGB bytes."""
+    import numpy as np
+
+    c = np.clip(linear, 0.0, 1.0)
+    s = np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+    return np.round(s * 255.0).astype(np.uint8)
+
+
+def panel_scale(stack: Stack, dpi: float) -> float:
+    """Pixels per mm of each view: `dpi` / 25.4, lowered so one view has at most
+    MAX_PANEL_PIXELS pixels."""
+    if not (math.isfinite(dpi) and dpi > 0):
+        raise ValueError(f"dpi must be a positive number, not {dpi!r}")
+    if not (stack.sheet_w > 0 and stack.sheet_h > 0):
+        raise ValueError("the sheet must have a positive size")
+    scale = dpi / 25.4
+    most = math.sqrt(MAX_PANEL_PIXELS / (stack.sheet_w * stack.sheet_h))
+    return min(scale, most)
+
+
+def coverage(paper: BaseGeometry, size: tuple[int, int], scale: float, sheet_h: float) -> np.ndarray:
+    """The share of each pixel that `paper` covers (float32, rows top to bottom): the polygon
+    rings filled even-odd at SUPERSAMPLE times the resolution, then averaged down."""
+    import cv2
+    import numpy as np
+    import shapely
+
+    w, h = size
+    fine = SUPERSAMPLE * scale
+    one = 1 << SUBPIXEL_BITS
+    rings = []
+    for poly in shapely.get_parts(paper):
+        if poly.geom_type != "Polygon" or poly.is_empty:
+            continue
+        for ring in (poly.exterior, *poly.interiors):
+            xy = np.asarray(ring.coords, dtype=np.float64)[:, :2]
+            px = np.empty_like(xy)
+            px[:, 0] = xy[:, 0] * fine - 0.5  # pixel centres at integer coordinates
+            px[:, 1] = (sheet_h - xy[:, 1]) * fine - 0.5
+            rings.append(np.round(px * one).astype(np.int32))
+    big = np.zeros((h * SUPERSAMPLE, w * SUPERSAMPLE), np.uint8)
+    if rings:
+        cv2.fillPoly(big, rings, 255, cv2.LINE_8, SUBPIXEL_BITS)
+    small = cv2.resize(big, (w, h), interpolation=cv2.INTER_AREA)
+    return small.astype(np.float32) * np.float32(1 / 255)
+
+
+def _soft(mask: np.ndarray, depth_mm: float, scale: float) -> np.ndarray:
+    """`mask` as seen `depth_mm` further back: shifted along SHADOW_DIRECTION and blurred
+    (edges extend the border, so the sheet's own edge casts no shadow from outside it)."""
+    import cv2
+    import numpy as np
+
+    if depth_mm <= 0:
+        return mask
+    dx, dy = (d * depth_mm * scale for d in SHADOW_DIRECTION)
+    shift = np.float32([[1, 0, dx], [0, 1, dy]])
+    h, w = mask.shape[:2]
+    moved = cv2.warpAffine(mask, shift, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    sigma = BLUR_PER_MM * depth_mm * scale
+    if sigma < 0.3:
+        return moved
+    if sigma > 4:  # a large blur is cheaper at a lower resolution
+        f = sigma / 2
+        sw, sh = max(1, round(w / f)), max(1, round(h / f))
+        low = cv2.resize(moved, (sw, sh), interpolation=cv2.INTER_AREA)
+        low = cv2.GaussianBlur(low, (0, 0), sigmaX=sigma * sw / w, sigmaY=sigma * sh / h,
+                               borderType=cv2.BORDER_REPLICATE)
+        return cv2.resize(low, (w, h), interpolation=cv2.INTER_LINEAR)
+    return cv2.GaussianBlur(moved, (0, 0), sigmaX=sigma, borderType=cv2.BORDER_REPLICATE)
+
+
+def _gaps(stack: Stack) -> list[float]:
+    """For each layer, the distance from its back face to the front face of the sheet behind it
+    (for the last layer, to the panel: the mean spacing, or 5 mm for one layer)."""
+    layers = stack.layers
+    gaps = [max(0.0, layers[k + 1].z - layers[k].z - layers[k].thickness) for k in range(len(layers) - 1)]
+    gaps.append(sum(gaps) / len(gaps) if gaps else 5.0)
+    return gaps
+
+
+def backlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
+    """The stack lit from behind, linear RGB (rows, cols, 3)."""
+    import numpy as np
+
+    h, w = masks[0].shape if masks else (1, 1)
+    view = np.empty((h, w, 3), np.float32)
+    view[:] = PANEL
+    for layer, mask, gap in reversed(list(zip(stack.layers, masks, _gaps(stack), strict=True))):
+        lit = _soft(view, gap, scale)
+        m = mask[:, :, None]
+        view = m * (lit * _glow(layer.color, layer.opacity)) + (1 - m) * view
+    return _expose(view)
+
+
+def _glow(color: str, opacity: float) -> np.ndarray:
+    """What share of each channel of the light behind it a paper passes (its colour, dimmed by
+    its lightness to the power TINT_DEPTH, times 1 - opacity)."""
+    import numpy as np
+
+    c = np.asarray(_linear(color), np.float32)
+    top = float(c.max())
+    tint = c / np.float32(top ** (1 - TINT_DEPTH)) if top > 0 else c
+    return np.float32(1 - opacity) * tint
+
+
+def _expose(view: np.ndarray) -> np.ndarray:
+    """The lit-from-behind view's tone curve (EXPOSURE)."""
+    import numpy as np
+
+    g = np.float32(EXPOSURE)
+    return (1 - np.exp(-g * view)) / (1 - np.exp(-g))
+
+
+def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
+    """The stack lit from the front, linear RGB (rows, cols, 3)."""
+    import numpy as np
+
+    h, w = masks[0].shape if masks else (1, 1)
+    layers = stack.layers
+    back_z = (layers[-1].z + layers[-1].thickness + _gaps(stack)[-1]) if layers else 0.0
+    surfaces = [(layer.z, layer.color, mask) for layer, mask in zip(layers, masks, strict=True)]
+    surfaces.append((back_z, BOX_BACK, np.ones((h, w), np.float32)))
+    view = np.zeros((h, w, 3), np.float32)
+    seen = np.ones((h, w), np.float32)  # the share of each pixel not yet covered by paper in front
+    for j, (z, color, mask) in enumerate(surfaces):
+        light = np.full((h, w), FRONT_LIGHT, np.float32)
+        for k in range(j):
+            front = layers[k]
+            depth = z - (front.z + front.thickness)
+            light *= 1 - FRONT_SHADOW * _soft(masks[k], depth, scale)
+        share = seen * mask
+        view += (share * light)[:, :, None] * np.asarray(_linear(color), np.float32)
+        seen = seen * (1 - mask)
+    return view
+
+
+def render_lightbox(stack: Stack, dpi: float) -> bytes:
+    """A PNG of the stack lit from behind (left) beside the stack lit from the front (right),
+    each the sheet's size at `dpi` (lowered to fit MAX_PANEL_PIXELS)."""
+    import cv2
+    import numpy as np
+
+    scale = panel_scale(stack, dpi)
+    w = max(1, round(stack.sheet_w * scale))
+    h = max(1, round(stack.sheet_h * scale))
+    masks = [coverage(layer.paper, (w, h), scale, stack.sheet_h) for layer in stack.layers]
+    views = [_srgb8(backlit(stack, masks, scale)), _srgb8(frontlit(stack, masks, scale))]
+    pad = max(4, round(min(w, h) * 0.04))
+    canvas = np.empty((h + 2 * pad, 2 * w + 3 * pad, 3), np.uint8)
+    canvas[:] = _srgb8(np.asarray(_linear(CANVAS), np.float32))
+    canvas[pad : pad + h, pad : pad + w] = views[0]
+    canvas[pad : pad + h, 2 * pad + w : 2 * pad + 2 * w] = views[1]
+    ok, data = cv2.imencode(".png", canvas[:, :, ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 6])
+    if not ok:  # pragma: no cover - OpenCV refuses only an empty image
+        raise RuntimeError("OpenCV could not encode the light-box PNG")
+    return data.tobytes()
