@@ -1,0 +1,383 @@
+"""The previews of a layered stack (issue #14): the 3D model and the light-box PNG.
+
+The GLB and the 3MF are read back with trimesh, an independent reader: every layer is a closed
+manifold of its paper's area times its thickness, at its depth, within its paper's bounds, in
+its colour. The GLB also goes through the Khronos glTF validator (npm; skipped, saying why,
+where npm is not there). The light-box PNG is decoded: holes are brighter than paper lit from
+behind, each layer's colour shows where it is the front-most paper, and the bytes are the
+same every time and carry no metadata.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import shutil
+import struct
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+import pytest
+import shapely
+from conftest import ROOT
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import MultiPolygon, Point, Polygon, box
+
+from papercut_compiler.layers import lightbox, model3d
+from papercut_compiler.layers.stack import Stack, StackLayer
+
+trimesh = pytest.importorskip("trimesh", reason="trimesh is in the test extra: pip install -e '.[test]'")
+
+W, H = 120.0, 90.0
+
+
+def srgb_to_linear(color: str) -> np.ndarray:
+    c = np.array([int(color[k : k + 2], 16) for k in (1, 3, 5)]) / 255.0
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def frame(margin: float) -> Polygon:
+    return box(0, 0, W, H).difference(box(margin, margin, W - margin, H - margin))
+
+
+def sample_stack() -> Stack:
+    """Four layers, front to back: a frame with a round window, a ground with two towers (a
+    hole in a hole's place is not possible in one polygon, so the towers have windows), a
+    strip of hills from two pieces (a MultiPolygon), a full sky with a moon cut out. Thicknesses
+    and spacings differ, so a wrong depth or thickness shows."""
+    window = Point(W / 2, H / 2).buffer(35, 64)
+    front = box(0, 0, W, H).difference(window)
+    towers = [box(30, 10, 40, 55).difference(box(33, 40, 37, 48)), box(80, 10, 92, 60).difference(box(84, 45, 88, 52))]
+    ground = shapely.union_all([frame(5), box(0, 0, W, 15), *towers])
+    hills = MultiPolygon([Polygon([(0, 0), (60, 0), (60, 30), (30, 45), (0, 30)]), Polygon([(62, 0), (W, 0), (W, 38), (90, 50), (62, 33)])])
+    sky = box(0, 0, W, H).difference(Point(72, 55).buffer(8, 64))
+    layers = (
+        StackLayer("frame", front, "#1b1b1b", z=0.0, thickness=0.3),
+        StackLayer("ground", ground, "#1f6b3a", z=3.3, thickness=0.25, opacity=0.8),
+        StackLayer("hills", hills, "#c8a040", z=6.55, thickness=0.4),
+        StackLayer("sky", sky, "#2c3e9a", z=12.0, thickness=0.5, opacity=0.9),
+    )
+    return Stack(layers, W, H)
+
+
+def glb_parts(data: bytes) -> tuple[dict, bytes]:
+    """The JSON and BIN chunks of a GLB, checking its container as the spec lays it out."""
+    magic, version, length = struct.unpack_from("<III", data, 0)
+    assert (magic, version, length) == (0x46546C67, 2, len(data))
+    json_len, json_type = struct.unpack_from("<II", data, 12)
+    assert json_type == 0x4E4F534A and json_len % 4 == 0
+    doc = json.loads(data[20 : 20 + json_len])
+    rest = data[20 + json_len :]
+    if not rest:
+        return doc, b""
+    bin_len, bin_type = struct.unpack_from("<II", rest, 0)
+    assert bin_type == 0x004E4942 and bin_len % 4 == 0 and len(rest) == 8 + bin_len
+    return doc, rest[8:]
+
+
+def scene_meshes(scene) -> dict:
+    """name -> mesh in the scene's frame (node transforms applied)."""
+    out = {}
+    for node in scene.graph.nodes_geometry:
+        transform, name = scene.graph[node]
+        out[node] = scene.geometry[name].copy().apply_transform(transform)
+    return out
+
+
+def check_layer(mesh, layer: StackLayer, z_range: tuple[float, float], unit: float) -> None:
+    """`mesh` is a closed manifold of the layer's paper extruded over z_range (in `unit` per mm)."""
+    assert mesh.is_watertight and mesh.is_winding_consistent and mesh.is_volume, layer.name
+    assert mesh.volume == pytest.approx(layer.paper.area * layer.thickness * unit**3, rel=1e-5)
+    x0, y0, x1, y1 = layer.paper.bounds
+    lo, hi = mesh.bounds
+    assert lo[:2] * (1 / unit) == pytest.approx([x0, y0], abs=1e-4)
+    assert hi[:2] * (1 / unit) == pytest.approx([x1, y1], abs=1e-4)
+    assert [lo[2] / unit, hi[2] / unit] == pytest.approx(list(z_range), abs=1e-4)
+    assert (hi[2] - lo[2]) / unit == pytest.approx(layer.thickness, abs=1e-4)
+    # the faces are the paper's: its area facing the viewer and facing away, and its outline
+    # (every ring's length) times the thickness around the side
+    normals, areas = mesh.face_normals, mesh.area_faces / unit**2
+    assert areas[normals[:, 2] > 0.999].sum() == pytest.approx(layer.paper.area, rel=1e-5)
+    assert areas[normals[:, 2] < -0.999].sum() == pytest.approx(layer.paper.area, rel=1e-5)
+    side = areas[np.abs(normals[:, 2]) < 1e-3].sum()
+    assert side == pytest.approx(layer.paper.boundary.length * layer.thickness, rel=1e-4)
+
+
+# --- binary glTF -----------------------------------------------------------------------------
+
+
+def test_glb_container_and_accessors():
+    stack = sample_stack()
+    data = model3d.write_glb(stack)
+    doc, blob = glb_parts(data)
+    assert doc["asset"]["version"] == "2.0"
+    assert doc["buffers"] == [{"byteLength": len(blob)}]
+    assert [n["name"] for n in doc["nodes"]] == [layer.name for layer in stack.layers]
+    for view in doc["bufferViews"]:
+        assert view["byteOffset"] % 4 == 0 and view["byteOffset"] + view["byteLength"] <= len(blob)
+    for acc in doc["accessors"]:
+        if acc["type"] == "VEC3":
+            view = doc["bufferViews"][acc["bufferView"]]
+            pos = np.frombuffer(blob, "<f4", acc["count"] * 3, view["byteOffset"]).reshape(-1, 3)
+            assert acc["min"] == pos.min(axis=0).tolist() and acc["max"] == pos.max(axis=0).tolist()
+    assert data == model3d.write_glb(stack)
+
+
+def test_glb_layers_reload_as_closed_manifolds_at_their_depth():
+    stack = sample_stack()
+    scene = trimesh.load(io.BytesIO(model3d.write_glb(stack)), file_type="glb")
+    meshes = scene_meshes(scene)
+    assert sorted(meshes) == sorted(layer.name for layer in stack.layers)
+    for layer in stack.layers:
+        # glTF: metres, the viewer on +z, so the front face is at -z
+        check_layer(meshes[layer.name], layer, (-(layer.z + layer.thickness), -layer.z), model3d.MM_TO_M)
+
+
+def test_glb_materials_are_the_layer_colours():
+    stack = sample_stack()
+    doc, _ = glb_parts(model3d.write_glb(stack))
+    by_mesh = {m["name"]: doc["materials"][m["primitives"][0]["material"]] for m in doc["meshes"]}
+    for layer in stack.layers:
+        factor = by_mesh[layer.name]["pbrMetallicRoughness"]["baseColorFactor"]
+        assert factor[:3] == pytest.approx(srgb_to_linear(layer.color).tolist(), abs=1e-6)
+        assert factor[3] == 1.0
+    scene = trimesh.load(io.BytesIO(model3d.write_glb(stack)), file_type="glb")
+    for layer in stack.layers:
+        seen = np.asarray(scene.geometry[layer.name].visual.material.baseColorFactor[:3], float) / 255
+        assert seen == pytest.approx(srgb_to_linear(layer.color), abs=1.5 / 255)
+
+
+def test_glb_empty_layer_is_a_node_without_a_mesh():
+    stack = sample_stack()
+    empty = StackLayer("nothing", Polygon(), "#ffffff", z=20.0, thickness=0.3)
+    stack = Stack((*stack.layers, empty), W, H)
+    doc, _ = glb_parts(model3d.write_glb(stack))
+    assert doc["nodes"][-1] == {"name": "nothing"}
+    assert len(doc["meshes"]) == 4
+    alone, blob = glb_parts(model3d.write_glb(Stack((empty,), W, H)))
+    assert blob == b"" and "meshes" not in alone and "buffers" not in alone
+
+
+@pytest.fixture(scope="session")
+def gltf_validator(tmp_path_factory) -> list[str]:
+    """The command that validates a GLB with the Khronos glTF validator (npm's gltf-validator),
+    installed into a temporary folder; skips, saying why, without node and npm or a network."""
+    node, npm = shutil.which("node"), shutil.which("npm")
+    if node is None or npm is None:
+        pytest.skip("the Khronos glTF validator needs node and npm (`npm install gltf-validator`); CI has no npm")
+    where = tmp_path_factory.mktemp("gltf-validator")
+    try:
+        got = subprocess.run([npm, "install", "--no-audit", "--no-fund", "--prefix", str(where), "gltf-validator@2.0.0-dev.3.10"],
+                             capture_output=True, text=True, timeout=300)
+    except subprocess.TimeoutExpired:
+        pytest.skip("npm install gltf-validator took over 300 s (no network?)")
+    if got.returncode != 0:
+        pytest.skip(f"npm install gltf-validator failed (no network?): {got.stderr.strip()[-300:]}")
+    script = where / "validate.js"
+    script.write_text(
+        "const fs = require('fs');\n"
+        f"const validator = require({json.dumps(str(where / 'node_modules' / 'gltf-validator'))});\n"
+        "const data = new Uint8Array(fs.readFileSync(process.argv[2]));\n"
+        "validator.validateBytes(data, {maxIssues: 100})\n"
+        "  .then((r) => console.log(JSON.stringify(r.issues)))\n"
+        "  .catch((e) => { console.error(String(e)); process.exit(2); });\n"
+    )
+    return [node, str(script)]
+
+
+def test_glb_passes_the_khronos_validator(gltf_validator, tmp_path):
+    stacks = {"sample": sample_stack(), "one": Stack(sample_stack().layers[:1], W, H)}
+    for name, stack in stacks.items():
+        path = tmp_path / f"{name}.glb"
+        path.write_bytes(model3d.write_glb(stack))
+        got = subprocess.run([*gltf_validator, str(path)], capture_output=True, text=True, timeout=120)
+        assert got.returncode == 0, got.stderr
+        issues = json.loads(got.stdout)
+        assert (issues["numErrors"], issues["numWarnings"], issues["numInfos"]) == (0, 0, 0), issues["messages"]
+
+
+# --- 3MF --------------------------------------------------------------------------------------
+
+
+def test_3mf_layers_reload_as_closed_manifolds_lying_on_the_bed():
+    stack = sample_stack()
+    scene = trimesh.load(io.BytesIO(model3d.write_3mf(stack)), file_type="3mf")
+    meshes = scene_meshes(scene)
+    assert sorted(meshes) == sorted(layer.name for layer in stack.layers)
+    top = max(layer.z + layer.thickness for layer in stack.layers)
+    for layer in stack.layers:
+        # 3MF: millimetres, z up from the back layer's back face
+        check_layer(meshes[layer.name], layer, (top - layer.z - layer.thickness, top - layer.z), 1.0)
+
+
+def test_3mf_package_is_reproducible_and_coloured():
+    stack = sample_stack()
+    data = model3d.write_3mf(stack)
+    assert data == model3d.write_3mf(stack)
+    with zipfile.ZipFile(io.BytesIO(data)) as archive:
+        assert archive.namelist() == ["[Content_Types].xml", "_rels/.rels", "3D/3dmodel.model"]
+        assert {info.date_time for info in archive.infolist()} == {model3d.ZIP_DATE}
+        model = ET.fromstring(archive.read("3D/3dmodel.model"))
+    ns = {"m": "http://schemas.microsoft.com/3dmanufacturing/core/2015/02"}
+    assert model.get("unit") == "millimeter"
+    bases = model.findall("m:resources/m:basematerials/m:base", ns)
+    colours = {}
+    for obj in model.findall("m:resources/m:object", ns):
+        assert obj.get("pid") == model.find("m:resources/m:basematerials", ns).get("id")
+        colours[obj.get("name")] = bases[int(obj.get("pindex"))].get("displaycolor")
+    assert colours == {layer.name: layer.color.upper() + "FF" for layer in stack.layers}
+    items = [item.get("objectid") for item in model.findall("m:build/m:item", ns)]
+    assert items == [obj.get("id") for obj in model.findall("m:resources/m:object", ns)]
+
+
+def test_3mf_names_are_escaped():
+    layer = StackLayer('a "quoted" <name> & \x1b', box(0, 0, 10, 10), "#ff0000", z=0.0, thickness=0.3)
+    data = model3d.write_3mf(Stack((layer,), 10, 10))
+    with zipfile.ZipFile(io.BytesIO(data)) as archive:
+        model = ET.fromstring(archive.read("3D/3dmodel.model"))
+    names = [e.get("name") for e in model.iter() if e.get("name") is not None]
+    assert names == ['a "quoted" <name> & \\x1b'] * 2
+
+
+# --- any paper ----------------------------------------------------------------------------------
+
+_rect = st.tuples(st.floats(1, 60), st.floats(1, 60), st.floats(2, 30), st.floats(2, 30))
+
+
+@settings(derandomize=True, max_examples=25, deadline=None)
+@given(outer=_rect, holes=st.lists(_rect, max_size=4), z=st.floats(0, 50), thickness=st.floats(0.05, 2))
+def test_any_paper_extrudes_to_its_area_times_thickness(outer, holes, z, thickness):
+    x, y, w, h = outer
+    paper = box(x, y, x + w, y + h)
+    for hx, hy, hw, hh in holes:  # holes anywhere: some cut the paper in two, some miss it
+        paper = paper.difference(box(hx, hy, hx + hw / 3, hy + hh / 3))
+    if paper.is_empty:
+        return
+    layer = StackLayer("paper", paper, "#804020", z=z, thickness=thickness)
+    mesh = model3d.layer_mesh(layer)
+    assert set(np.unique(mesh.vertices[:, 2]).tolist()) == {z, z + thickness}
+    scene = trimesh.load(io.BytesIO(model3d.write_glb(Stack((layer,), 100, 100))), file_type="glb")
+    (got,) = scene_meshes(scene).values()
+    check_layer(got, layer, (-(z + thickness), -z), model3d.MM_TO_M)
+
+
+def test_thickness_must_be_positive():
+    with pytest.raises(ValueError, match="thickness"):
+        model3d.write_glb(Stack((StackLayer("flat", box(0, 0, 5, 5), "#000000", 0.0, 0.0),), 5, 5))
+
+
+# --- the light box ----------------------------------------------------------------------------------
+
+
+def decode(png: bytes) -> np.ndarray:
+    import cv2
+
+    image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_UNCHANGED)
+    assert image is not None and image.ndim == 3 and image.shape[2] == 3
+    return image[:, :, ::-1].astype(int)  # RGB
+
+
+def views(stack: Stack, dpi: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """The lit-from-behind and lit-from-the-front views cut out of the PNG, and px per mm."""
+    image = decode(lightbox.render_lightbox(stack, dpi))
+    scale = lightbox.panel_scale(stack, dpi)
+    w, h = round(stack.sheet_w * scale), round(stack.sheet_h * scale)
+    pad = (image.shape[0] - h) // 2
+    assert image.shape[:2] == (h + 2 * pad, 2 * w + 3 * pad)
+    return image[pad : pad + h, pad : pad + w], image[pad : pad + h, 2 * pad + w : 2 * pad + 2 * w], scale
+
+
+def at(view: np.ndarray, scale: float, x: float, y: float) -> np.ndarray:
+    """The pixel of sheet point (x, y) mm (y up) in a view."""
+    return view[int((H - y) * scale), int(x * scale)]
+
+
+def test_lightbox_holes_are_brighter_than_paper():
+    stack = sample_stack()
+    back, _, scale = views(stack, 60)
+    moon = at(back, scale, 72, 55)  # the moon cut out of the sky, in the window: the bare panel
+    sky = at(back, scale, 45, 65)  # one sheet (the sky) between the panel and the eye
+    tower = at(back, scale, 35, 30)  # the ground's tower, the sky and the hills behind it
+    frame = at(back, scale, 3, 3)  # every layer's paper
+    assert moon.sum() > sky.sum() > tower.sum() > frame.sum()
+    assert moon.min() > 230
+    window = at(back, scale, 35, 44)  # the tower's window: the hills and the sky behind it
+    assert window.sum() > tower.sum()
+
+
+def test_lightbox_front_view_shows_each_layers_colour():
+    stack = sample_stack()
+    _, front, scale = views(stack, 60)
+    lit = lightbox.FRONT_LIGHT
+    # the front layer's paper has no shadow on it: its colour times the front light
+    expect = lightbox._srgb8(srgb_to_linear("#1b1b1b").astype(np.float32) * lit).astype(int)
+    assert np.abs(at(front, scale, 3, 3) - expect).max() <= 1
+    # further layers: their colour, darkened at most by the shadows in front of them
+    for name, x, y in (("ground", 60, 12), ("hills", 45, 30), ("sky", 55, 70)):
+        color = next(layer.color for layer in stack.layers if layer.name == name)
+        full = lightbox._srgb8(srgb_to_linear(color).astype(np.float32) * lit).astype(int)
+        got = at(front, scale, x, y)
+        assert (got <= full + 1).all(), name
+        assert np.argmax(got) == np.argmax(full), name  # the colour's hue shows
+        assert got.sum() > 0.5 * full.sum(), name
+    # the moon is a hole in the back layer: the back of the box
+    box_back = lightbox._srgb8(srgb_to_linear(lightbox.BOX_BACK).astype(np.float32) * lit).astype(int)
+    assert np.abs(at(front, scale, 72, 55) - box_back).max() <= 30
+
+
+def test_lightbox_shadow_falls_down_and_right():
+    stack = sample_stack()
+    _, front, scale = views(stack, 100)
+    # the sky just below-right of the window's rim is in the frame's shadow; above-left of the
+    # window's centre line on the opposite rim it is not
+    below_right = at(front, scale, W / 2 + 35 * 0.7 - 1.5, H / 2 - 35 * 0.7 + 1.5)
+    above_left = at(front, scale, W / 2 - 35 * 0.7 + 1.5, H / 2 + 35 * 0.7 - 1.5)
+    assert below_right.sum() < above_left.sum()
+
+
+def test_lightbox_bytes_are_reproducible_without_metadata():
+    stack = sample_stack()
+    png = lightbox.render_lightbox(stack, 50)
+    assert png == lightbox.render_lightbox(stack, 50)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    chunks, pos = [], 8
+    while pos < len(png):
+        length, kind = struct.unpack_from(">I4s", png, pos)
+        chunks.append(kind)
+        pos += 12 + length
+    assert set(chunks) == {b"IHDR", b"IDAT", b"IEND"}
+
+
+def test_lightbox_size_is_bounded_before_rendering():
+    stack = Stack((StackLayer("big", box(0, 0, 5000, 5000), "#ffffff", 0.0, 0.3),), 5000, 5000)
+    scale = lightbox.panel_scale(stack, 10_000)
+    assert round(5000 * scale) ** 2 <= lightbox.MAX_PANEL_PIXELS
+    assert lightbox.panel_scale(sample_stack(), 100) == pytest.approx(100 / 25.4)
+    for bad in (0, -5, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="dpi"):
+            lightbox.render_lightbox(sample_stack(), bad)
+
+
+def test_coverage_is_the_papers_area():
+    stack = sample_stack()
+    scale = 4.0
+    size = (round(W * scale), round(H * scale))
+    for layer in stack.layers:
+        mask = lightbox.coverage(layer.paper, size, scale, H)
+        assert mask.sum() / scale**2 == pytest.approx(layer.paper.area, rel=0.01), layer.name
+
+
+def test_previews_import_nothing_heavy():
+    code = (
+        "import sys\n"
+        "import papercut_compiler.layers.lightbox, papercut_compiler.layers.model3d\n"
+        "heavy = sorted(m for m in ('numpy', 'shapely', 'cv2', 'manifold3d', 'trimesh') if m in sys.modules)\n"
+        "print(heavy)\n"
+    )
+    got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert got.returncode == 0, got.stderr
+    assert got.stdout.strip() == "[]"
