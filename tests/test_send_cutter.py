@@ -233,7 +233,8 @@ def _serve(conn, master: int, kwargs: dict) -> None:
         if request == "finished":
             machine.wait_idle()
             conn.send(machine.report())
-        elif request == "close":
+        elif request == "close":  # a machine switched off after it has cut what it holds
+            machine.wait_idle()
             machine.stop()
             conn.send(machine.report())
             return
