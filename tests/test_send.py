@@ -55,7 +55,7 @@ def run(sim, job, **kw):
             job,
             sim.port,
             baud=460800,
-            timeout=kw.pop("timeout", 3),
+            timeout=kw.pop("timeout", 15),  # bounds a deadlock; a loaded machine can pause for seconds
             block=kw.pop("block", 64),
             buffer=sim.capacity,
             **kw,
