@@ -120,6 +120,11 @@ def check_scene(
     except SceneError as exc:
         raise SceneError([*exc.diagnostics, *files(scene_files(data)), *prechecks()]) from None
     problems = files(scene_files(data))
+    from .layers.views import shape_problems
+
+    problems.extend(shape_problems(scene, positions))
+    if scene.design is None and not scene.layers:
+        raise SceneError([*problems, *prechecks(scene)])
     try:
         graph = resolve(scene, positions, limits.max_depth, limits.max_nodes)
     except SceneError as exc:
@@ -332,7 +337,13 @@ def check_design(
     warn: tuple[str, ...] = (),
 ) -> CheckedDesign:
     """Evaluate the design and check it can be cut (`check --design`, a build, an editor),
-    through the node cache when one is given. DesignError if it falls apart or fails a rule."""
+    through the node cache when one is given. DesignError if it falls apart or fails a rule.
+    For a layered scene, every layer is checked (layers/build.py) and the result is the front
+    layer's region with every layer's diagnostics."""
+    if graph.roots:
+        from .layers.build import check_layers
+
+        return check_layers(loaded, graph, allow_dirs, limits, cache, warn).design()
     keys = None
     if cache is not None:
         from .keys import node_keys
@@ -369,16 +380,42 @@ def compile_scene(
     warn: tuple[str, ...] = (),
 ) -> Build:
     """Compile one scene to the bytes of its outputs (nothing is written here)."""
-    from .emit import Job, curve_tolerance
+    from .emit import Job
     from .emit.report import report, sha256
-    from .plan import CutAreaError, plan_cuts
-    from .registry import EMITTERS
 
     loaded, graph = check_scene(path, limits, allow_dirs)
     scene = loaded.scene
+    if graph.roots:  # a shadow box: every layer a design of its own
+        from .layers.build import compile_layered
+
+        return compile_layered(loaded, graph, allow_dirs, limits, formats, cache, warn)
     checked = check_design(loaded, graph, allow_dirs, limits, cache, warn)
     region, values, inputs = checked.region, checked.values, checked.inputs
     warnings, made = checked.diagnostics, checked.report
+    sheet = (scene.sheet.width, scene.sheet.height)
+    stem = loaded.path.stem
+    files, plans = emit_design(loaded, region, stem, formats or scene.outputs)
+    plan = plans[0]
+    inputs = {loaded.path.name: sha256(loaded.path.read_bytes()), **inputs}
+    extra = {"plan": dict(sorted(plan.notes.items())), "manufacturability": made}
+    if checked.bridges:
+        extra["bridges"] = checked.bridges
+    if len(plans) > 1:
+        extra["sheets"] = [dict(sorted(p.notes.items())) for p in plans]
+    job = Job(scene.name, region, plan, sheet, scene.machine)
+    files[stem + ".json"] = report(job, inputs, files, extra)
+    return Build(loaded, region, plan, values, files, inputs, warnings)
+
+
+def emit_design(loaded: LoadedScene, region, stem: str, formats) -> tuple[dict[str, bytes], list]:
+    """The cut plan of a checked region (on overlapping sheets when the machine splits it) and
+    the bytes of each format in `formats` that a cut job is written as, named `stem` + suffix;
+    SceneError at `machine:` when the sheet does not fit the cutter."""
+    from .emit import Job, curve_tolerance
+    from .plan import CutAreaError, plan_cuts
+    from .registry import EMITTERS
+
+    scene = loaded.scene
     sheet = (scene.sheet.width, scene.sheet.height)
     try:
         if scene.machine.split:  # a design larger than the cut area, on overlapping sheets
@@ -389,7 +426,6 @@ def compile_scene(
             plans = [plan_cuts(region, sheet, scene.machine)]
     except CutAreaError as exc:
         raise SceneError([Diagnostic(loaded.positions.lookup(("machine",)), str(exc))]) from None
-    stem = loaded.path.stem
     files: dict[str, bytes] = {}
     for plan in plans:
         job = Job(
@@ -401,19 +437,11 @@ def compile_scene(
             curve_tolerance=curve_tolerance(scene.tolerance),
         )
         name = stem if len(plans) == 1 else f"{stem}-sheet{plan.sheet_index + 1}"
-        for fmt in formats or scene.outputs:
-            module, suffix = EMITTERS[fmt]
-            files[name + suffix] = _emitter(module)(job)
-    plan = plans[0]
-    inputs = {loaded.path.name: sha256(loaded.path.read_bytes()), **inputs}
-    extra = {"plan": dict(sorted(plan.notes.items())), "manufacturability": made}
-    if checked.bridges:
-        extra["bridges"] = checked.bridges
-    if len(plans) > 1:
-        extra["sheets"] = [dict(sorted(p.notes.items())) for p in plans]
-    job = Job(scene.name, region, plan, sheet, scene.machine)
-    files[stem + ".json"] = report(job, inputs, files, extra)
-    return Build(loaded, region, plan, values, files, inputs, warnings)
+        for fmt in formats:
+            if fmt in EMITTERS:
+                module, suffix = EMITTERS[fmt]
+                files[name + suffix] = _emitter(module)(job)
+    return files, plans
 
 
 def _emitter(module: str):

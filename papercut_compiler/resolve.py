@@ -1,7 +1,8 @@
 """Named references -> a node graph: every node by its data path, its operands, no cycles.
 
 A node is identified by where it is written: `("nodes", "disc")` for a named node,
-`("design", "a")` for one written inline. A reference by name points at the named node, so a
+`("design", "a")` for one written inline (`("layers", 0, "design")` for a layer's design). A
+reference by name points at the named node, so a
 node used twice is one node (the graph is a DAG) and is evaluated once.
 """
 
@@ -22,6 +23,7 @@ class Graph:
     operands: dict[Loc, dict[str, Loc | list[Loc]]]  # loc -> field -> operand loc(s)
     root: Loc
     order: tuple[Loc, ...]  # operands before the nodes that use them
+    roots: tuple[Loc, ...] = ()  # a layered scene's layer designs, front to back (root: the first)
 
 
 def _operand_fields(node: Any) -> tuple[str, ...]:
@@ -72,7 +74,13 @@ def resolve(
 
     for name in sorted(scene.nodes):
         visit(scene.nodes[name], ("nodes", name))
-    root = ref(scene.design, ("design",))
+    layers = getattr(scene, "layers", None)
+    if layers:
+        found = [ref(lay.design, ("layers", i, "design")) for i, lay in enumerate(layers)]
+        roots = tuple(r for r in found if r is not None)
+    else:
+        roots = tuple(r for r in [ref(scene.design, ("design",))] if r is not None)
+    root = roots[0] if roots else None
 
     order: list[Loc] = []
     state: dict[Loc, int] = {}  # 1 on the stack, 2 done
@@ -102,18 +110,19 @@ def resolve(
         state[loc] = 2
         order.append(loc)
 
-    if root is not None:
-        dfs(root, [])
+    for r in roots:
+        dfs(r, [])
     for loc in sorted(nodes, key=repr):
         dfs(loc, [])
     errors.raise_if_any()
-    reachable = _reachable(root, kids)
-    return Graph(nodes, operands, root, tuple(loc for loc in order if loc in reachable))
+    reachable = _reachable(roots, kids)
+    order_ = tuple(loc for loc in order if loc in reachable)
+    return Graph(nodes, operands, root, order_, roots if layers else ())
 
 
-def _reachable(root: Loc, kids) -> set[Loc]:
-    seen = {root}
-    todo = [root]
+def _reachable(roots, kids) -> set[Loc]:
+    seen = set(roots)
+    todo = list(roots)
     while todo:
         for k in kids(todo.pop()):
             if k not in seen:

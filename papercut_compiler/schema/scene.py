@@ -1,4 +1,5 @@
-"""The top of a scene file: version, name, sheet, material, machine, outputs, nodes, design."""
+"""The top of a scene file: version, name, sheet, material, machine, outputs, nodes, and the
+design, or the layers of a shadow box (layers/model.py) and how they stack."""
 
 from __future__ import annotations
 
@@ -30,10 +31,11 @@ def scene_model() -> type[NodeModel]:
     """The Scene model, built once every node kind and output format is known."""
     global _SCENE
     if _SCENE is None:
+        from ..layers.model import STACK_OUTPUTS, StackSettings, layer_model
         from ..registry import EMITTERS, node_types
 
         node, operand = node_types()
-        output = Literal[tuple(EMITTERS)]  # type: ignore[valid-type]
+        output = Literal[tuple(EMITTERS) + STACK_OUTPUTS]  # type: ignore[valid-type]
         _SCENE = create_model(
             "Scene",
             __base__=NodeModel,
@@ -59,7 +61,22 @@ def scene_model() -> type[NodeModel]:
                 dict[NodeName, node],
                 Field(default_factory=dict, description="Named nodes, referenced by name."),
             ),
-            design=(operand, Field(description="The root design: a node name or a node.")),
+            design=(
+                operand | None,
+                Field(None, description="The root design: a node name or a node."),
+            ),
+            layers=(
+                list[layer_model(operand)] | None,
+                Field(
+                    None,
+                    min_length=1,
+                    description="A shadow box instead of `design`: the layers, front to back.",
+                ),
+            ),
+            stack=(
+                StackSettings,
+                Field(default_factory=StackSettings, description="How the layers stack."),
+            ),
         )
     return _SCENE
 
