@@ -217,6 +217,7 @@ def _scene_nodes(scene: Any, max_nodes: int) -> dict | None:
     out: dict = {}
     todo = [(m, ("nodes", name)) for name, m in scene.nodes.items()]
     todo.append((scene.design, ("design",)))
+    todo.extend((lay.design, ("layers", i, "design")) for i, lay in enumerate(scene.layers or ()))
     while todo:
         node, loc = todo.pop()
         if node is None or isinstance(node, str):
@@ -249,6 +250,10 @@ def _nodes_alone(data: Any, max_nodes: int) -> tuple[dict, dict] | None:
         if isinstance(named, dict):
             todo.extend((node, ("nodes", name)) for name, node in named.items())
         todo.append((data.get("design"), ("design",)))
+        layers = data.get("layers")
+        for i, layer in enumerate(layers if isinstance(layers, list) else []):
+            if isinstance(layer, dict):
+                todo.append((layer.get("design"), ("layers", i, "design")))
     found: list[tuple[Any, tuple]] = []
     while todo:  # without recursion: inline nodes may nest deep
         node, loc = todo.pop()

@@ -159,6 +159,8 @@ def _is_node_place(data: Any, loc: tuple) -> bool:
 
     if loc == ("design",) or (len(loc) == 2 and loc[0] == "nodes"):
         return True
+    if len(loc) == 3 and loc[0] == "layers" and loc[2] == "design":  # a layer's design
+        return True
     if loc and isinstance(loc[-1], int):
         loc = loc[:-1]
     if len(loc) < 2 or not isinstance(loc[-1], str):
@@ -623,6 +625,10 @@ def scene_files(data: Any) -> list[tuple[tuple, str]]:
             for name, node in nodes.items():
                 visit(node, ("nodes", name))
         visit(data.get("design"), ("design",))
+        layers = data.get("layers")
+        for i, layer in enumerate(layers if isinstance(layers, list) else []):
+            if isinstance(layer, dict):
+                visit(layer.get("design"), ("layers", i, "design"))
     return out
 
 

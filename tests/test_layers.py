@@ -1,0 +1,382 @@
+"""Layered scenes (shadow boxes): each layer checked as a design is and cut on its own sheet,
+its messages naming it; the same registration holes in every layer; spacer frames; the stack's
+warnings; per-layer files that the usual tools open; a cached build equal to a cold one."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import ROOT, need_tool, run_cli
+
+from papercut_compiler.errors import DesignError, SceneError
+
+HEAD = """\
+version: 1
+name: test stack
+sheet: {width: 120mm, height: 100mm, margin: 5mm}
+"""
+
+NODES = """\
+nodes:
+  frame: {kind: frame, border: 8}
+  panel: {kind: rectangle, center: [60, 50], size: [110, 90]}
+  window: {kind: rectangle, center: [60, 50], size: [90, 70], corner_radius: 5}
+  front: {kind: difference, a: panel, b: window}
+  hill: {kind: ellipse, center: [60, 15], radii: [54, 25]}
+  hills: {kind: union, a: frame, b: {kind: intersect, a: panel, b: hill}}
+  bar: {kind: rectangle, center: [60, 50], size: [110, 3]}
+  moon: {kind: union, a: frame, b: bar}
+  disc: {kind: circle, radius: 20, center: [60, 55]}
+"""
+
+LAYERS = """\
+layers:
+  - {design: front, material: {color: "#1b1b1b"}}
+  - {design: hills}
+  - {design: moon, spacer: 5mm}
+  - {design: {kind: union, a: frame, b: {kind: union, a: disc, b: bar}}, name: back}
+"""
+
+
+def _scene(tmp_path: Path, text: str, name: str = "stack.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def _stack(tmp_path: Path, stack: str = "stack: {spacing: 3mm, spacers: true}\n", outputs="[pdf, hpgl, svg]"):
+    return _scene(tmp_path, HEAD + f"outputs: {outputs}\n" + NODES + LAYERS + stack)
+
+
+def _checked(path: Path):
+    from papercut_compiler.layers.build import check_layers
+    from papercut_compiler.pipeline import check_scene
+
+    loaded, graph = check_scene(path)
+    return check_layers(loaded, graph)
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    from papercut_compiler.pipeline import compile_scene
+
+    tmp = tmp_path_factory.mktemp("stack")
+    path = _stack(tmp)
+    return path, compile_scene(path)
+
+
+# ---- the layers and their files ---------------------------------------------------------------
+
+
+def test_every_layer_is_one_piece_on_the_sheet(built):
+    from shapely.geometry import Polygon, box
+
+    from papercut_compiler.regions import as_region
+
+    path, _ = built
+    result = _checked(path)
+    assert len(result.regions) == 4
+    usable = box(5, 5, 115, 95)
+    for region in result.regions:
+        assert isinstance(region.polygon, Polygon) and region.polygon.is_valid
+        as_region(region.polygon)  # one piece, or it raises
+        assert usable.buffer(1e-6).covers(region.polygon)
+
+
+def test_files_per_layer_and_spacer_and_one_combined_pdf(built):
+    path, build = built
+    names = set(build.files)
+    for k in range(1, 5):
+        assert {f"stack.layer{k}.pdf", f"stack.layer{k}.plt", f"stack.layer{k}.svg"} <= names
+    for k in range(1, 4):  # one spacer in each of the three gaps
+        assert {f"stack.spacer{k}.pdf", f"stack.spacer{k}.plt"} <= names
+    assert "stack.pdf" in names and "stack.json" in names
+    assert "stack.plt" not in names  # the cut files are the layers'
+
+
+def test_the_report_lists_the_layers_and_every_output(built):
+    _, build = built
+    report = json.loads(build.files["stack.json"])
+    layers = report["layers"]
+    assert [e["layer"] for e in layers] == [1, 2, 3, 4]
+    assert [e["name"] for e in layers] == ["front", "hills", "moon", "back"]
+    assert layers[0]["color"] == "#1b1b1b"
+    # z: each gap is 3 mm but the one behind 'moon' (5 mm); the card is 0.3 mm
+    assert [e["z_mm"] for e in layers] == pytest.approx([0, 3.3, 6.6, 11.9])
+    assert set(report["outputs"]) == set(build.files) - {"stack.json"}
+    for e in layers:
+        assert e["outputs"] and all(report["outputs"].get(n) for n in e["outputs"])
+    assert len(report["stack"]["registration"]["centers_mm"]) == 4
+
+
+def test_the_pdfs_pass_qpdf_and_the_combined_one_has_a_page_per_sheet(built, tmp_path):
+    qpdf, pdfinfo = need_tool("qpdf"), need_tool("pdfinfo")
+    _, build = built
+    for name in ("stack.pdf", "stack.layer2.pdf", "stack.spacer1.pdf"):
+        (tmp_path / name).write_bytes(build.files[name])
+        check = subprocess.run([qpdf, "--check", str(tmp_path / name)], capture_output=True, text=True)
+        assert check.returncode == 0, check.stdout + check.stderr
+    info = subprocess.run([pdfinfo, str(tmp_path / "stack.pdf")], capture_output=True, text=True, check=True)
+    assert re.search(r"^Pages:\s+7$", info.stdout, re.M), info.stdout  # 4 layers, 3 spacers
+
+
+def test_the_combined_pdf_pages_show_each_layer(built, tmp_path):
+    """Page 1 is the dark front layer's frame around a clear window; page 2 the pale hills."""
+    pdftoppm = need_tool("pdftoppm")
+    from skimage.io import imread
+
+    _, build = built
+    (tmp_path / "s.pdf").write_bytes(build.files["stack.pdf"])
+    subprocess.run([pdftoppm, "-r", "30", "-png", str(tmp_path / "s.pdf"), str(tmp_path / "p")], check=True)
+    first = imread(tmp_path / "p-1.png")[..., :3]
+    h, w = first.shape[:2]
+    assert first[int(h * 0.08), w // 2].max() < 60  # the black frame (8 mm border at the top)
+    assert first[h // 2, w // 2].min() > 240  # the window: nothing there
+    second = imread(tmp_path / "p-2.png")[..., :3]
+    assert second[int(h * 0.9), w // 2].min() > 200 and second[int(h * 0.9), w // 2].max() < 250
+
+
+def test_hp2xx_reads_a_layer_job(built, tmp_path):
+    hp2xx = need_tool("hp2xx")
+    _, build = built
+    (tmp_path / "l.plt").write_bytes(build.files["stack.layer3.plt"])
+    result = subprocess.run(
+        [hp2xx, "-q", "-m", "png", "-d", "50", "-f", str(tmp_path / "h.png"), str(tmp_path / "l.plt")],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0 and "rror" not in result.stderr, result.stderr
+    assert (tmp_path / "h.png").stat().st_size > 500
+
+
+# ---- registration --------------------------------------------------------------------------
+
+
+def _ring_centres(region, size):
+    """The centres of the holes of `region` that are registration holes of diameter `size`."""
+    from shapely.geometry import Polygon
+
+    out = []
+    for ring in region.polygon.interiors:
+        p = Polygon(ring)
+        x0, y0, x1, y1 = p.bounds
+        if abs((x1 - x0) - size) < 0.05 and abs((y1 - y0) - size) < 0.05:
+            out.append((round(p.centroid.x, 3), round(p.centroid.y, 3), round(p.area, 3)))
+    return sorted(out)
+
+
+@pytest.mark.parametrize("kind", ["holes", "marks"])
+def test_the_registration_is_the_same_in_every_layer(tmp_path, kind):
+    path = _stack(tmp_path, f"stack: {{registration: {kind}, spacers: true}}\n")
+    result = _checked(path)
+    first = _ring_centres(result.regions[0], 3.0)
+    assert len(first) == 4
+    for region in result.regions[1:] + [s for _, s in result.spacers]:
+        assert _ring_centres(region, 3.0) == first
+    xs = sorted({x for x, _, _ in first})
+    ys = sorted({y for _, y, _ in first})
+    # inside the margin, clear of the 8 mm frame's edge by min_web
+    assert xs[0] > 5 and xs[1] < 115 and ys[0] > 5 and ys[1] < 95
+    assert xs[0] + 1.5 + 0.5 <= 5 + 8 and ys[0] - 1.5 - 0.5 >= 5
+
+
+def test_no_registration_leaves_the_layers_as_designed(tmp_path):
+    path = _stack(tmp_path, "stack: {registration: none}\n")
+    result = _checked(path)
+    assert result.registration is None
+    assert all(_ring_centres(r, 3.0) == [] for r in result.regions)
+
+
+def test_registration_without_paper_at_the_corners_is_refused_at_the_layer(tmp_path):
+    text = HEAD + NODES + "layers:\n  - {design: front}\n  - {design: disc, name: sun}\nstack: {registration: holes}\n"
+    path = _scene(tmp_path, text)
+    from papercut_compiler.pipeline import compile_scene
+
+    with pytest.raises(SceneError) as info:
+        compile_scene(path)
+    (d,) = info.value.diagnostics
+    assert d.message.startswith("layer 2 (sun): no room for the registration holes")
+    assert (d.position.line, d.position.col) == (text.splitlines().index("stack: {registration: holes}") + 1, 23)
+
+
+# ---- messages name the layer ---------------------------------------------------------------
+
+
+def test_errors_of_every_layer_are_reported_at_once_naming_the_layer(tmp_path):
+    text = (
+        HEAD
+        + NODES
+        + "  apart: {kind: union, a: frame, b: disc}\n"
+        + "  big: {kind: circle, radius: 70, center: [60, 50]}\n"
+        + "layers:\n"
+        + "  - {design: front}\n"
+        + "  - {design: apart, name: trees}\n"
+        + "  - {design: big}\n"
+    )
+    path = _scene(tmp_path, text)
+    from papercut_compiler.pipeline import compile_scene
+
+    with pytest.raises(DesignError) as info:
+        compile_scene(path)
+    messages = [d.message for d in info.value.diagnostics]
+    assert messages[0].startswith("layer 2 (trees): union: the result falls apart into 2 pieces")
+    assert messages[1].startswith("layer 3 (big): the design reaches")
+    lines = text.splitlines()
+    # a node's error at the node, the layer's own at its `design:` value
+    assert info.value.diagnostics[0].position.line == lines.index("  apart: {kind: union, a: frame, b: disc}") + 1
+    third = info.value.diagnostics[1].position
+    assert (third.line, third.col) == (lines.index("  - {design: big}") + 1, 14)
+
+
+def test_a_layer_with_its_own_material_is_checked_with_it(tmp_path):
+    """A 1.5 mm slit passes the scene's min_hole but not the layer's 2 mm."""
+    slit = "  slit: {kind: difference, a: front, b: {kind: rectangle, center: [60, 9], size: [20, 1.5]}}\n"
+    text = HEAD + NODES + slit + "layers:\n  - {design: front}\n  - {design: slit, material: {min_hole: 2mm}}\n"
+    path = _scene(tmp_path, text)
+    from papercut_compiler.pipeline import compile_scene
+
+    with pytest.raises(DesignError) as info:
+        compile_scene(path)
+    assert all(d.message.startswith("layer 2 (slit): ") for d in info.value.diagnostics)
+    assert any("min_hole 2 mm" in d.message for d in info.value.diagnostics)
+    ok = text.replace("material: {min_hole: 2mm}", "material: {min_hole: 1mm}")
+    compile_scene(_scene(tmp_path, ok, "ok.yaml"))
+
+
+def test_design_and_layers_together_or_neither_is_a_scene_error(tmp_path):
+    both = _scene(tmp_path, HEAD + NODES + "design: front\n" + LAYERS, "both.yaml")
+    result = run_cli("check", str(both))
+    assert result.returncode == 2
+    line = (HEAD + NODES + "design: front\n").count("\n") + 1
+    assert f"both.yaml:{line}:1: error: a scene has either 'design' or 'layers', not both" in result.stderr
+    neither = _scene(tmp_path, HEAD + NODES, "neither.yaml")
+    result = run_cli("check", str(neither))
+    assert result.returncode == 2
+    assert "error: the scene needs 'design' (or 'layers' for a shadow box)" in result.stderr
+
+
+def test_unknown_references_in_layers_are_found_by_check(tmp_path):
+    text = HEAD + NODES + "layers:\n  - {design: front}\n  - {design: hils}\n"
+    result = run_cli("check", str(_scene(tmp_path, text)))
+    assert result.returncode == 2
+    assert ":9:14: error: no node named 'hils' (did you mean 'hills'?)".replace(":9:", f":{text.count(chr(10))}:") in result.stderr
+
+
+def test_stack_outputs_belong_to_layered_scenes(tmp_path):
+    text = HEAD + "outputs: [pdf, lightbox]\n" + NODES + "design: front\n"
+    result = run_cli("check", str(_scene(tmp_path, text)))
+    assert result.returncode == 2
+    assert ":4:16: error: output 'lightbox' is made from the layers of a shadow box" in result.stderr
+
+
+def test_check_of_a_layered_scene_imports_nothing_heavy(tmp_path):
+    path = _stack(tmp_path)
+    code = (
+        "import sys\n"
+        "from papercut_compiler.pipeline import check_scene\n"
+        f"check_scene({str(path)!r})\n"
+        "heavy = sorted(m for m in ('numpy', 'shapely', 'cv2', 'skimage', 'scipy') if m in sys.modules)\n"
+        "print(heavy)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
+    assert out.stdout.strip() == "[]", out.stdout + out.stderr
+
+
+# ---- the stack's warnings ------------------------------------------------------------------
+
+
+def test_paper_hidden_entirely_behind_the_front_is_a_warning(tmp_path):
+    text = HEAD + NODES + "layers:\n  - {design: hills}\n  - {design: frame, name: hidden}\n"
+    result = _checked(_scene(tmp_path, text))
+    warnings = [d for d in result.diagnostics if d.severity == "warning"]
+    assert [d.message for d in warnings] == [
+        "layer 2 (hidden): its paper is hidden entirely by the layers in front of it (cutting it is wasted)"
+    ]
+    assert warnings[0].position.line == text.count("\n")
+    # the other way round, the hills show through the frame's window: no warning
+    text = HEAD + NODES + "layers:\n  - {design: frame}\n  - {design: hills}\n"
+    assert not [d for d in _checked(_scene(tmp_path, text, "b.yaml")).diagnostics if d.severity == "warning"]
+
+
+def test_paper_seen_only_through_a_narrow_gap_is_a_warning(tmp_path):
+    """The hills behind reach 0.3 mm past the front hills' outline: a sliver that would not read."""
+    text = (
+        HEAD
+        + NODES
+        + "  hill2: {kind: ellipse, center: [60, 15], radii: [54.3, 25.3]}\n"
+        + "  hills2: {kind: union, a: frame, b: {kind: intersect, a: panel, b: hill2}}\n"
+        + "layers:\n  - {design: hills}\n  - {design: hills2, name: behind}\n"
+    )
+    result = _checked(_scene(tmp_path, text))
+    warnings = [d for d in result.diagnostics if d.severity == "warning"]
+    assert len(warnings) == 1
+    assert warnings[0].message.startswith(
+        "layer 2 (behind): a part of its paper is seen only through gaps narrower than min_hole 0.6 mm"
+    )
+    wide = text.replace("radii: [54.3, 25.3]", "radii: [54.3, 28]")
+    result = _checked(_scene(tmp_path, wide, "wide.yaml"))
+    assert not [d for d in result.diagnostics if d.severity == "warning"]
+
+
+# ---- spacers -------------------------------------------------------------------------------
+
+
+def test_spacers_frame_the_front_layers_window(built):
+    from shapely.geometry import Polygon
+
+    path, _ = built
+    result = _checked(path)
+    window = max((Polygon(r) for r in result.regions[0].polygon.interiors), key=lambda p: p.area)
+    assert [gap for gap, _ in result.spacers] == [3.0, 3.0, 5.0]
+    for _, spacer in result.spacers:
+        inner = max((Polygon(r) for r in spacer.polygon.interiors), key=lambda p: p.area)
+        assert inner.symmetric_difference(window).area < 1e-6
+        assert spacer.polygon.exterior.bounds == (5.0, 5.0, 115.0, 95.0)
+
+
+def test_spacers_need_a_window_in_the_front_layer(tmp_path):
+    text = HEAD + NODES + "layers:\n  - {design: panel}\n  - {design: hills}\nstack: {spacers: true}\n"
+    from papercut_compiler.pipeline import compile_scene
+
+    with pytest.raises(SceneError) as info:
+        compile_scene(_scene(tmp_path, text))
+    (d,) = info.value.diagnostics
+    assert d.message == "spacers: the front layer has no window (no hole) for the spacers to frame"
+    assert d.position.line == text.count("\n")
+
+
+# ---- the cache -----------------------------------------------------------------------------
+
+
+def test_a_cached_build_equals_a_cold_one(tmp_path):
+    from papercut_compiler.cache import NodeCache
+    from papercut_compiler.pipeline import compile_scene
+
+    path = _stack(tmp_path)
+    cold = compile_scene(path).files
+    cache = NodeCache(tmp_path / "cache")
+    first = compile_scene(path, cache=cache).files
+    warm = compile_scene(path, cache=NodeCache(tmp_path / "cache")).files
+    assert first == cold
+    assert warm == cold
+
+
+def test_a_batch_build_lists_every_output_and_check_finds_them_current(tmp_path):
+    path = _stack(tmp_path)
+    out = tmp_path / "out"
+    result = run_cli("build", str(path), "-o", str(out), "--no-cache")
+    assert result.returncode == 0, result.stderr
+    manifest = json.loads((out / "manifest.json").read_text())
+    (entry,) = manifest["scenes"].values()
+    assert "stack.layer4.svg" in entry["outputs"] and "stack.spacer3.plt" in entry["outputs"]
+    assert set(entry["outputs"]) == {p.name for p in out.iterdir()} - {"manifest.json"}
+    check = run_cli("build", str(path), "-o", str(out), "--check", "--no-cache")
+    assert check.returncode == 0, check.stderr
+    (out / "stack.layer2.plt").unlink()
+    check = run_cli("build", str(path), "-o", str(out), "--check", "--no-cache")
+    assert check.returncode == 1 and "stack.layer2.plt" in check.stdout + check.stderr
