@@ -11,14 +11,19 @@ of chords. A path is fitted in four steps:
    straight edges becomes lines by Douglas-Peucker at the tolerance, and the curves meeting it
    leave along its direction (tangent continuity where the outline had it).
 3. **Curves.** Every other run is fitted by Schneider's method (*An Algorithm for Automatically
-   Fitting Digitized Curves*, Graphics Gems, 1990): chord-length parameters, least-squares
-   handle lengths along fixed end tangents, Newton reparametrisation, and a split at the vertex
-   of largest error when the fit is not good enough. A run that fits a straight line does.
+   Fitting Digitized Curves*, Graphics Gems, 1990) to 8 or 16 points spaced evenly along it
+   (`SAMPLE_CLASSES`: runs of a class are one dense array, whatever their number of vertices):
+   chord-length parameters, least-squares handle lengths along fixed end tangents, Newton
+   reparametrisation; each vertex then takes the parameter of its place between the samples,
+   and a run whose fit fails the check is split at the vertex of largest error. A run that
+   fits a straight line does.
 4. **The check.** A fit is accepted only when (a) every original vertex is within `tolerance`
    of the curve, measured at its parameter (an upper bound of the true distance), and (b)
    every point of the curve is within `tolerance` of the polyline: the curve is sampled finely
    enough per edge that, with the bound `max|B''| h^2 / 8` on how far a cubic strays from the
-   chord between samples `h` apart, the check is a bound and not just an estimate.
+   chord between samples `h` apart, the check is a bound and not just an estimate (at an
+   edge's ends the curve is within (a)'s distance of the edge's vertices, so an edge short
+   against the curve's bend costs nothing more).
 
 Each segment covers at least one edge, so a fitted path never has more segments than the
 polyline had edges. All of it is vectorised over every run of every path at once (one round per
@@ -58,9 +63,6 @@ the edge (tangent continuity) unless its own end tangent differs by more than th
 
 NEWTON_ROUNDS = 3
 """Reparametrise-and-refit rounds per fit (Schneider's iteration)."""
-
-HOPELESS = 8.0
-"""A first fit whose vertex error exceeds this many tolerances is split without refinement."""
 
 _EPS = 1e-9  # mm: points closer than this are one point
 MIN_TOLERANCE = 1e-4
@@ -153,6 +155,7 @@ class _Seq:
     u: np.ndarray  # (M,) complex unit edge directions (0 at a sequence's last vertex)
     length: np.ndarray  # (M,)
     s: np.ndarray  # (M,) arc length from the sequence's start
+    nm: np.ndarray  # (M,) int arc length from the batch's start, in nanometres
 
 
 def _sequences(paths, closed) -> _Seq:
@@ -198,7 +201,7 @@ def _sequences(paths, closed) -> _Seq:
     # parameters do not depend on the paths before it in the batch
     nm = _cumsum_int(length * 1e9)
     s = (nm - nm[first[spid]]) * 1e-9
-    return _Seq(z, first, count, closed.copy(), ein, eout, u, length, s)
+    return _Seq(z, first, count, closed.copy(), ein, eout, u, length, s, nm)
 
 
 # --- corners, straight edges, and the runs between them ---------------------------------
@@ -356,51 +359,45 @@ def _fit_runs(seq: _Seq, runs, tol: float):
     return out
 
 
-class _Data:
-    """The points a fit of runs [a, b] follows: the vertices, then the edges' midpoints (the
-    curve should follow the polyline, not only its vertices), with chord-length parameters."""
-
-    def __init__(self, seq: _Seq, a, b):
-        s, length = seq.s, seq.length
-        self.rid, self.g, self.off = rid, g, off = _ranges(a, b)
-        self.nv = nv = len(g)
-        inner = np.flatnonzero(np.diff(rid) == 0)  # vertex positions that begin an edge
-        self.inner = inner
-        e_rid, e_g = rid[inner], g[inner]
-        self.e_rid, self.e_g = e_rid, e_g
-        self.pts = np.concatenate([seq.z[g], seq.z[e_g] + 0.5 * length[e_g] * seq.u[e_g]])
-        self.dr = np.concatenate([rid, e_rid])
-        chord = s[b] - s[a]
-        sa = s[a]
-        u = np.empty(len(self.pts))
-        u[:nv] = (s[g] - sa[rid]) / chord[rid]
-        u[nv:] = (s[e_g] + 0.5 * length[e_g] - sa[e_rid]) / chord[e_rid]
-        u[:nv] = np.clip(u[:nv], 0.0, 1.0)
-        u[off[:-1]] = 0.0
-        u[off[1:] - 1] = 1.0
-        self.u = u
+SAMPLE_CLASSES = (8, 16)
+"""How many points a run's least-squares fit follows: the run's polyline sampled evenly by arc
+length, the smallest class at least its number of edges (the largest for longer runs). Every run of a
+class has the same number, so a batch of them is one dense array; the fit is then checked
+against every vertex and edge of the run, so sampling decides only how good the first try is."""
 
 
-def _bincount(idx, w, n):
-    if np.iscomplexobj(w):
-        return np.bincount(idx, w.real, n) + 1j * np.bincount(idx, w.imag, n)
-    return np.bincount(idx, w, n)
+def _samples(seq: _Seq, a, b, k: int):
+    """k points on each run's polyline, evenly spaced by arc length (ends exact), as x and y
+    (runs, k), and their chord-length parameters. Arc length in whole nanometres (seq.nm): a
+    run's samples do not depend on the paths before it in the batch."""
+    nm = seq.nm
+    span = nm[b] - nm[a]
+    j = np.arange(k, dtype=np.int64)
+    target = nm[a][:, None] + (j[None] * span[:, None]) // (k - 1)
+    e = np.searchsorted(nm, target, side="right") - 1
+    e = np.clip(e, a[:, None], (b - 1)[:, None])
+    pts = seq.z[e] + ((target - nm[e]) * 1e-9) * seq.u[e]
+    pts[:, 0] = seq.z[a]
+    pts[:, -1] = seq.z[b]
+    u = np.broadcast_to(j / (k - 1), pts.shape).copy()
+    return pts.real.copy(), pts.imag.copy(), u
 
 
-def _handles(d: _Data, p0, p3, ta, tb, u, arc):
-    """Least-squares control points along the end tangents (Schneider), per run; where the
-    system is singular or the handles come out negative or huge, a third of the chord."""
-    n = len(p0)
+def _handles(px, py, p0, p3, ta, tb, u, arc):
+    """Least-squares control points along the end tangents (Schneider), per run (a row of
+    (px, py) at parameters `u`); where the system is singular or the handles come out
+    negative or huge, a third of the chord."""
     mt = 1.0 - u
-    b0, b1, b2, b3 = mt * mt * mt, 3.0 * mt * mt * u, 3.0 * mt * u * u, u * u * u
-    dr = d.dr
-    s11, s22, s12 = _bincount(dr, b1 * b1, n), _bincount(dr, b2 * b2, n), _bincount(dr, b1 * b2, n)
-    s01, s31 = _bincount(dr, b0 * b1, n), _bincount(dr, b3 * b1, n)
-    s02, s32 = _bincount(dr, b0 * b2, n), _bincount(dr, b3 * b2, n)
-    sp1, sp2 = _bincount(dr, d.pts * b1, n), _bincount(dr, d.pts * b2, n)
-    # residual sums: sum (pts - p0 (b0 + b1) - p3 (b2 + b3)) * b_k
-    r1 = sp1 - p0 * (s01 + s11) - p3 * (s12 + s31)
-    r2 = sp2 - p0 * (s02 + s12) - p3 * (s22 + s32)
+    b1 = 3.0 * mt * mt * u
+    b2 = 3.0 * mt * u * u
+    e0 = mt * mt * mt + b1  # the weight of p0 in B(u) with both handles at their ends
+    e3 = b2 + u * u * u
+    s11, s22, s12 = (b1 * b1).sum(1), (b2 * b2).sum(1), (b1 * b2).sum(1)
+    # residual sums: sum (pts - p0 e0 - p3 e3) * b_k
+    rx = px - p0.real[:, None] * e0 - p3.real[:, None] * e3
+    ry = py - p0.imag[:, None] * e0 - p3.imag[:, None] * e3
+    r1 = (rx * b1).sum(1) + 1j * (ry * b1).sum(1)
+    r2 = (rx * b2).sum(1) + 1j * (ry * b2).sum(1)
     c12 = -(ta * np.conj(tb)).real * s12  # tangent at the end points backwards: -tb
     x1 = (r1 * np.conj(ta)).real
     x2 = -(r2 * np.conj(tb)).real
@@ -421,108 +418,125 @@ def _power(p0, c1, c2, p3):
     return p0, 3.0 * (c1 - p0), 3.0 * (c2 - 2.0 * c1 + p0), p3 - p0 + 3.0 * (c1 - c2)
 
 
-def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
-    """Schneider's fit of each run [a, b] with end tangents ta, tb: (accepted, c1, c2, and the
-    vertex to split at where not accepted)."""
-    z = seq.z
-    nrun = len(a)
-    p0, p3 = z[a], z[b]
-    d = _Data(seq, a, b)
-    c1, c2 = _handles(d, p0, p3, ta, tb, d.u, seq.s[b] - seq.s[a])
-    nv, rid, off = d.nv, d.rid, d.off
-    k0, k1, k2, k3 = (k[rid] for k in _power(p0, c1, c2, p3))
-    uv = d.u[:nv]
-    err_v = np.abs(((k3 * uv + k2) * uv + k1) * uv + k0 - d.pts[:nv])
-    near = np.maximum.reduceat(err_v, off[:-1]) <= HOPELESS * tol
-    sub = np.flatnonzero(near)
-    if len(sub) == nrun:  # the usual case: the first fit is the refinement's start
-        return _refine(seq, a, b, ta, tb, tol, (d, c1, c2))
-    ok = np.zeros(nrun, dtype=bool)
-    split = _split_vertex(d, a, b, err_v, np.zeros(len(d.inner)))
-    if len(sub):
-        ok_s, c1_s, c2_s, split_s = _refine(seq, a[sub], b[sub], ta[sub], tb[sub], tol)
-        ok[sub], c1[sub], c2[sub], split[sub] = ok_s, c1_s, c2_s, split_s
-    return ok, c1, c2, split
-
-
-def _refine(seq: _Seq, a, b, ta, tb, tol, first=None):
-    """Fit, then Newton-reparametrise and refit; check both ways; where to split if not.
-    `first`: the runs' data and first fit (d, c1, c2) when the caller has them already."""
-    z, length, u_edge = seq.z, seq.length, seq.u
-    nrun = len(a)
-    p0, p3 = z[a], z[b]
-    arc = seq.s[b] - seq.s[a]
-    if first is None:
-        d = _Data(seq, a, b)
-        c1, c2 = _handles(d, p0, p3, ta, tb, d.u, arc)
-    else:
-        d, c1, c2 = first
-    dr, nv, rid, off = d.dr, d.nv, d.rid, d.off
-    u = d.u
-    starts, ends = off[:-1], off[1:] - 1
-    for _ in range(NEWTON_ROUNDS):
-        k0, k1, k2, k3 = (k[dr] for k in _power(p0, c1, c2, p3))
-        q = ((k3 * u + k2) * u + k1) * u + k0
-        q1 = (3.0 * k3 * u + 2.0 * k2) * u + k1
-        q2 = 6.0 * k3 * u + 2.0 * k2
-        diff = q - d.pts
-        num = (diff * np.conj(q1)).real
-        den = (q1 * np.conj(q1)).real + (diff * np.conj(q2)).real
-        step = np.divide(num, den, out=np.zeros_like(num), where=den > 0)
-        un = np.clip(u - step, 0.0, 1.0)
-        un[starts] = 0.0
-        un[ends] = 1.0
-        # a run whose vertices' parameters would fall out of order keeps its old ones
-        back = d.inner[np.diff(un[:nv])[d.inner] < 0]
-        undo = np.bincount(rid[back], minlength=nrun) > 0
-        u = np.where(undo[dr], u, un)
-        c1, c2 = _handles(d, p0, p3, ta, tb, u, arc)
-
-    # (a) every vertex near the curve, at its parameter
+def _newton(p0, c1, c2, p3, px, py, u):
+    """One Newton step of each sample's parameter towards the nearest point of its run's curve,
+    in x and y apart (real arithmetic on (runs, k) arrays)."""
+    step = np.zeros_like(u)
+    num = np.zeros_like(u)
+    den = np.zeros_like(u)
     k0, k1, k2, k3 = _power(p0, c1, c2, p3)
-    uv = u[:nv]
-    err_v = np.abs(((k3[rid] * uv + k2[rid]) * uv + k1[rid]) * uv + k0[rid] - d.pts[:nv])
+    for part, pp in ((np.real, px), (np.imag, py)):
+        a0, a1, a2, a3 = (part(x)[:, None] for x in (k0, k1, k2, k3))
+        q = ((a3 * u + a2) * u + a1) * u + a0 - pp
+        q1 = (3.0 * a3 * u + 2.0 * a2) * u + a1
+        q2 = 6.0 * a3 * u + 2.0 * a2
+        num += q * q1
+        den += q1 * q1 + q * q2
+    np.divide(num, den, out=step, where=den > 0)
+    return np.clip(u - step, 0.0, 1.0)
+
+
+def _fit_samples(seq: _Seq, a, b, ta, tb, k: int):
+    """Schneider's fit of every run to k samples of it, Newton-reparametrised: (c1, c2, and
+    the samples' final parameters (runs, k))."""
+    p0, p3 = seq.z[a], seq.z[b]
+    arc = seq.s[b] - seq.s[a]
+    px, py, u = _samples(seq, a, b, k)
+    c1, c2 = _handles(px, py, p0, p3, ta, tb, u, arc)
+    for _ in range(NEWTON_ROUNDS):
+        un = _newton(p0, c1, c2, p3, px, py, u)
+        un[:, 0], un[:, -1] = 0.0, 1.0
+        # a run whose parameters would fall out of order keeps its old ones
+        back = (np.diff(un, axis=1) < 0).any(axis=1)
+        u = np.where(back[:, None], u, un)
+        c1, c2 = _handles(px, py, p0, p3, ta, tb, u, arc)
+    return c1, c2, u
+
+
+def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
+    """Fit each run [a, b] with end tangents ta, tb and check it both ways: (accepted, c1, c2,
+    and the vertex to split at where not accepted)."""
+    z, length, u_edge, nm = seq.z, seq.length, seq.u, seq.nm
+    nrun = len(a)
+    p0, p3 = z[a], z[b]
+    edges = b - a
+    cls = np.searchsorted(np.array(SAMPLE_CLASSES), np.minimum(edges, SAMPLE_CLASSES[-1]))
+    c1 = np.zeros(nrun, dtype=complex)
+    c2 = np.zeros(nrun, dtype=complex)
+    rid, g, off = _ranges(a, b)
+    uv = np.zeros(len(g))
+    for c, k in enumerate(SAMPLE_CLASSES):
+        sel = np.flatnonzero(cls == c)
+        if not len(sel):
+            continue
+        c1[sel], c2[sel], us = _fit_samples(seq, a[sel], b[sel], ta[sel], tb[sel], k)
+        # each vertex's parameter: its sample-space position's, interpolated
+        row = np.full(nrun, -1, dtype=np.int64)
+        row[sel] = np.arange(len(sel))
+        at = np.flatnonzero(row[rid] >= 0)
+        r = row[rid[at]]
+        ra = a[sel][r]
+        x = (nm[g[at]] - nm[ra]) * ((k - 1) / (nm[b[sel]] - nm[a[sel]]))[r]
+        j = np.clip(np.floor(x).astype(np.int64), 0, k - 2)
+        lo = us[r, j]
+        uv[at] = lo + (x - j) * (us[r, j + 1] - lo)
+    k0, k1, k2, k3 = (kk[rid] for kk in _power(p0, c1, c2, p3))
+    pv = z[g]
+    uv[off[:-1]] = 0.0
+    uv[off[1:] - 1] = 1.0
+    # (a) every vertex near the curve, at its parameter
+    err_v = np.abs(((k3 * uv + k2) * uv + k1) * uv + k0 - pv)
     ok = np.maximum.reduceat(err_v, off[:-1]) <= tol
     # (b) the curve near the polyline: between the parameters of an edge's two vertices, the
     # curve against that edge, at samples close enough that it cannot stray between them by
-    # more than a tenth of the tolerance (|B''| is largest at an end: B'' is linear)
-    err_e = np.zeros(len(d.inner))
-    acc = np.maximum(np.abs(2.0 * k2), np.abs(6.0 * k3 + 2.0 * k2))
-    cand = ok[d.e_rid]
-    if cand.any():
-        e = np.flatnonzero(cand)
-        e_rid, e_g = d.e_rid[e], d.e_g[e]
-        u0, u1 = uv[d.inner[e]], uv[d.inner[e] + 1]
+    # more than a tenth of the tolerance (|B''| is largest at an end: B'' is linear). The
+    # curve at the edge's ends is within err_v of the edge's vertices, so only the samples
+    # between them are measured.
+    inner = np.flatnonzero(np.diff(rid) == 0)  # vertex positions that begin an edge
+    err_e = np.zeros(len(inner))
+    cand = np.flatnonzero(ok[rid[inner]])
+    if len(cand):
+        kr = _power(p0, c1, c2, p3)
+        acc = np.maximum(np.abs(2.0 * kr[2]), np.abs(6.0 * kr[3] + 2.0 * kr[2]))
+        at = inner[cand]
+        e_rid, e_g = rid[at], g[at]
+        u0, u1 = uv[at], uv[at + 1]
         h = np.sqrt(0.8 * tol / np.maximum(acc, 1e-300))[e_rid]
-        k = np.clip(np.ceil((u1 - u0) / h), 1, 64).astype(np.int64)
-        soff = np.r_[0, np.cumsum(k + 1)]
-        sid = np.repeat(np.arange(len(k)), k + 1)
-        gap = (u1 - u0) / k
-        us = u0[sid] + (np.arange(soff[-1]) - soff[sid]) * gap[sid]
-        r = e_rid[sid]
-        qs = ((k3[r] * us + k2[r]) * us + k1[r]) * us + k0[r]
-        eg = e_g[sid]
-        ds = _seg_dist(qs, z[eg], length[eg] * u_edge[eg], length[eg])
-        err_e[e] = np.maximum.reduceat(ds, soff[:-1]) + acc[e_rid] * gap * gap / 8.0
+        n = np.clip(np.ceil(np.abs(u1 - u0) / h), 1, 64).astype(np.int64)
+        gap = (u1 - u0) / n
+        bound = np.maximum(err_v[at], err_v[at + 1]) + acc[e_rid] * gap * gap / 8.0
+        more = np.flatnonzero(n > 1)
+        if len(more):
+            m = n[more] - 1  # the samples strictly inside
+            sid = np.repeat(more, m)
+            step = np.arange(int(m.sum())) - np.repeat(np.cumsum(m) - m, m) + 1
+            us = u0[sid] + step * gap[sid]
+            r = e_rid[sid]
+            qs = ((kr[3][r] * us + kr[2][r]) * us + kr[1][r]) * us + kr[0][r]
+            eg = e_g[sid]
+            ds = _seg_dist(qs, z[eg], length[eg] * u_edge[eg], length[eg])
+            worst = np.zeros(len(cand))
+            np.maximum.at(worst, sid, ds)
+            bound = np.maximum(bound, worst + acc[e_rid] * gap * gap / 8.0)
+        err_e[cand] = bound
         worst_e = np.zeros(nrun)
-        head = np.flatnonzero(np.r_[True, e_rid[1:] != e_rid[:-1]])
-        worst_e[e_rid[head]] = np.maximum.reduceat(err_e[e], head)
+        np.maximum.at(worst_e, e_rid, bound)
         ok &= worst_e <= tol
-    split = _split_vertex(d, a, b, err_v, err_e)
+    split = _split_vertex(rid, g, off, inner, a, b, err_v, err_e)
     return ok, c1, c2, split
 
 
-def _split_vertex(d: _Data, a, b, err_v, err_e):
+def _split_vertex(rid, g, off, inner, a, b, err_v, err_e):
     """Per run, the interior vertex of largest error (its own, or of the curve along either of
     its edges), kept to the middle half of the run so that splits stay balanced."""
     score = err_v.copy()
-    score[d.inner] = np.maximum(score[d.inner], err_e)
-    score[d.inner + 1] = np.maximum(score[d.inner + 1], err_e)
+    score[inner] = np.maximum(score[inner], err_e)
+    score[inner + 1] = np.maximum(score[inner + 1], err_e)
     n_e = b - a
-    lo = np.maximum(a + n_e // 4, a + 1)[d.rid]
-    hi = np.minimum(b - n_e // 4, b - 1)[d.rid]
-    score = np.where((d.g >= lo) & (d.g <= hi), score, -1.0)
-    return d.g[_first_argmax(score, d.off)]
+    lo = np.maximum(a + n_e // 4, a + 1)[rid]
+    hi = np.minimum(b - n_e // 4, b - 1)[rid]
+    score = np.where((g >= lo) & (g <= hi), score, -1.0)
+    return g[_first_argmax(score, off)]
 
 
 def _assemble(seq: _Seq, out) -> Fit:
