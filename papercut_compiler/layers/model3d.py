@@ -200,12 +200,12 @@ _RELS = (
 )
 
 
-def _num(values: np.ndarray) -> list[str]:
-    """Coordinates as short decimal text (5 places, no -0, no trailing zeros)."""
+def _vertices_xml(xyz: np.ndarray) -> str:
+    """<vertex/> elements, coordinates to 5 places (rounded first, so no -0.00000)."""
     import numpy as np
 
-    rounded = np.round(values, 5) + 0.0
-    return [("%.5f" % v).rstrip("0").rstrip(".") for v in rounded.ravel()]
+    rounded = np.round(xyz, 5) + 0.0
+    return ('<vertex x="%.5f" y="%.5f" z="%.5f"/>\n' * len(rounded)) % tuple(rounded.ravel().tolist())
 
 
 def model_xml(stack: Stack) -> str:
@@ -230,8 +230,7 @@ def model_xml(stack: Stack) -> str:
         lines.append(f'<object id="{k + 2}" type="model" name="{attr}" pid="1" pindex="{k}"><mesh><vertices>')
         xyz = mesh.vertices.copy()
         xyz[:, 2] = top - xyz[:, 2]
-        text = _num(xyz)
-        lines.append(("<vertex x=\"%s\" y=\"%s\" z=\"%s\"/>\n" * len(xyz)) % tuple(text))
+        lines.append(_vertices_xml(xyz))
         lines.append("</vertices><triangles>")
         lines.append(('<triangle v1="%d" v2="%d" v3="%d"/>\n' * len(mesh.triangles)) % tuple(mesh.triangles.ravel().tolist()))
         lines.append("</triangles></mesh></object>")
