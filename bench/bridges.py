@@ -7,7 +7,8 @@ A 320 mm square frame of paper 8 mm wide holds a seeded Voronoi lattice of N cel
 joined by `bridge` (vector, 1 mm bridges, the knife's clearance) and, as the baseline, by the
 image pipeline's connect (Section 3.2, the C kernel: Dijkstra paths thickened, every pixel the
 same cost) on the same design rasterised at 10 px/mm. Printed: time of each (the raster's
-rasterisation not counted), and the paper each added, as ratios.
+rasterisation not counted; wall and CPU time, as the machine may be shared), and the paper
+each added, as ratios.
 """
 
 from __future__ import annotations
@@ -61,26 +62,28 @@ def main() -> None:
     pieces = design(args.count)
     print(f"{len(pieces) - 1} islands in a {SIZE:g} mm frame")
     options = Options(width=1.0, clearance=0.6)
-    plan_bridges(pieces[:3], options)  # imports and first calls out of the timing
-    t = time.perf_counter()
+    plan_bridges(design(20), options)  # imports and first calls out of the timing
+    import papercut_compiler.manufacture.rules  # noqa: F401  (the exact test's, imported on first use)
+
+    t, cpu = time.perf_counter(), time.process_time()
     plan = plan_bridges(pieces, options)
     joined = plan.geometry()
-    vector_s = time.perf_counter() - t
+    vector_s, vector_cpu = time.perf_counter() - t, time.process_time() - cpu
     parts = len(polygons_of(joined))
     area = sum(b.area for b in plan.bridges)
     print(
-        f"bridge: {vector_s:.3f} s, {len(plan.bridges)} bridges, {len(plan.stranded)} stranded, "
+        f"bridge: {vector_s:.3f} s ({vector_cpu:.3f} s of CPU), {len(plan.bridges)} bridges, {len(plan.stranded)} stranded, "
         f"{parts} piece(s), {area:.1f} mm² added"
     )
     paper = raster(pieces)
     cost = np.full(paper.shape, 128, dtype=np.int32)
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     result = connect_components(paper, cost, strategy="fast")
-    raster_s = time.perf_counter() - t
+    raster_s, raster_cpu = time.perf_counter() - t, time.process_time() - cpu
     added = (int(result.paper.sum()) - int(paper.sum())) / PX_PER_MM**2
     print(
         f"raster connect at {PX_PER_MM} px/mm ({paper.shape[1]} x {paper.shape[0]} px): "
-        f"{raster_s:.3f} s, {result.merges} merges, {added:.1f} mm² added"
+        f"{raster_s:.3f} s ({raster_cpu:.3f} s of CPU), {result.merges} merges, {added:.1f} mm² added"
     )
     print(f"ratios: raster / bridge time {raster_s / vector_s:.2f}; bridge / raster area {area / added:.2f}")
 

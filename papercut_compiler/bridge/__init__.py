@@ -4,6 +4,8 @@
 - `candidates.py`: where bridges may go (shortest lines between pieces, or rays in fixed
   directions for `angle` and the stencil style).
 - `solve.py`: the greedy join (Kruskal over candidates, shortest first) and its result.
+- `bulk.py`: Kruskal's tree of shortest lines built and tested at once (vectorised), so a
+  thousand islands take a fraction of a second; what it cannot decide goes to `solve.py`.
 - `node.py`: the `bridge` node kind; `text` with `stencil: true` uses `solve.bridge_holes`.
 
 Heavy libraries are imported inside functions, so `papercut check` stays fast.

@@ -35,23 +35,28 @@ def _sorted(cands: list[Candidate]) -> list[Candidate]:
 
 
 def nearest_pairs(index: PaperIndex, width: float) -> list[Candidate]:
-    """Shortest lines between neighbouring pieces: each piece to every piece within twice
-    its nearest neighbour's distance (plus two widths), widened until the pairs connect all."""
+    """Shortest lines between neighbouring pieces (`pair_lines`), each moved to the middle of
+    where the two outlines run closest (`centred`)."""
+    pairs, ends = pair_lines(index, width)
+    return centred(index, pairs, ends, width)
+
+
+def pair_lines(index: PaperIndex, width: float) -> tuple[np.ndarray, np.ndarray]:
+    """The neighbouring pairs (i < j, rows) and the shortest line between each (m x 2 x 2):
+    each piece to every piece within twice its nearest neighbour's distance (plus two
+    widths), widened until the pairs connect all."""
     import shapely
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    pieces = np.array(index.pieces, dtype=object)
+    pieces = index.pieces_array
     n = len(pieces)
     if n < 2:
-        return []
-    tree = shapely.STRtree(pieces)
-    (src, dst), nn = tree.query_nearest(pieces, exclusive=True, return_distance=True, all_matches=False)
-    reach = np.full(n, np.inf)
-    np.minimum.at(reach, src, nn)
-    reach = 2 * reach + 2 * width
+        return np.empty((0, 2), int), np.empty((0, 2, 2))
+    tree = index.piece_tree
     x0, y0, x1, y1 = shapely.total_bounds(pieces)
     diagonal = float(np.hypot(x1 - x0, y1 - y0))
+    reach = np.minimum(2 * index.nearest(2 * width), 2 * diagonal) + 2 * width
     while True:
         i, j = tree.query(pieces, predicate="dwithin", distance=reach)
         keep = i != j
@@ -63,7 +68,14 @@ def nearest_pairs(index: PaperIndex, width: float) -> list[Candidate]:
             break
         reach = np.where(labels != labels[0], reach * 2, reach)  # widen the stranded pieces'
     lines = shapely.shortest_line(pieces[pairs[:, 0]], pieces[pairs[:, 1]])
-    ends = _centred(pieces, pairs, shapely.get_coordinates(lines).reshape(-1, 2, 2), width)
+    return pairs, shapely.get_coordinates(lines).reshape(-1, 2, 2)
+
+
+def centred(index: PaperIndex, pairs: np.ndarray, ends: np.ndarray, width: float) -> list[Candidate]:
+    """Candidates along the lines `ends` between the `pairs`, moved by `_centred`, sorted."""
+    if len(pairs) == 0:
+        return []
+    ends = _centred(index.pieces_array, pairs, ends, width)
     lengths = np.hypot(*(ends[:, 1] - ends[:, 0]).T)
     return _sorted(
         [
@@ -94,17 +106,32 @@ def _centred(pieces: np.ndarray, pairs: np.ndarray, ends: np.ndarray, width: flo
     near = shapely.buffer(second, d + 0.05 * width, quad_segs=4)
     close = shapely.intersection(first, near)
     out = ends.copy()
-    for k in np.flatnonzero(~shapely.is_empty(close)):
-        parts = [g for g in shapely.get_parts(shapely.line_merge(close[k])) if g.geom_type == "LineString"]
-        if not parts:
-            continue
-        longest = max(parts, key=lambda g: (round(g.length, 9), g.coords[0]))
-        if longest.length < width:
-            continue
-        m = shapely.line_interpolate_point(longest, 0.5, normalized=True)
-        q = shapely.get_coordinates(shapely.shortest_line(m, second[k]))
-        if len(q) == 2 and np.hypot(*(q[1] - q[0])) <= d[k] + 0.1 * width:
-            out[k] = q
+    nz = np.flatnonzero(~shapely.is_empty(close))
+    if len(nz) == 0:
+        return out
+    parts, owner = shapely.get_parts(shapely.line_merge(close[nz]), return_index=True)
+    line = shapely.get_type_id(parts) == 1
+    parts, owner = parts[line], nz[owner[line]]
+    if len(parts) == 0:
+        return out
+    # the longest stretch of each (ties: the one starting furthest along x, then y)
+    length = np.round(shapely.length(parts), 9)
+    start = shapely.get_coordinates(shapely.get_point(parts, 0))
+    order = np.lexsort((start[:, 1], start[:, 0], length, owner))
+    last = np.r_[owner[order][1:] != owner[order][:-1], True]
+    best = order[last]
+    best = best[length[best] >= width]
+    if len(best) == 0:
+        return out
+    k = owner[best]
+    m = shapely.line_interpolate_point(parts[best], 0.5, normalized=True)
+    lines = shapely.shortest_line(m, second[k])
+    coords, which = shapely.get_coordinates(lines, return_index=True)
+    two = np.bincount(which, minlength=len(k)) == 2
+    q = np.full((len(k), 2, 2), np.nan)
+    q[two] = coords[np.isin(which, np.flatnonzero(two))].reshape(-1, 2, 2)
+    fits = two & (np.hypot(*(q[:, 1] - q[:, 0]).T) <= d[k] + 0.1 * width)
+    out[k[fits]] = q[fits]
     return out
 
 

@@ -24,7 +24,10 @@ class PaperIndex:
         from shapely.geometry import Polygon
 
         self.pieces = list(pieces)
-        shapely.prepare(np.array(self.pieces, dtype=object))
+        self.pieces_array = np.array(self.pieces, dtype=object)
+        shapely.prepare(self.pieces_array)
+        self.piece_tree = shapely.STRtree(self.pieces_array)
+        self._nearest: tuple[float, np.ndarray] | None = None
         self.exteriors = np.array([Polygon(p.exterior) for p in self.pieces], dtype=object)
         self.ext_tree = shapely.STRtree(self.exteriors)
         holes, owner = [], []
@@ -51,6 +54,35 @@ class PaperIndex:
         self.seg_owner = self.ring_owner[self.seg_ring]
         self.segments = shapely.linestrings(np.stack([self.seg_a, self.seg_b], axis=1))
         self.seg_tree = shapely.STRtree(self.segments)
+
+    def nearest(self, start: float) -> np.ndarray:
+        """Each piece's distance to its nearest other piece (inf for a piece alone).
+
+        Found by `dwithin` queries from `start`, four times as far each round for the pieces
+        still without a neighbour, and exact distances over the pairs found: faster than
+        `query_nearest(exclusive=True)`, which tests every candidate for equality."""
+        import shapely
+
+        if self._nearest is not None and self._nearest[0] == start:
+            return self._nearest[1]
+        pieces = self.pieces_array
+        n = len(pieces)
+        out = np.full(n, np.inf)
+        x0, y0, x1, y1 = shapely.total_bounds(pieces) if n else (0, 0, 0, 0)
+        diagonal = float(np.hypot(x1 - x0, y1 - y0))
+        todo = np.arange(n) if n > 1 else np.arange(0)
+        reach = max(start, 1e-6)
+        while len(todo):
+            q, k = self.piece_tree.query(pieces[todo], predicate="dwithin", distance=reach)
+            other = todo[q] != k
+            q, k = q[other], k[other]
+            np.minimum.at(out, todo[q], shapely.distance(pieces[todo[q]], pieces[k]))
+            todo = todo[~np.isfinite(out[todo])]
+            if reach > diagonal:
+                break
+            reach *= 4
+        self._nearest = (start, out)
+        return out
 
     def local(self, bounds: tuple[float, float, float, float]) -> dict[int, Polygon]:
         """The paper of each piece inside `bounds`, by piece number (pieces absent there left out)."""

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .candidates import Candidate, nearest_pairs, rays
+from .candidates import Candidate, centred, pair_lines, rays
 from .paper import PaperIndex
 
 if TYPE_CHECKING:
@@ -348,9 +348,7 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
     diagonal = float(np.hypot(x1 - x0, y1 - y0))
     # rays reach a few times as far as the piece's nearest neighbour: enough for every
     # alternative worth building, and a ray across the whole design costs a query per segment
-    (src, _), nn = shapely.STRtree(arr).query_nearest(arr, exclusive=True, return_distance=True, all_matches=False)
-    near = np.full(n, diagonal)
-    np.minimum.at(near, src, nn)
+    near = np.minimum(index.nearest(2 * options.width), diagonal)
     reaches = np.minimum(diagonal, 4 * near + 10 * options.width)
     directions = _directions(options)
     failures: dict[int, dict[str, int]] = {}
@@ -383,14 +381,19 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
     # (tier, length, position, order made, candidate): equal keys never compare candidates
     heap: list[tuple] = []
     made = iter(range(1 << 62))
+    joined = 1
     if directions is None:
-        first = nearest_pairs(index, options.width)
+        pairs, ends = pair_lines(index, options.width)
+        if not maps:
+            joined += _bulk_tree(builder, sets, index, pairs, ends)
+            apart = np.array([sets.find(int(a)) != sets.find(int(b)) for a, b in pairs], bool)
+            pairs, ends = pairs[apart], ends[apart]
+        first = centred(index, pairs, ends, options.width)
         heap = [(0, round(c.length, 9), c.a, next(made), c) for c in first]
     else:
         heap = [(t, round(c.length, 9), c.a, next(made), c) for k in range(1, n) for t, c in pool(k)]
     heapq.heapify(heap)
     expanded: set[int] = set()
-    joined = 1
     while heap and joined < n:
         c = heapq.heappop(heap)[-1]
         if sets.find(c.i) == sets.find(c.j):
@@ -418,6 +421,26 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
             why = min(counts, key=lambda r: (-counts[r], r)) if counts else "none"
             plan.stranded.append(Stranded(k, plan.pieces[k], _reason(why, options)))
     return plan
+
+
+def _bulk_tree(builder: _Builder, sets: _Sets, index: PaperIndex, pairs: np.ndarray, ends: np.ndarray) -> int:
+    """Kruskal's tree over the shortest lines between neighbours (shortest first), built at
+    once (bulk.py) before the one-by-one loop: the tree's bridges that the fast tests accept
+    are placed and joined, and the loop tries the rest exactly. Returns the joins made."""
+    from .bulk import build_many
+
+    if len(pairs) == 0:
+        return 0
+    length = np.round(np.hypot(*(ends[:, 1] - ends[:, 0]).T), 9)
+    order = np.lexsort((ends[:, 0, 1], ends[:, 0, 0], pairs[:, 1], pairs[:, 0], length))
+    trial = _Sets(len(index.pieces))
+    tree = np.array([k for k in order.tolist() if trial.join(int(pairs[k, 0]), int(pairs[k, 1]))], int)
+    joins = 0
+    for got in build_many(builder, centred(index, pairs[tree], ends[tree], builder.o.width)):
+        if got is not None and sets.join(got.i, got.j):
+            builder.place(got)
+            joins += 1
+    return joins
 
 
 def _reason(key: str, options: Options) -> str:
