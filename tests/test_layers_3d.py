@@ -381,3 +381,21 @@ def test_previews_import_nothing_heavy():
     got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert got.returncode == 0, got.stderr
     assert got.stdout.strip() == "[]"
+
+
+def test_lightbox_spacer_glued_behind_a_layer_keeps_its_shadow():
+    """A spacer frame touching a layer's back does not make the light behind that layer sharp:
+    the light through the frame's window comes from the next sheet, one spacing back (with
+    spacers the shadows had vanished: the gap to the spacer is 0)."""
+    sheet = box(0, 0, W, H)
+    front = StackLayer("front", sheet, "#ffffff", 0.0, 0.3)
+    back = StackLayer("back", box(0, 0, W / 2, H), "#ffffff", 5.3, 0.3)
+    spacer = StackLayer("spacer", frame(2), "#c9bfae", 0.3, 5.0, 1.0)
+    plain, _, scale = views(Stack((front, back), W, H), 60)
+    spaced, _, _ = views(Stack((front, spacer, back), W, H), 60)
+    row = int(H / 2 * scale)
+    cols = [int((W / 2 + d) * scale) for d in (-3, -1, 1, 3)]
+    assert np.abs(plain[row, cols] - spaced[row, cols]).max() <= 3
+    # and the edge of the back sheet is soft seen through the front one
+    left, near_left, near_right, right = (plain[row, c].sum() for c in cols)
+    assert left < near_left < near_right < right

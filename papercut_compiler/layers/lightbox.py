@@ -43,11 +43,13 @@ SHADOW_DIRECTION = (0.35, 0.5)
 """Shadow offset per mm of depth, in mm (right, down): the light comes from the upper left."""
 BLUR_PER_MM = 0.6
 """Gaussian sigma of a shadow per mm of depth between the caster and the surface, in mm."""
-EXPOSURE = 4.0
-"""Gain of the lit-from-behind view before its tone curve (1 - exp(-EXPOSURE x), scaled so the
-bare panel stays white): paper that lets 15% through glows at about half the panel's light, as
-a camera exposed for a light box shows it, and each layer more behind it is darker again."""
-TINT_DEPTH = 0.35
+EXPOSURE_TARGET = 0.5
+"""The lit-from-behind view is exposed as a camera would for a light box: the brightest tenth of
+the paper (pixels that do not see the panel straight) at this share of the panel's light or
+above, the holes straight through left white. The tone curve is 1 - exp(-g x)."""
+EXPOSURE_RANGE = (2.0, 40.0)
+"""Bounds of that gain g: a stack of nearly opaque paper is not lit up as if it were clear."""
+TINT_DEPTH = 0.6
 """How much a paper's lightness dims the light through it (its colour is kept): 1 would make
 light through a dark paper as dark as the paper looks, 0 would keep only its hue."""
 FRONT_SHADOW = 0.55
@@ -140,12 +142,19 @@ def _soft(mask: np.ndarray, depth_mm: float, scale: float) -> np.ndarray:
 
 
 def _gaps(stack: Stack) -> list[float]:
-    """For each layer, the distance from its back face to the front face of the sheet behind it
-    (for the last layer, to the panel: the mean spacing, or 5 mm for one layer)."""
+    """For each layer, the distance from its back face to the front face of the first sheet
+    behind it that it does not touch (a spacer frame glued to its back is skipped: the light
+    through the frame's window comes from further back); for the last layers, to the panel: the
+    mean of those distances, or 5 mm when there are none."""
     layers = stack.layers
-    gaps = [max(0.0, layers[k + 1].z - layers[k].z - layers[k].thickness) for k in range(len(layers) - 1)]
-    gaps.append(sum(gaps) / len(gaps) if gaps else 5.0)
-    return gaps
+    gaps: list[float | None] = []
+    for k, layer in enumerate(layers):
+        back = layer.z + layer.thickness
+        ahead = [other.z - back for other in layers[k + 1 :] if other.z - back > 1e-6]
+        gaps.append(min(ahead) if ahead else None)
+    known = [g for g in gaps if g is not None]
+    panel = sum(known) / len(known) if known else 5.0
+    return [panel if g is None else g for g in gaps]
 
 
 def backlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
@@ -159,7 +168,10 @@ def backlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
         lit = _soft(view, gap, scale)
         m = mask[:, :, None]
         view = m * (lit * _glow(layer.color, layer.opacity)) + (1 - m) * view
-    return _expose(view)
+    paper = np.zeros((h, w), np.float32)
+    for mask in masks:
+        np.maximum(paper, mask, out=paper)
+    return _expose(view, paper)
 
 
 def _glow(color: str, opacity: float) -> np.ndarray:
@@ -173,11 +185,19 @@ def _glow(color: str, opacity: float) -> np.ndarray:
     return np.float32(1 - opacity) * tint
 
 
-def _expose(view: np.ndarray) -> np.ndarray:
-    """The lit-from-behind view's tone curve (EXPOSURE)."""
+def _expose(view: np.ndarray, paper: np.ndarray) -> np.ndarray:
+    """The lit-from-behind view's tone curve, its gain set from the light through the paper
+    (`paper`: the share of each pixel covered by some layer; see EXPOSURE_TARGET)."""
     import numpy as np
 
-    g = np.float32(EXPOSURE)
+    luminance = view @ np.asarray([0.2126, 0.7152, 0.0722], np.float32)
+    lit = luminance[paper > 0.5]
+    gain = EXPOSURE_RANGE[0]
+    if lit.size:
+        bright = float(np.percentile(lit, 90))
+        if bright > 0:
+            gain = -math.log(1 - EXPOSURE_TARGET) / bright
+    g = np.float32(min(max(gain, EXPOSURE_RANGE[0]), EXPOSURE_RANGE[1]))
     return (1 - np.exp(-g * view)) / (1 - np.exp(-g))
 
 
