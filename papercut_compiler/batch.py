@@ -21,7 +21,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .cache import DEFAULT_MAX_BYTES, file_sha256
+from .cache import DEFAULT_MAX_BYTES, RemoteSpec, file_sha256
 
 MANIFEST = "manifest.json"
 
@@ -32,6 +32,7 @@ class BuildOptions:
     jobs: int = 1
     cache_dir: Path | None = None
     cache_max: int = DEFAULT_MAX_BYTES
+    cache_remote: RemoteSpec | None = None  # a shared store behind the folder cache_dir
     formats: tuple[str, ...] | None = None
     allow_dirs: tuple[str, ...] = ()
     check: bool = False
@@ -86,12 +87,12 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     exception but an interrupt is this scene's verdict, not the batch's."""
     import traceback
 
-    from .cache import NodeCache
+    from .cache import open_cache
     from .emit.report import sha256
     from .errors import PapercutError
     from .pipeline import compile_scene, write_outputs
 
-    cache = NodeCache(options.cache_dir, options.cache_max) if options.cache_dir else None
+    cache = open_cache(options.cache_dir, options.cache_max, options.cache_remote) if options.cache_dir else None
     try:
         build = compile_scene(scene, options.allow_dirs, None, options.formats, cache, options.warn)
         written = write_outputs(options.out / sub, build.files)

@@ -219,8 +219,45 @@ def _cannot_write(folder: Path) -> str | None:
 
 
 def _default_cache() -> str:
+    return os.environ.get("PAPERCUT_CACHE") or _default_local()
+
+
+def _default_local() -> str:
+    """The local folder of the node cache: $PAPERCUT_CACHE_LOCAL or the user's cache folder."""
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.environ.get("PAPERCUT_CACHE") or os.path.join(base, "papercut_compiler")
+    return os.environ.get("PAPERCUT_CACHE_LOCAL") or os.path.join(base, "papercut_compiler")
+
+
+def _cache_setup(ns: argparse.Namespace):
+    """(local folder, remote store or None) that the cache options name; None without a
+    cache. A URL that cannot be used is one line and exit 2, before anything is built."""
+    if ns.no_cache:
+        return None
+    import uuid
+
+    from .cache import CacheUrlError, parse_cache
+
+    try:
+        return parse_cache(
+            ns.cache,
+            getattr(ns, "cache_local", None) or _default_local(),
+            getattr(ns, "cache_mode", None),
+            getattr(ns, "cache_timeout", 5.0),
+            uuid.uuid4().hex,  # this run: its worker processes share "the remote is down"
+        )
+    except CacheUrlError as exc:
+        print(f"papercut: {exc}", file=sys.stderr)
+        raise SystemExit(EXIT_SCENE) from None
+
+
+def _open_cache(ns: argparse.Namespace, size: int | None = None):
+    """The node cache the options name (a folder, or a folder in front of a shared store)."""
+    setup = _cache_setup(ns)
+    if setup is None:
+        return None
+    from .cache import DEFAULT_MAX_BYTES, open_cache
+
+    return open_cache(setup[0], size or DEFAULT_MAX_BYTES, setup[1])
 
 
 class _Progress:
@@ -324,11 +361,13 @@ def cmd_build(ns: argparse.Namespace) -> int:
         _output_file(ns.catalogue, "--catalogue")
     if ns.site and not ns.check:
         _output_folder(ns.site, "--site")
+    cache = _cache_setup(ns)
     options = BuildOptions(
         out=_output_folder(ns.out),
         jobs=max(1, ns.jobs),
-        cache_dir=None if ns.no_cache else Path(ns.cache),
+        cache_dir=None if cache is None else cache[0],
         cache_max=ns.cache_size,
+        cache_remote=None if cache is None else cache[1],
         formats=_formats(ns.format),
         allow_dirs=tuple(ns.allow_dir),
         check=ns.check,
@@ -361,11 +400,9 @@ def cmd_build(ns: argparse.Namespace) -> int:
 
 def _check_cache(ns: argparse.Namespace):
     """The node cache `check --design` evaluates through, as a build's; None without one."""
-    if not ns.design or ns.no_cache:
+    if not ns.design:
         return None
-    from .cache import NodeCache
-
-    return NodeCache(Path(ns.cache), ns.cache_size)
+    return _open_cache(ns, ns.cache_size)
 
 
 def _evaluate_or_draw_pieces(loaded, graph, allow_dirs, markup, notes=None):
@@ -440,10 +477,9 @@ def cmd_check(ns: argparse.Namespace) -> int:
 
 
 def cmd_watch(ns: argparse.Namespace) -> int:
-    from .cache import NodeCache
     from .watch import build_with_preview, watch
 
-    cache = None if ns.no_cache else NodeCache(Path(ns.cache))
+    cache = _open_cache(ns)
 
     def once(scene: Path, out: Path):
         code, read, diagnostics, line = build_with_preview(scene, out, cache, tuple(ns.allow_dir))
@@ -461,7 +497,6 @@ def cmd_watch(ns: argparse.Namespace) -> int:
 def cmd_preview(ns: argparse.Namespace) -> int:
     import webbrowser
 
-    from .cache import NodeCache
     from .preview.server import Preview
     from .preview.snapshot import build_snapshot, internal_error, summary
 
@@ -469,7 +504,7 @@ def cmd_preview(ns: argparse.Namespace) -> int:
     if not scene.is_file():
         print(f"papercut: preview: {ns.scene}: no such scene file", file=sys.stderr)
         return EXIT_SCENE
-    cache = None if ns.no_cache else NodeCache(Path(ns.cache))
+    cache = _open_cache(ns)
 
     def build():
         try:
@@ -502,7 +537,8 @@ def cmd_preview(ns: argparse.Namespace) -> int:
 def cmd_lsp(ns: argparse.Namespace) -> int:
     from .lsp.server import serve
 
-    return serve(None if ns.no_cache else ns.cache, tuple(ns.allow_dir), ns.preview)
+    setup = _cache_setup(ns)  # the editor's builds use the local folder of a shared cache
+    return serve(None if setup is None else str(setup[0]), tuple(ns.allow_dir), ns.preview)
 
 
 def cmd_schema(ns: argparse.Namespace) -> int:
@@ -519,6 +555,39 @@ def cmd_schema(ns: argparse.Namespace) -> int:
         out = Path(_output_file(ns.output, "-o"))
         write_outputs(out.parent if str(out.parent) else ".", {out.name: text.encode("utf-8")})
     return EXIT_OK
+
+
+def _cache_options(p: argparse.ArgumentParser, when: str = "") -> None:
+    p.add_argument(
+        "--cache",
+        default=_default_cache(),
+        metavar="URL",
+        help=f"{when}node cache: a folder, s3://bucket/prefix (any S3-compatible store; endpoint and "
+        "credentials from the environment or ~/.aws) or a read-only https:// mirror "
+        "(default: $PAPERCUT_CACHE or ~/.cache/papercut_compiler)",
+    )
+    p.add_argument("--no-cache", action="store_true", help=f"{when}evaluate every node afresh")
+    p.add_argument(
+        "--cache-local",
+        metavar="DIR",
+        help="the local folder kept in front of a remote cache: entries are looked for there "
+        "first and every remote hit is copied there (default: $PAPERCUT_CACHE_LOCAL or "
+        "~/.cache/papercut_compiler)",
+    )
+    p.add_argument(
+        "--cache-mode",
+        choices=["read", "write", "readwrite"],
+        help="use of a remote cache: read never writes to it (pull requests), write never reads "
+        "it (default: readwrite; read for an https:// mirror)",
+    )
+    p.add_argument(
+        "--cache-timeout",
+        type=float,
+        default=5.0,
+        metavar="SECONDS",
+        help="connect and read timeout of each remote cache request; a remote that fails is "
+        "reported once and left out for the rest of the run (default 5)",
+    )
 
 
 def parser() -> argparse.ArgumentParser:
@@ -539,9 +608,8 @@ def parser() -> argparse.ArgumentParser:
         help="also allow reading files below this folder",
     )
     b.add_argument("-j", "--jobs", type=int, default=_default_jobs(), help="scenes built at once (default: the cores)")
-    b.add_argument("--cache", default=_default_cache(), help="node cache folder (default: $PAPERCUT_CACHE or ~/.cache/papercut_compiler)")
-    b.add_argument("--no-cache", action="store_true", help="evaluate every node afresh")
-    b.add_argument("--cache-size", default="512M", type=_size, help="prune the cache to this size (default 512M)")
+    _cache_options(b)
+    b.add_argument("--cache-size", default="512M", type=_size, help="prune the local cache folder to this size (default 512M)")
     b.add_argument("--catalogue", metavar="FILE.pdf", help="also write every design into one PDF with an index")
     b.add_argument("--site", metavar="DIR", help="also write a static gallery of the designs (index, a page each) into DIR")
     b.add_argument("--shard", metavar="I/N", help="build only the I-th of N shares of the scenes (CI matrices)")
@@ -559,8 +627,7 @@ def parser() -> argparse.ArgumentParser:
     c.add_argument("--allow-dir", action="append", default=[], help="also allow reading files below this folder")
     c.add_argument("--markup", metavar="FILE.pdf", help="with --design: a page showing each violation in red")
     c.add_argument("--warn", metavar="RULES", help="with --design: report these rules as warnings (bridge,strip,hole,web or all)")
-    c.add_argument("--cache", default=_default_cache(), help="with --design: node cache folder, as build's")
-    c.add_argument("--no-cache", action="store_true", help="with --design: evaluate every node afresh")
+    _cache_options(c, "with --design: ")
     c.add_argument("--cache-size", default="512M", type=_size, help="with --design: the cache's size bound (default 512M)")
     c.add_argument("-q", "--quiet", action="store_true", help="print only errors (no 'ok' lines, warnings or notes)")
     c.set_defaults(func=cmd_check)

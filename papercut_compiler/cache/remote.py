@@ -1,0 +1,261 @@
+"""A node cache shared through object storage: an S3-compatible bucket, or a read-only HTTPS
+mirror, behind the local folder.
+
+`TieredCache` looks in its local folder first. On a local miss it fetches the entry from the
+remote store, checks that the header names this key and that the body's sha256 is the one the
+header records, decodes it, and only then writes it to the local folder and uses it (when the
+files it read are unchanged in the scene's folder, as for a local entry). A remote entry that
+fails those checks (a torn or truncated upload, a corrupt or misplaced object) is never used:
+it is dropped, deleted from the remote when the mode allows writing, and the node is computed.
+A computed value is written to the local folder and then uploaded under the same key.
+
+Publishing relies on S3's atomic single PUT: an entry is uploaded whole in one PutObject
+request (entries are far below s3fs's 100 MB multipart threshold), and S3 and its compatible
+stores make an object visible only once its whole body has arrived, checked against the
+request's content length and checksum. A reader therefore sees the old object or the new one,
+never a part of one, and an upload that dies midway leaves no object at all. Two runners
+racing on one key both write a whole entry; for a node that reads no file both are the same
+bytes (the key is the content address of everything that shapes the value), and for one that
+reads files the entry records their hashes, which every reader checks. A temporary key renamed
+into place would cost a copy and a delete per entry and leave orphans when killed, for no
+gain over that guarantee.
+
+A remote that is slow, down or refuses us never fails a build: each request has the connect
+and read timeouts of `RemoteSpec.timeout` and no retries, and the first failure prints one
+warning line and switches the remote off for the rest of the run: in this process, and, via a
+marker file in the local folder named by the run's token, in the other worker processes of the
+same build. Credentials come from the usual chain of botocore (environment, ~/.aws, instance
+roles), never from a scene or the URL, and are never printed: warnings name the bucket and the
+kind of failure, not the exception's text (which may quote an endpoint URL).
+
+fsspec and s3fs are imported only when a remote is first used, so `papercut check` stays fast.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .entry import FORMAT, decode, encode
+from .local import NodeCache, fresh
+
+MODES = ("read", "write", "readwrite")
+
+
+@dataclass(frozen=True)
+class RemoteSpec:
+    """Where the shared store is and how it may be used; picklable, for worker processes."""
+
+    url: str  # s3://bucket/prefix, https://host/path (no credentials, no query)
+    mode: str = "readwrite"  # read, write or readwrite
+    timeout: float = 5.0  # seconds, for connecting and for each read
+    run: str = ""  # one build: its processes share the remote being switched off
+
+    @property
+    def scheme(self) -> str:
+        return self.url.split("://", 1)[0]
+
+    @property
+    def reads(self) -> bool:
+        return self.mode in ("read", "readwrite")
+
+    @property
+    def writes(self) -> bool:
+        return self.mode in ("write", "readwrite") and self.scheme in ("s3", "s3a")
+
+
+class RemoteStore:
+    """The remote store's entries by key, through fsspec; every failure is a miss."""
+
+    def __init__(self, spec: RemoteSpec, local_root: Path):
+        self.spec = spec
+        self.off = ""  # why the remote is off for this run ("" while it is on)
+        self.read_only = not spec.writes
+        token = hashlib.sha256(f"{spec.url}\n{spec.run}".encode()).hexdigest()[:32]
+        self.marker = Path(local_root) / "remote-off" / token if spec.run else None
+        self._fs: Any = None
+        self.requests = 0
+
+    def _path(self, key: str) -> str:
+        base = self.spec.url.split("://", 1)[1] if self.spec.scheme in ("s3", "s3a") else self.spec.url
+        return f"{base.rstrip('/')}/{FORMAT}/{key[:2]}/{key}.wkb"
+
+    def _client(self) -> Any:
+        if self._fs is None:
+            t = self.spec.timeout
+            if self.spec.scheme in ("s3", "s3a"):
+                import s3fs
+
+                self._fs = s3fs.S3FileSystem(
+                    skip_instance_cache=True,
+                    max_concurrency=1,  # one GET per entry, not a HEAD for its size first
+                    config_kwargs={
+                        "connect_timeout": t,
+                        "read_timeout": t,
+                        "retries": {"max_attempts": 1, "mode": "standard"},
+                    },
+                )
+                self._fs.retries = 1  # s3fs's own retry loop, on top of botocore's
+            else:
+                import aiohttp
+                from fsspec.implementations.http import HTTPFileSystem
+
+                timeout = aiohttp.ClientTimeout(total=4 * t, sock_connect=t, sock_read=t)
+                self._fs = HTTPFileSystem(skip_instance_cache=True, client_kwargs={"timeout": timeout})
+        return self._fs
+
+    def _usable(self) -> bool:
+        if self.off:
+            return False
+        if self.marker is not None and self.marker.exists():
+            self.off = "another process of this build found it down"
+            return False
+        return True
+
+    def fetch(self, key: str) -> bytes | None:
+        """The bytes stored under `key`, or None (absent, the remote off or failing)."""
+        if not self.spec.reads or not self._usable():
+            return None
+        self.requests += 1
+        try:
+            return self._client().cat_file(self._path(key))
+        except FileNotFoundError:
+            return None
+        except Exception as exc:  # noqa: BLE001 - a remote that fails is a slower build
+            self._down(exc)
+            return None
+
+    def publish(self, key: str, data: bytes) -> bool:
+        """Upload a whole entry under `key` in one PUT (see the module's docstring)."""
+        if self.read_only or not self._usable():
+            return False
+        self.requests += 1
+        try:
+            self._client().pipe_file(self._path(key), data)
+        except PermissionError:
+            self.read_only = True
+            _warn(f"the remote cache {self.spec.url} refused a write (access denied); only reading it for the rest of this run")
+            return False
+        except Exception as exc:  # noqa: BLE001
+            self._down(exc)
+            return False
+        return True
+
+    def drop(self, key: str) -> None:
+        """Delete the entry under `key` (one that is not whole), when writing is allowed."""
+        if self.read_only or not self._usable():
+            return
+        self.requests += 1
+        try:
+            self._client().rm_file(self._path(key))
+        except FileNotFoundError:
+            pass
+        except PermissionError:
+            self.read_only = True
+        except Exception as exc:  # noqa: BLE001
+            self._down(exc)
+
+    def _down(self, exc: BaseException) -> None:
+        """Switch the remote off for this run, saying so once for the whole build."""
+        self.off = _reason(exc, self.spec.timeout)
+        first = True
+        if self.marker is not None:
+            try:
+                self.marker.parent.mkdir(parents=True, exist_ok=True)
+                os.close(os.open(self.marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+            except FileExistsError:
+                first = False  # another worker of this build said it already
+            except OSError:
+                pass
+        if first:
+            _warn(f"the remote cache {self.spec.url} failed ({self.off}); building without it for the rest of this run")
+
+
+def _reason(exc: BaseException, timeout: float) -> str:
+    """The kind of failure, in words that quote nothing from the exception (no URLs)."""
+    import asyncio
+    import socket
+
+    names = {type(c).__name__ for c in _chain(exc)}
+    if isinstance(exc, asyncio.TimeoutError | socket.timeout | TimeoutError) or any(
+        "Timeout" in n for n in names
+    ):
+        return f"no answer within {timeout:g} s"
+    if any("Connect" in n or "Connection" in n for n in names) or isinstance(exc, ConnectionError):
+        return "cannot connect"
+    if isinstance(exc, PermissionError):
+        return "access denied"
+    return type(exc).__name__
+
+
+def _chain(exc: BaseException) -> list[BaseException]:
+    seen: list[BaseException] = []
+    while exc is not None and exc not in seen and len(seen) < 10:
+        seen.append(exc)
+        exc = exc.__cause__ or exc.__context__
+    return seen
+
+
+def _warn(text: str) -> None:
+    print(f"papercut: warning: {text}", file=sys.stderr, flush=True)
+
+
+_STORES: dict[tuple, RemoteStore] = {}
+
+
+def store_for(spec: RemoteSpec, local_root: Path) -> RemoteStore:
+    """One store (one client, one on/off state) per process, remote and local folder: a batch
+    build makes a cache for each scene, and the remote stays off from one scene to the next."""
+    key = (os.getpid(), spec, str(local_root))
+    if key not in _STORES:
+        _STORES[key] = RemoteStore(spec, local_root)
+    return _STORES[key]
+
+
+@dataclass
+class TieredCache(NodeCache):
+    """The local folder `root` in front of the remote store of `remote`."""
+
+    remote: RemoteSpec | None = None
+    fetched: int = 0  # entries the remote served
+    dropped: int = 0  # remote entries that were not whole
+    published: int = 0  # entries uploaded
+
+    @property
+    def store(self) -> RemoteStore | None:
+        return store_for(self.remote, Path(self.root)) if self.remote is not None else None
+
+    def _lookup(self, key: str, base_dir: str | os.PathLike) -> tuple[Any, list, Any] | None:
+        found = super()._lookup(key, base_dir)
+        store = self.store
+        if found is not None or store is None:
+            return found
+        data = store.fetch(key)
+        if data is None:
+            return None
+        import shapely
+
+        try:
+            value, reads, extra = decode(key, data)
+        except (ValueError, KeyError, TypeError, AttributeError, shapely.errors.GEOSException):
+            self.dropped += 1
+            store.drop(key)
+            return None
+        self._store(key, data)
+        if not fresh(reads, base_dir):
+            return None  # made from other files than this folder's
+        self.fetched += 1
+        return value, reads, extra
+
+    def put(self, key: str, value: Any, reads: list, extra: Any = None) -> None:
+        data = encode(key, value, reads, extra)
+        if data is None:
+            return
+        self._store(key, data)
+        store = self.store
+        if store is not None and store.publish(key, data):
+            self.published += 1

@@ -1,0 +1,410 @@
+"""The node cache shared through object storage, against a real S3-compatible server on the
+loopback (moto's server mode, started and stopped here on a free port): builds in different
+folders share it and give the same bytes, a runner with an empty local folder is served
+entirely from it, a torn upload is never used, a remote that stops, hangs or was never there
+leaves a correct build and one warning, read mode writes nothing, and no credential is printed.
+"""
+
+from __future__ import annotations
+
+import http.server
+import logging
+import signal
+import socket
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import pytest
+from conftest import SCENES, run_cli
+
+pytest.importorskip("s3fs", reason="s3fs is a dependency of the package (pip install -e .)")
+moto_server = pytest.importorskip("moto.server", reason="moto[server] is in the test extra (pip install -e '.[test]')")
+
+from papercut_compiler.cache import (  # noqa: E402
+    CacheUrlError,
+    NodeCache,
+    RemoteSpec,
+    TieredCache,
+    parse_cache,
+)
+from papercut_compiler.pipeline import compile_scene  # noqa: E402
+
+SECRET = "pc-test-secret-7f3a91"  # the secret key the tests' server is given; never printed
+NAMES = (
+    "xor.yaml",
+    "fig11_xor.yaml",
+    "operators.yaml",
+    "fig9_letters.yaml",
+    "fig7_tilings.yaml",
+    *(f"figure10/{p.name}" for p in sorted((SCENES / "figure10").glob("*.yaml"))),
+)
+SMALL = ("xor.yaml", "operators.yaml", "fig11_xor.yaml")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class _S3:
+    """A moto server on the loopback and a bucket in it."""
+
+    def __init__(self, monkeypatch, tmp_path: Path, bucket: str = "papercut-ci"):
+        logging.getLogger("werkzeug").setLevel(logging.ERROR)
+        self.port = _free_port()
+        self.endpoint = f"http://127.0.0.1:{self.port}"
+        self.server = moto_server.ThreadedMotoServer(ip_address="127.0.0.1", port=self.port, verbose=False)
+        self.server.start()
+        self.running = True
+        import urllib.request
+
+        # moto keeps its buckets in the process: start from none
+        urllib.request.urlopen(urllib.request.Request(f"{self.endpoint}/moto-api/reset", method="POST"), timeout=30)
+        for name, value in {
+            "AWS_ENDPOINT_URL": self.endpoint,
+            "AWS_ACCESS_KEY_ID": "pc-test-key-id",
+            "AWS_SECRET_ACCESS_KEY": SECRET,
+            "AWS_DEFAULT_REGION": "us-east-1",
+            "AWS_CONFIG_FILE": str(tmp_path / "no-aws-config"),
+            "AWS_SHARED_CREDENTIALS_FILE": str(tmp_path / "no-aws-credentials"),
+            "AWS_EC2_METADATA_DISABLED": "true",
+        }.items():
+            monkeypatch.setenv(name, value)
+        import boto3
+
+        self.client = boto3.client("s3")
+        self.bucket = bucket
+        self.client.create_bucket(Bucket=bucket)
+
+    def keys(self) -> list[str]:
+        found = self.client.list_objects_v2(Bucket=self.bucket).get("Contents", [])
+        return sorted(o["Key"] for o in found)
+
+    def stop(self) -> None:
+        if self.running:
+            self.server.stop()
+            self.running = False
+
+
+@pytest.fixture
+def s3(monkeypatch, tmp_path):
+    server = _S3(monkeypatch, tmp_path)
+    yield server
+    server.stop()
+
+
+def _copy_scenes(root: Path, names: tuple[str, ...]) -> list[str]:
+    import shutil
+
+    dest = root / "scenes"
+    for name in names:
+        (dest / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(SCENES / name, dest / name)
+    for extra in ("images", "fonts", "motifs"):
+        if (SCENES / extra).is_dir():
+            shutil.copytree(SCENES / extra, dest / extra, dirs_exist_ok=True)
+    return [str(dest / name) for name in names]
+
+
+def _tree(out: Path) -> dict[str, bytes]:
+    return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
+
+
+def _spec(s3: _S3, prefix: str = "ci", mode: str = "readwrite", timeout: float = 5.0, run: str = "") -> RemoteSpec:
+    return RemoteSpec(f"s3://{s3.bucket}/{prefix}", mode, timeout, run)
+
+
+def _said(result: subprocess.CompletedProcess) -> str:
+    return result.stdout + result.stderr
+
+
+def _warnings(text: str) -> list[str]:
+    return [line for line in text.splitlines() if line.startswith("papercut: warning:")]
+
+
+# --- URLs -------------------------------------------------------------------------------
+
+
+def test_urls_name_a_folder_a_bucket_or_a_mirror(tmp_path):
+    assert parse_cache(str(tmp_path / "c"), "L") == (tmp_path / "c", None)
+    local, spec = parse_cache("s3://my-bucket/ci/cache/", "L")
+    assert local == Path("L") and spec.url == "s3://my-bucket/ci/cache" and spec.mode == "readwrite"
+    assert spec.reads and spec.writes
+    assert parse_cache("s3://my-bucket", "L", "read")[1].writes is False
+    mirror = parse_cache("https://cache.example.org/papercut", "L")[1]
+    assert mirror.mode == "read" and not mirror.writes
+    for bad, said in [
+        ("s3://AKIAXX:%s@my-bucket/p" % SECRET, "credentials"),
+        ("https://user:%s@cache.example.org/" % SECRET, "credentials"),
+        ("https://cache.example.org/p?X-Amz-Signature=%s" % SECRET, "query"),
+        ("http://cache.example.org/p", "loopback"),
+        ("ftp://cache.example.org/p", "ftp://"),
+        ("s3://UPPER_case/p", "bucket"),
+    ]:
+        with pytest.raises(CacheUrlError) as exc:
+            parse_cache(bad, "L")
+        assert said in str(exc.value) and SECRET not in str(exc.value)
+    with pytest.raises(CacheUrlError, match="read-only"):
+        parse_cache("https://cache.example.org/p", "L", "readwrite")
+    with pytest.raises(CacheUrlError, match="timeout"):
+        parse_cache("s3://my-bucket/p", "L", None, 0)
+
+
+def test_a_url_with_credentials_is_refused_in_one_line_without_repeating_them(tmp_path):
+    result = run_cli("build", str(SCENES / "xor.yaml"), "-o", str(tmp_path / "out"), "--cache", f"s3://AKIAXX:{SECRET}@bkt/p")
+    assert result.returncode == 2
+    assert SECRET not in _said(result) and len(result.stderr.strip().splitlines()) == 1
+    assert "credentials" in result.stderr and not (tmp_path / "out").exists()
+
+
+# --- sharing ----------------------------------------------------------------------------
+
+
+def test_two_folders_share_the_bucket_and_build_the_same_bytes(s3, tmp_path):
+    url = f"s3://{s3.bucket}/ci"
+    a, b = tmp_path / "a", tmp_path / "b"
+    a_scenes, b_scenes = _copy_scenes(a, NAMES), _copy_scenes(b, NAMES)
+    first = run_cli("build", *a_scenes, "-o", str(a / "out"), "-q", "-j", "2", "--cache", url, "--cache-local", str(a / "local"))
+    assert first.returncode == 0, first.stderr[-3000:]
+    assert s3.keys() and all(k.startswith("ci/v2/") and k.endswith(".wkb") for k in s3.keys())
+    second = run_cli("build", *b_scenes[::-1], "-o", str(b / "out"), "-q", "-j", "1", "--cache", url, "--cache-local", str(b / "local"))
+    assert second.returncode == 0, second.stderr[-3000:]
+    assert _tree(b / "out") == _tree(a / "out")
+    for result in (first, second):
+        assert SECRET not in _said(result) and not _warnings(_said(result))
+    made = {(p.name, p.read_bytes()) for p in (a / "out").rglob("*") if p.is_file()}
+
+    # a third runner, its local folder empty: every node comes from the bucket
+    c_scenes = _copy_scenes(tmp_path / "c", NAMES)
+    for scene in c_scenes:
+        cache = TieredCache(tmp_path / "c" / "local", remote=_spec(s3))
+        build = compile_scene(scene, cache=cache)
+        assert cache.computed == [] and cache.misses == 0, scene
+        assert cache.fetched == cache.hits > 0 and cache.published == 0
+        assert {(n, d) for n, d in build.files.items()} <= made, scene
+    # and again from the local folder alone, the bucket untouched
+    store = TieredCache(tmp_path / "c" / "local", remote=_spec(s3)).store  # one per process
+    before = store.requests
+    assert before > 0
+    for scene in c_scenes:
+        cache = TieredCache(tmp_path / "c" / "local", remote=_spec(s3))
+        compile_scene(scene, cache=cache)
+        assert cache.computed == [] and cache.fetched == 0
+    assert store.requests == before
+
+    # a read-only mirror of a cache folder (any static file server) serves a fourth runner
+    handler = lambda *args: http.server.SimpleHTTPRequestHandler(*args, directory=str(a / "local"))  # noqa: E731
+    mirror = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=mirror.serve_forever, daemon=True).start()
+    try:
+        local, spec = parse_cache(f"http://127.0.0.1:{mirror.server_address[1]}/", tmp_path / "d")
+        for scene in _copy_scenes(tmp_path / "d", NAMES):
+            cache = TieredCache(local, remote=spec)
+            build = compile_scene(scene, cache=cache)
+            assert cache.computed == [] and cache.fetched == cache.hits > 0
+            assert {(n, d) for n, d in build.files.items()} <= made, scene
+    finally:
+        mirror.shutdown()
+        mirror.server_close()
+
+
+def test_write_mode_never_reads_and_read_mode_never_writes(s3, tmp_path):
+    scene = SCENES / "xor.yaml"
+    reader = TieredCache(tmp_path / "r", remote=_spec(s3, mode="read"))
+    compile_scene(scene, cache=reader)
+    assert reader.computed and s3.keys() == [] and reader.published == 0
+    assert list((tmp_path / "r").rglob("*.wkb"))  # the local folder is still filled
+
+    writer = TieredCache(tmp_path / "w", remote=_spec(s3, mode="write"))
+    compile_scene(scene, cache=writer)
+    assert writer.published == len(s3.keys()) > 0
+    again = TieredCache(tmp_path / "w2", remote=_spec(s3, mode="write"))
+    compile_scene(scene, cache=again)
+    assert again.computed and again.fetched == 0  # write mode does not read
+
+    fresh = TieredCache(tmp_path / "r2", remote=_spec(s3, mode="read"))
+    compile_scene(scene, cache=fresh)
+    assert fresh.computed == [] and fresh.fetched > 0
+
+
+def test_read_mode_from_the_command_line_leaves_the_bucket_empty(s3, tmp_path):
+    scenes = _copy_scenes(tmp_path, SMALL)
+    result = run_cli(
+        "build", *scenes, "-o", str(tmp_path / "out"), "-q", "-j", "2",
+        "--cache", f"s3://{s3.bucket}/pr", "--cache-mode", "read", "--cache-local", str(tmp_path / "local"),
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert s3.keys() == [] and list((tmp_path / "local").rglob("*.wkb"))
+    assert not _warnings(_said(result)) and SECRET not in _said(result)
+
+
+# --- torn entries -----------------------------------------------------------------------
+
+
+def _filled(s3: _S3, tmp_path: Path) -> tuple[list[str], dict[str, bytes]]:
+    """xor.yaml built once through the bucket: its remote keys and their bytes."""
+    cache = TieredCache(tmp_path / "first", remote=_spec(s3))
+    want = compile_scene(SCENES / "xor.yaml", cache=cache).files
+    keys = s3.keys()
+    assert cache.published == len(keys) > 0
+    return keys, want
+
+
+@pytest.mark.parametrize("mode", ["readwrite", "read"])
+def test_a_truncated_remote_entry_is_dropped_and_recomputed(s3, tmp_path, mode):
+    keys, want = _filled(s3, tmp_path)
+    cut = {}
+    for k in keys:  # every entry cut short, as an upload that stopped would leave it
+        whole = s3.client.get_object(Bucket=s3.bucket, Key=k)["Body"].read()
+        cut[k] = whole[: len(whole) // 2]
+        s3.client.put_object(Bucket=s3.bucket, Key=k, Body=cut[k])
+    cache = TieredCache(tmp_path / "second", remote=_spec(s3, mode=mode))
+    assert compile_scene(SCENES / "xor.yaml", cache=cache).files == want
+    assert cache.fetched == 0 and cache.dropped > 0 and cache.computed
+    kept = {k: s3.client.get_object(Bucket=s3.bucket, Key=k)["Body"].read() for k in s3.keys()}
+    if mode == "read":  # not deleted, not replaced
+        assert kept == cut
+        assert cache.published == 0
+    else:  # replaced by whole entries, which the next runner uses
+        third = TieredCache(tmp_path / "third", remote=_spec(s3))
+        assert compile_scene(SCENES / "xor.yaml", cache=third).files == want
+        assert third.computed == [] and third.dropped == 0
+
+
+def test_an_entry_under_another_key_is_not_used(s3, tmp_path):
+    keys, want = _filled(s3, tmp_path)
+    bodies = [s3.client.get_object(Bucket=s3.bucket, Key=k)["Body"].read() for k in keys]
+    for k, body in zip(keys, bodies[1:] + bodies[:1], strict=True):  # each entry under its neighbour's key
+        s3.client.put_object(Bucket=s3.bucket, Key=k, Body=body)
+    cache = TieredCache(tmp_path / "second", remote=_spec(s3))
+    assert compile_scene(SCENES / "xor.yaml", cache=cache).files == want
+    assert cache.fetched == 0 and cache.dropped == len(keys)
+
+
+KILLED_UPLOAD = """
+import os, signal, socket, sys
+port, key, path = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+body = open(path, "rb").read()
+s = socket.create_connection(("127.0.0.1", port))
+head = f"PUT /{key} HTTP/1.1\\r\\nHost: 127.0.0.1:{port}\\r\\nContent-Length: {len(body)}\\r\\n\\r\\n"
+s.sendall(head.encode() + body[: len(body) // 2])
+os.kill(os.getpid(), signal.SIGKILL)
+"""
+
+
+def test_a_process_killed_mid_upload_leaves_nothing_usable(s3, tmp_path):
+    keys, want = _filled(s3, tmp_path)
+    entries = {k: s3.client.get_object(Bucket=s3.bucket, Key=k)["Body"].read() for k in keys}
+    for k in keys:
+        s3.client.delete_object(Bucket=s3.bucket, Key=k)
+    for k, data in entries.items():
+        (tmp_path / "entry").write_bytes(data)
+        killed = subprocess.run(
+            [sys.executable, "-c", KILLED_UPLOAD, str(s3.port), f"{s3.bucket}/{k}", str(tmp_path / "entry")],
+            timeout=60,
+        )
+        assert killed.returncode == -signal.SIGKILL
+    # the server may take a moment to see the connection close; wait for it by a request
+    assert all(k not in s3.keys() for k in keys)
+    cache = TieredCache(tmp_path / "second", remote=_spec(s3))
+    assert compile_scene(SCENES / "xor.yaml", cache=cache).files == want
+    assert cache.fetched == 0 and cache.computed and cache.published == len(keys)
+
+
+# --- a remote that fails ----------------------------------------------------------------
+
+
+def _no_cache_build(tmp_path: Path, names: tuple[str, ...]) -> dict[str, bytes]:
+    root = tmp_path / "cold"
+    result = run_cli("build", *_copy_scenes(root, names), "-o", str(root / "out"), "-q", "--no-cache")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return _tree(root / "out")
+
+
+def test_the_server_stopped_mid_build_leaves_a_correct_build_and_one_warning(s3, tmp_path, capsys):
+    from papercut_compiler.batch import BuildOptions, build_scenes
+    from papercut_compiler.cli import scene_files
+
+    want = _no_cache_build(tmp_path, SMALL)
+    root = tmp_path / "warm"
+    files = scene_files(_copy_scenes(root, SMALL))
+    options = BuildOptions(out=root / "out", cache_dir=root / "local", cache_remote=_spec(s3, run="stopped"))
+    seen = []
+
+    def progress(result, done, total):
+        seen.append(result.status)
+        s3.stop()  # after the first scene
+
+    capsys.readouterr()
+    results = build_scenes(files, options, progress)
+    assert [r.code for r in results] == [0] * len(SMALL) and seen == ["built"] * len(SMALL)
+    said = capsys.readouterr()
+    assert _tree(root / "out") == want
+    warned = _warnings(said.out + said.err)
+    assert len(warned) == 1 and "cannot connect" in warned[0] and f"s3://{s3.bucket}/ci" in warned[0]
+    assert SECRET not in said.out + said.err
+
+
+def test_a_remote_that_was_never_there_is_said_once_by_all_workers(s3, tmp_path):
+    want = _no_cache_build(tmp_path, SMALL)
+    s3.stop()
+    root = tmp_path / "down"
+    result = run_cli(
+        "build", *_copy_scenes(root, SMALL), "-o", str(root / "out"), "-q", "-j", "2",
+        "--cache", f"s3://{s3.bucket}/ci", "--cache-local", str(root / "local"), "--cache-timeout", "2",
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert _tree(root / "out") == want
+    assert len(_warnings(_said(result))) == 1, _said(result)
+    assert SECRET not in _said(result)
+
+
+def test_a_remote_that_never_answers_times_out_once(tmp_path, monkeypatch, capsys):
+    """A server that accepts connections and says nothing: each request would hang without
+    the read timeout."""
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(16)
+    held: list[socket.socket] = []
+
+    def accept():
+        while True:
+            try:
+                conn, _ = listener.accept()
+            except OSError:
+                return
+            held.append(conn)
+
+    threading.Thread(target=accept, daemon=True).start()
+    monkeypatch.setenv("AWS_ENDPOINT_URL", f"http://127.0.0.1:{listener.getsockname()[1]}")
+    monkeypatch.setenv("AWS_ACCESS_KEY_ID", "pc-test-key-id")
+    monkeypatch.setenv("AWS_SECRET_ACCESS_KEY", SECRET)
+    monkeypatch.setenv("AWS_DEFAULT_REGION", "us-east-1")
+    monkeypatch.setenv("AWS_EC2_METADATA_DISABLED", "true")
+    try:
+        want = compile_scene(SCENES / "xor.yaml", cache=NodeCache(tmp_path / "plain")).files
+        capsys.readouterr()
+        cache = TieredCache(tmp_path / "local", remote=RemoteSpec("s3://silent/ci", "readwrite", 0.5, "hang"))
+        assert compile_scene(SCENES / "xor.yaml", cache=cache).files == want
+        assert cache.store.requests == 1 and cache.store.off  # one request, then off
+        said = capsys.readouterr()
+        warned = _warnings(said.err)
+        assert len(warned) == 1 and "no answer within 0.5 s" in warned[0]
+    finally:
+        listener.close()
+        for conn in held:
+            conn.close()
+
+
+def test_check_does_not_import_the_remote_libraries():
+    code = (
+        "import sys; from papercut_compiler.cli import main; "
+        f"main(['check', {str(SCENES / 'xor.yaml')!r}, '--cache', 's3://bkt/p']); "
+        "print(sorted(m for m in ('s3fs', 'fsspec', 'aiobotocore', 'botocore') if m in sys.modules))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.strip().splitlines()[-1] == "[]"
