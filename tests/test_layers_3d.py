@@ -399,3 +399,71 @@ def test_lightbox_spacer_glued_behind_a_layer_keeps_its_shadow():
     # and the edge of the back sheet is soft seen through the front one
     left, near_left, near_right, right = (plain[row, c].sum() for c in cols)
     assert left < near_left < near_right < right
+
+
+# --- the live preview of a layered scene -----------------------------------------------------------
+
+LAYERED = """\
+version: 1
+name: preview stack
+sheet: {width: 120mm, height: 100mm, margin: 5mm}
+nodes:
+  frame: {kind: frame, border: 8}
+  panel: {kind: rectangle, center: [60, 50], size: [110, 90]}
+  window: {kind: rectangle, center: [60, 50], size: [90, 70], corner_radius: 5}
+  front: {kind: difference, a: panel, b: window}
+  hill: {kind: ellipse, center: [60, 15], radii: [54, 25]}
+  hills: {kind: union, a: frame, b: {kind: intersect, a: panel, b: hill}}
+  disc: {kind: circle, radius: 20, center: [60, 55]}
+  bar: {kind: rectangle, center: [60, 50], size: [110, 3]}
+layers:
+  - {design: front, material: {color: "#1b1b1b"}}
+  - {design: hills, material: {color: "#2f6d3f"}}
+  - {design: {kind: union, a: frame, b: {kind: union, a: disc, b: bar}}, name: back, material: {color: "#f4e3b1"}}
+stack: {spacing: 3mm, spacers: true}
+"""
+
+
+def test_preview_shows_the_layers_side_by_side_and_the_light_box(tmp_path):
+    from papercut_compiler.preview.drawing import draw
+    from papercut_compiler.preview.payload import figures
+    from papercut_compiler.preview.snapshot import OK, build_snapshot
+
+    path = tmp_path / "stack.yaml"
+    path.write_text(LAYERED)
+    snap = build_snapshot(path, str(path))
+    assert snap.status == OK, snap.diagnostics
+    assert [label for label, _, _ in snap.layers] == ["layer 1 (front)", "layer 2 (hills)", "layer 3 (back)"]
+    assert figures(snap)["layers"] == 3
+    svg = ET.fromstring(draw(snap))
+    ns = {"s": "http://www.w3.org/2000/svg"}
+    groups = svg.findall("s:g[@class='layer']", ns)
+    assert [g.get("data-layer") for g in groups] == ["1", "2", "3"]
+    fills = [g.find("s:path[@class='paper']", ns).get("fill") for g in groups]
+    assert fills == ["#1b1b1b", "#2f6d3f", "#f4e3b1"]
+    # each sheet is drawn at its own place along the row, the paper's rings as they are cut
+    assert [g.get("transform") for g in groups] == [f"translate({k * 120 * 1.08:g} 0)" for k in range(3)]
+    (image,) = svg.findall("s:image[@class='lightbox']", ns)
+    href = image.get("href")
+    assert href.startswith("data:image/png;base64,")
+    import base64
+
+    png = base64.b64decode(href.split(",", 1)[1])
+    assert png == snap.lightbox
+    picture = decode(png)
+    assert float(image.get("width")) / float(image.get("height")) == pytest.approx(
+        picture.shape[1] / picture.shape[0], rel=1e-3
+    )
+
+
+def test_preview_of_a_layer_that_falls_apart_names_it_and_shows_its_pieces(tmp_path):
+    from papercut_compiler.preview.drawing import draw
+    from papercut_compiler.preview.snapshot import INVALID, build_snapshot
+
+    path = tmp_path / "stack.yaml"
+    path.write_text(LAYERED.replace("b: {kind: union, a: disc, b: bar}}, name: back", "b: disc}, name: back"))
+    snap = build_snapshot(path, str(path))
+    assert snap.status == INVALID
+    assert any(d.message.startswith("layer 3 (back): ") and "falls apart" in d.message for d in snap.diagnostics)
+    assert snap.layers == () and len(snap.pieces) >= 1
+    assert 'class="piece"' in draw(snap)

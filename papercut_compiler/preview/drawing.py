@@ -56,6 +56,10 @@ def draw(snap: Snapshot) -> str:
     from ..manufacture.markup import piece_hex
     from ..regions import polygons_of
 
+    if snap.layers:  # a layered scene: its layers side by side and the light box
+        from .layered import draw_layers
+
+        return draw_layers(snap)
     sheet = snap.sheet
     w, h = (sheet.width, sheet.height) if sheet is not None else (210.0, 297.0)
     m = sheet.margin if sheet is not None else 0.0

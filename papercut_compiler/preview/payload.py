@@ -29,6 +29,8 @@ def figures(snap: Snapshot) -> dict[str, Any]:
         for key in ("cuts", "cut_length_mm", "travel_mm", "estimated_time", "profile"):
             if key in notes:
                 out[key] = notes[key]
+    if snap.layers:  # the figures above are the front layer's
+        out["layers"] = len(snap.layers)
     if snap.sheet is not None:
         out["sheet_mm"] = [snap.sheet.width, snap.sheet.height, snap.sheet.margin]
     return out

@@ -37,6 +37,8 @@ class Snapshot:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     inputs: tuple[Path, ...] = ()
     seconds: float = 0.0
+    layers: tuple = ()  # a layered scene's (label, colour, Region) per layer, front to back
+    lightbox: bytes | None = None  # and the PNG of its stack lit from behind and from the front
 
     @property
     def drawable(self) -> bool:
@@ -74,6 +76,8 @@ def _build(snap: Snapshot, display: str, cache, allow_dirs, warn) -> None:
     snap.sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
     if cache is not None:
         cache.computed.clear()  # the preview builds for hours; only this build's are of use
+    if getattr(scene, "layers", None):
+        return _build_layered(snap, loaded, graph, cache, allow_dirs, warn)
     keys = node_keys(graph, scene) if cache is not None else None
     root, values, inputs = evaluate_scene(loaded, graph, allow_dirs, None, cache, keys=keys)
     snap.inputs = _input_files(inputs, loaded.path.parent, allow_dirs)
@@ -98,6 +102,29 @@ def _build(snap: Snapshot, display: str, cache, allow_dirs, warn) -> None:
     if any(d.severity == "warning" for d in notes):  # warnings are circled too
         _, snap.violations = _violations(loaded, root, all_values, warn)
     snap.plan = _plan(region, scene, loaded.positions)
+
+
+LIGHTBOX_DPI = 50.0
+"""The live light box's resolution at most (the scene's `preview_dpi` is for the files)."""
+
+
+def _build_layered(snap: Snapshot, loaded, graph, cache, allow_dirs, warn) -> None:
+    """A layered scene: every layer checked (an error names its layer; a layer that falls
+    apart shows its pieces), then each layer's paper and the light box of the whole stack."""
+    from ..layers.build import check_layers, stack_of
+    from ..layers.lightbox import render_lightbox
+
+    scene = loaded.scene
+    result = check_layers(loaded, graph, allow_dirs, None, cache, warn)
+    design = result.design()
+    snap.inputs = _input_files(design.inputs, loaded.path.parent, allow_dirs)
+    snap.region = result.regions[0]
+    snap.diagnostics = list(result.diagnostics)
+    snap.layers = tuple(
+        (view.label, view.color, region) for view, region in zip(result.views, result.regions, strict=True)
+    )
+    snap.lightbox = render_lightbox(stack_of(loaded, result), min(scene.stack.preview_dpi, LIGHTBOX_DPI))
+    snap.plan = _plan(result.regions[0], scene, loaded.positions)
 
 
 def _violations(loaded, root, all_values, warn):
