@@ -66,6 +66,8 @@ SITES: dict[str, str] = {
     "motifs/node.py | cannot read a motif from '{node.motif_fi": "motif_file_not_svg",
     "motifs/node.py | msg": "too_many_motifs",
     "motifs/node.py | no motif was placed: the stroke is empty": GEOMETRY + "the placed motifs",
+    "motifs/node.py | no motif is left: each is narrower every": GEOMETRY
+    + "the placed motifs, bent",
     "leaves/shapes.py | the points do not make a simple polygon:": GEOMETRY + "self-intersection",
     "leaves/shapes.py | NO_AREA": "points_no_area",
     "leaves/shapes.py | problem": "frame_no_opening",

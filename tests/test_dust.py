@@ -129,7 +129,7 @@ SAWTOOTH = """sheet: {width: 200mm, height: 130mm, margin: 4mm}
 material: {min_bridge: 0.8mm, min_hole: 0.8mm}
 nodes:
   panel: {kind: rectangle, size: [190, 120]}
-  saw: {kind: motifs, motif: sawtooth, size: 10mm, spacing: 6mm, min_width: 0.8mm,
+  saw: {kind: motifs, motif: sawtooth, size: 10mm, spacing: 6mm, min_width: 0.2mm,
         stroke: "M 25 80 C 60 110 90 50 120 80 S 160 100 175 85 M 30 35 A 70 40 0 0 0 170 35"}
 design: {kind: intersect, a: panel, b: saw}
 """
@@ -137,7 +137,9 @@ design: {kind: intersect, a: panel, b: saw}
 
 def test_sawtooth_panel_is_checked_alike_fresh_and_cached(tmp_path):
     """`_classify` raised "unable to assign free hole to a shell" on the fresh value (whose
-    grid GEOS kept), not on its coordinates read back without the grid: neither raises."""
+    grid GEOS kept), not on its coordinates read back without the grid: neither raises.
+    The teeth keep a min_width (0.2 mm) under the material's 0.8 mm, so that there is
+    something to report: at 0.8 mm the width rule leaves the panel clean."""
     loaded, graph = _scene(tmp_path, SAWTOOTH)
     root = evaluate_scene(loaded, graph)[0]
     assert shapely.get_precision(root.polygon) > 0

@@ -159,7 +159,9 @@ def thin_parts(
     Distances to the opening are distances to the erosion less r, so only the erosion is kept.
     """
     eroded = offset(geom, -r, backend)
-    pieces = polygons_of(eroded)
+    # a speck of the erosion a grid step across is the buffer's artefact where the shape is
+    # just 2r wide, not a place a disc travels: as a piece it made a "bridge" to the rest
+    pieces = [p for p in polygons_of(eroded) if not is_dust(p, DUST_FLOOR)]
     # The opened boundary lies on the original one wherever the shape is wide; without this
     # margin their float difference leaves hairline slivers along every edge.
     eps = max(20 * GRID, 0.02 * r)

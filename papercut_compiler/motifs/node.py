@@ -86,8 +86,9 @@ class Motifs(ShapeRole):
     deform: bool = Field(True, description="Bend motifs along the stroke (else only turn them).")
     min_width: NonNegativeLength = Field(
         0.0,
-        description="Round off tips and slits of each motif narrower than this (set it to the "
-        "material's min_hole for holes, min_strip for paper) so that the blade can cut them.",
+        description="Round off tips, strips, notches and slits narrower than this, of the motifs "
+        "as placed and joined where they overlap (set it to the material's min_hole for holes, "
+        "min_strip for paper) so that the blade can cut them.",
     )
     seed: int = Field(0, description="Seed of the jitter.")
 
@@ -298,6 +299,11 @@ def motifs(node: Motifs, ctx: EvalContext):
     )
     geom = motifs_along(strokes, _motif(node, ctx), placement, node.seed, ctx.tolerance)
     ctx.check_vertices(len(shapely.get_coordinates(geom)))
+    if geom.is_empty and node.min_width > 0:
+        ctx.fail(
+            f"no motif is left: each is narrower everywhere than min_width {node.min_width:g} mm",
+            "min_width",
+        )
     if geom.is_empty:
         ctx.fail("no motif was placed: the stroke is empty")
     return as_pattern(geom) if node.as_ == "holes" else as_pieces(geom)

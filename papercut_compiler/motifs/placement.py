@@ -170,32 +170,156 @@ def motifs_along(
     drawing = motif.simplify(tolerance / 2 / largest)
     fine = {id(s): s.refined(max(p.size / 8, tolerance)) if p.deform else s for s in strokes}
     parts = [bend(fine[id(s)], drawing, q, p, tolerance) for s, q in placed]
-    if p.min_width > 0:
-        parts = [blunt(g, p.min_width, tolerance) for g in parts]
     polys = [q for g in parts for q in shapely.get_parts(g) if q.geom_type == "Polygon"]
-    return merge_overlapping(polys)
+    if p.min_width <= 0:
+        return merge_overlapping(polys)
+    # The width rule applies to the union, not to each copy: where bent copies overlap, their
+    # outlines meet in notches and leave slivers between them that no single copy has.
+    near = 2 * _radius(p.min_width, tolerance)
+    kept = [
+        keep_width(shapely.union_all(g, grid_size=GRID), p.min_width, tolerance)
+        for g in clusters(polys, near)
+    ]
+    return shapely.MultiPolygon(
+        [q for g in kept for q in shapely.get_parts(g) if q.geom_type == "Polygon"]
+    )
+
+
+def _radius(width: float, tolerance: float) -> float:
+    """A little more than half the width: the polygonal arcs of a buffer sit inside the circle."""
+    return width / 2 * 1.02 + tolerance / 4
+
+
+def _quad_segs(r: float, tolerance: float) -> int:
+    return max(2, math.ceil((math.pi / 2) / math.acos(max(-1.0, 1 - tolerance / r))))
 
 
 def blunt(geom: BaseGeometry, width: float, tolerance: float) -> BaseGeometry:
-    """`geom` opened by a disc `width` wide: tips and slits narrower than a blade cuts are rounded.
+    """`geom` opened by a disc `width` wide: tips and strips narrower than a blade cuts are rounded.
 
     A sharp horn or tooth is what the motifs draw, but no blade cuts a hole (or leaves a strip)
     narrower than the material allows; opening keeps everything at least `width` across.
     """
-    # A little more than half the width: the polygonal arcs of the buffer sit inside the circle.
-    r = width / 2 * 1.02 + tolerance / 4
-    quad = max(2, math.ceil((math.pi / 2) / math.acos(max(-1.0, 1 - tolerance / r))))
+    r = _radius(width, tolerance)
+    quad = _quad_segs(r, tolerance)
     return geom.buffer(-r, quad_segs=quad).buffer(r, quad_segs=quad)
+
+
+def keep_width(geom: BaseGeometry, width: float, tolerance: float) -> BaseGeometry:
+    """`geom` with no part and no gap narrower than `width`: no tip, strip, notch, slit or
+    waist, and no sliver between two copies of a motif, that a blade could not cut.
+
+    Closing by a disc `width` wide fills the gaps narrower than that; the opening after it
+    rounds off the tips and strips. Opening alone (`blunt`) leaves the notches where two copies
+    of a motif meet. Where two copies nearly meet tip to tip, the closing joins them by a neck
+    that the opening takes away again, or the opening leaves a waist between two notches that
+    no disc passes; such places are joined by a bar `width` wide (`_joined`), on either side.
+    Twice, since what the opening does to one side can leave a neck on the other.
+    """
+    r = _radius(width, tolerance) * MARGIN
+    quad = max(QUAD_SEGS, _quad_segs(r, tolerance))
+    near = 2 * r + width
+    out = geom
+    for _ in range(2):
+        out = _open_joined(_close_joined(out, r, near, quad), r, near, quad)
+    out = _fill_new_islands(out, geom)
+    # The overlays leave runs of vertices microns apart, where GEOS's buffer (as the
+    # manufacturability check erodes) can split off a speck; they move nothing visible.
+    return out.simplify(tolerance / 8)
+
+
+def _fill_new_islands(out: BaseGeometry, before: BaseGeometry) -> BaseGeometry:
+    """`out` with the enclosures that `before` did not have filled: where copies left the
+    space between them open only by slits narrower than the width, the closing shuts it, and
+    what it encloses (paper between holes, or a gap between paper motifs) would fall out."""
+    old = [Polygon(ring) for q in shapely.get_parts(before) for ring in getattr(q, "interiors", [])]
+    tree = shapely.STRtree(old) if old else None
+    polys = []
+    for q in shapely.get_parts(out):
+        if q.geom_type != "Polygon":
+            continue
+        if not q.interiors:
+            polys.append(q)
+            continue
+        kept = []
+        for ring in q.interiors:
+            inside = Polygon(ring).representative_point()
+            if tree is not None and len(tree.query(inside, predicate="within")):
+                kept.append(ring)
+        polys.append(Polygon(q.exterior, kept))
+    return shapely.MultiPolygon(polys)
+
+
+def _open_joined(geom: BaseGeometry, r: float, near: float, quad: int) -> BaseGeometry:
+    """`geom` opened by a disc of radius r, the parts of its erosion closer than `near` joined."""
+    eroded = geom.buffer(-r, quad_segs=quad)
+    return _joined(eroded, r, near).buffer(r, quad_segs=quad)
+
+
+def _close_joined(geom: BaseGeometry, r: float, near: float, quad: int) -> BaseGeometry:
+    """`geom` closed by a disc of radius r, with the gaps around it opened as `_open_joined`
+    opens the shape: the complement within a box around `geom`, far enough out to change
+    nothing near `geom`."""
+    if geom.is_empty:
+        return geom
+    m = 2 * near + 4 * r
+    x0, y0, x1, y1 = geom.bounds
+    frame = shapely.box(x0 - m, y0 - m, x1 + m, y1 + m)
+    gaps = _open_joined(frame.difference(geom), r, near, quad)
+    return frame.difference(gaps).intersection(
+        shapely.box(x0 - m / 2, y0 - m / 2, x1 + m / 2, y1 + m / 2)
+    )
+
+
+def _joined(eroded: BaseGeometry, r: float, near: float) -> BaseGeometry:
+    """`eroded` (the centres of the discs of radius r that make a shape) with every two parts
+    closer than `near` joined along the line between their nearest points: dilated by r, two
+    such parts would overlap in a waist, or leave a gap between them narrower than the width."""
+    parts = [q for q in shapely.get_parts(eroded) if q.geom_type == "Polygon"]
+    if len(parts) < 2:
+        return eroded
+    a, b = shapely.STRtree(parts).query(parts, predicate="dwithin", distance=near)
+    pairs = sorted((i, j) for i, j in zip(a.tolist(), b.tolist(), strict=True) if i < j)
+    if not pairs:
+        return eroded
+    # a thin sliver along the line between the nearest points: dilated by r it is the bar
+    bars = [
+        shapely.shortest_line(parts[i], parts[j]).buffer(r / 64, quad_segs=1) for i, j in pairs
+    ]
+    return shapely.union_all([eroded, *bars])
+
+
+MARGIN = 1.04
+"""keep_width's disc is this much wider than `blunt`'s, so that the manufacturability check,
+which rolls a disc exactly the width through the shape, passes wherever keep_width's did."""
+
+QUAD_SEGS = 8
+"""Segments per quarter circle at least in keep_width's buffers, as the check uses."""
 
 
 def merge_overlapping(polys: list[Polygon]) -> BaseGeometry:
     """The union of `polys`, overlaying only those that touch (most motifs stand apart)."""
+    merged = [
+        g[0] if len(g) == 1 else shapely.union_all(g, grid_size=GRID) for g in clusters(polys)
+    ]
+    return shapely.MultiPolygon(
+        [q for m in merged for q in shapely.get_parts(m) if q.geom_type == "Polygon"]
+    )
+
+
+def clusters(polys: list[Polygon], near: float = 0.0) -> list[list[Polygon]]:
+    """`polys` in groups that touch (or, with `near` > 0, come closer than `near`), each group
+    in input order, the groups in the order of their first member."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
     if not polys:
-        return shapely.Polygon()
-    i, j = shapely.STRtree(polys).query(polys, predicate="intersects")
+        return []
+    tree = shapely.STRtree(polys)
+    if near > 0:
+        i, j = tree.query(polys, predicate="dwithin", distance=near)
+    else:
+        i, j = tree.query(polys, predicate="intersects")
     n = len(polys)
     _, label = connected_components(
         coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)), directed=False
@@ -203,12 +327,7 @@ def merge_overlapping(polys: list[Polygon]) -> BaseGeometry:
     groups: dict[int, list[Polygon]] = {}
     for k, g in zip(label.tolist(), polys, strict=True):
         groups.setdefault(k, []).append(g)
-    merged = [
-        g[0] if len(g) == 1 else shapely.union_all(g, grid_size=GRID) for g in groups.values()
-    ]
-    return shapely.MultiPolygon(
-        [q for m in merged for q in shapely.get_parts(m) if q.geom_type == "Polygon"]
-    )
+    return list(groups.values())
 
 
 def fill_even_odd(rings: list[np.ndarray]) -> BaseGeometry:
