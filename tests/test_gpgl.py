@@ -96,3 +96,30 @@ def test_gpgl_rejects_a_design_beyond_the_mat():
     big = as_region(box(10, 10, 320, 100))
     with pytest.raises(CutAreaError, match=r"width 330 mm exceeds it by 25.2 mm"):
         plan_cuts(big, (330, 200), Machine(profile="silhouette-gpgl"))
+
+
+@pytest.mark.parametrize(
+    "machine",
+    [
+        Machine(profile="silhouette-gpgl"),
+        Machine(profile="silhouette-gpgl", passes=2, reverse_passes=True, speed=3, force=20),
+    ],
+)
+def test_the_bulk_writer_writes_the_command_list(machine):
+    """emit writes the points in bulk (emit/numtext.py); commands() formats them one by one."""
+    from papercut_compiler.emit.gpgl import commands
+
+    r = region()
+    sheet = (120.0, 80.0)
+    j = Job("t", r, plan_cuts(r, sheet, machine), sheet, machine)
+    assert emit(j) == b"".join(c.encode("latin-1") + ETX for c in commands(j))
+
+
+def test_a_job_without_cuts_is_its_set_up_and_trailer():
+    from papercut_compiler.cutplan import CutPlan
+    from papercut_compiler.emit.gpgl import commands
+
+    m = Machine(profile="silhouette-gpgl")
+    j = Job("none", region(), CutPlan((120.0, 80.0), ()), (120.0, 80.0), m)
+    assert emit(j) == b"".join(c.encode("latin-1") + ETX for c in commands(j))
+    assert b"\x03D" not in emit(j)  # nothing cut

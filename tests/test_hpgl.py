@@ -118,3 +118,31 @@ def test_hp2xx_complains_about_garbage(tmp_path):
     # The check above is meaningful: hp2xx exits 0 on garbage but says so on stderr.
     _, _, stderr = _hp2xx_points(tmp_path, b"IN;XQ12;PU0,0;")
     assert not re.search(r"HPGL command\(s\) ignored: 0\b", stderr)
+
+
+@pytest.mark.parametrize(
+    "machine",
+    [
+        Machine(),
+        Machine(overcut=0, blade_offset=0),
+        Machine(passes=3, reverse_passes=True),
+        Machine(profile="roland-camm1", speed=20, force=100, blade_offset=0.3),
+    ],
+)
+def test_the_bulk_writer_writes_the_command_list(machine):
+    """emit writes the points in bulk (emit/numtext.py); commands() formats them one by one."""
+    from papercut_compiler.emit.hpgl import commands
+
+    j = job(machine)
+    end = ";" + machine.settings("hpgl").profile.line_ending
+    data = emit(j)
+    assert data == "".join(c + end for c in commands(j)).encode("ascii")
+    assert data.count(b"PU") == len(j.plan.cuts) * machine.passes + 1
+
+
+def test_a_job_without_cuts():
+    from papercut_compiler.cutplan import CutPlan
+
+    m = Machine()
+    empty = Job("none", as_region(box(1, 2, 3, 4)), CutPlan((10, 10), ()), (10, 10), m)
+    assert emit(empty) == b"IN;SP1;PU0,0;SP0;"

@@ -8,7 +8,7 @@ command of look-ahead, so the trailer ends with a move that lets the last cut ru
 from __future__ import annotations
 
 from . import Job
-from .paths import device_paths
+from .paths import device_paths, device_points, point_commands
 
 
 def _fields(s, sheet: tuple[float, float]) -> dict[str, int]:
@@ -44,9 +44,17 @@ def commands(job: Job) -> list[str]:
 
 
 def emit(job: Job) -> bytes:
-    """The job as GPGL bytes: each command followed by the profile's terminator."""
+    """The job as GPGL bytes: each of `commands` followed by the profile's terminator, the
+    points written in bulk."""
     from ..devices.settings import Machine
 
     s = (job.machine if job.machine is not None else Machine()).settings("gpgl")
     end = s.profile.line_ending
-    return "".join(c + end for c in commands(job)).encode("latin-1")
+    values = _fields(s, job.sheet)
+    head = "".join(c.format(**values) + end for c in s.profile.setup).encode("latin-1")
+    tail = "".join(c.format(**values) + end for c in s.profile.trailer).encode("latin-1")
+    dev, offsets = device_points(job, s)
+    e = end.encode("latin-1")
+    # every point a command of its own: a "group" of one point after each path's start
+    body = point_commands(dev, offsets, 1, [b"M", e + b"M", e + b"D"])
+    return head + body + (e if body else b"") + tail

@@ -8,7 +8,7 @@ sender can split the stream on command boundaries into blocks smaller than a dev
 from __future__ import annotations
 
 from . import Job
-from .paths import device_paths
+from .paths import device_paths, device_points, point_commands
 
 PD_POINTS = 16
 
@@ -37,7 +37,13 @@ def commands(job: Job) -> list[str]:
 
 
 def emit(job: Job) -> bytes:
-    """The job as HP-GL bytes (ASCII)."""
+    """The job as HP-GL bytes (ASCII): `commands` each followed by its terminator, the points
+    written in bulk."""
     s = _machine(job).settings("hpgl")
     end = ";" + s.profile.line_ending
-    return "".join(c + end for c in commands(job)).encode("ascii")
+    head = ["IN", "SP1"] + ([f"VS{s.speed:g}", f"FS{s.force:g}"] if s.write_speed else [])
+    dev, offsets = device_points(job, s)
+    e = end.encode("ascii")
+    body = point_commands(dev, offsets, PD_POINTS, [b"PU", e + b"PU", e + b"PD"])
+    tail = ("PU0,0" + end + "SP0" + end).encode("ascii")
+    return "".join(c + end for c in head).encode("ascii") + body + (e if body else b"") + tail

@@ -5,18 +5,45 @@ from __future__ import annotations
 import numpy as np
 
 
-def device_paths(job, s) -> tuple[list[str], np.ndarray]:
-    """The knife's paths of every cut of the plan, in order, in device units: each point as
-    "x,y" text (one C-level format for all of them) and the offsets of the paths in that list.
-    For the HPGL and GPGL writers, which differ only in how they group the points."""
+def device_points(job, s) -> tuple[np.ndarray, np.ndarray]:
+    """The knife's paths of every cut of the plan, in order, in device units: (n, 2) integers
+    and the offsets of the paths in them. For the HPGL and GPGL writers, which differ only in
+    how they group the points."""
     from ..devices.knife import to_device
 
     mm, offsets = knife_paths(job.plan.cuts, s)
     if not len(mm):
+        return np.zeros((0, 2), dtype=np.int64), offsets
+    return to_device(mm, s, job.sheet), offsets  # point by point: the same as path by path
+
+
+def device_paths(job, s) -> tuple[list[str], np.ndarray]:
+    """`device_points` with each point as "x,y" text, for the writers' command lists."""
+    dev, offsets = device_points(job, s)
+    if not len(dev):
         return [], offsets
-    dev = to_device(mm, s, job.sheet)  # point by point: the same as path by path
     points = ("%d,%d\0" * len(dev) % tuple(dev.ravel().tolist())).split("\0")[:-1]
     return points, offsets
+
+
+def point_commands(dev, offsets, group: int, table) -> bytes:
+    """The points of every path as text in bulk (emit.numtext): each x after a prefix from
+    `table`, each y after ","; the prefixes are table[0] at the first path's start, table[1]
+    at another path's start, table[2] where a group of `group` points after a path's start
+    begins, and "," elsewhere."""
+    from .numtext import ints_text
+
+    n = len(dev)
+    if not n:
+        return b""
+    starts = offsets[:-1][np.diff(offsets) > 0]
+    pid = np.searchsorted(starts, np.arange(n), side="right") - 1
+    k = np.arange(n) - starts[pid]  # the point's place in its path
+    kind = np.where((k - 1) % group == 0, 2, 3)
+    kind[starts] = 1
+    kind[0] = 0
+    prefix = np.column_stack([kind, np.full(n, 3)]).ravel()
+    return ints_text(dev.ravel(), prefix, [*table, b","])
 
 
 def knife_paths(cuts, s) -> tuple[np.ndarray, np.ndarray]:
