@@ -456,3 +456,37 @@ def test_a_build_fits_curves_to_the_scenes_tolerance(tmp_path):
         assert counts[tolerance][0] > 0 and counts[tolerance][1] == counts[tolerance][0]
     # a tighter tolerance flattens the circle finer and fits it with more, shorter cubics
     assert counts[0.005][0] > counts[0.05][0]
+
+
+def one_by_one(f, fmt, closing, transform) -> list[str]:
+    """Each fitted path formatted segment by segment with `%` (what the bulk writer replaces):
+    a closed path's last line back to its start is left to the close."""
+    out = []
+    for p in range(len(f)):
+        lo, hi = int(f.offsets[p]), int(f.offsets[p + 1])
+        text = fmt[0] % tuple(transform(f.starts[p][None])[0])
+        for s in range(lo, hi):
+            if s == hi - 1 and f.closed[p] and not f.cubic[s]:
+                break
+            c = transform(f.ctrl[s])
+            text += fmt[2] % tuple(c.ravel()) if f.cubic[s] else fmt[1] % tuple(c[2])
+        out.append(text + (closing if f.closed[p] else ""))
+    return out
+
+
+def test_the_bulk_path_text_is_the_segments_formatted_one_by_one(job):
+    cuts = job.plan.cuts
+    paths = [c.points for c in cuts] + [circle(40)[:25]]  # and an open path
+    f = fit_paths(paths, [c.closed for c in cuts] + [False])
+    h = job.sheet[1]
+    want = one_by_one(
+        f, ("%.3f %.3f m\n", "%.3f %.3f l\n", "%.3f %.3f %.3f %.3f %.3f %.3f c\n"), "h\n",
+        lambda xy: np.round(xy * pdf.PT_PER_MM, 3) + 0.0,
+    )
+    assert pdf._operators(f, pdf.PT_PER_MM) == "".join(want)
+    want = one_by_one(
+        f, ("M%.4f %.4f", "L%.4f %.4f", "C%.4f %.4f %.4f %.4f %.4f %.4f"), "Z",
+        lambda xy: np.round(np.column_stack([xy[:, 0], h - xy[:, 1]]), 4) + 0.0,
+    )
+    assert svg._datas(f, h) == want
+    assert f.cubic.any() and (~f.cubic).any() and not f.closed[-1]

@@ -1,4 +1,4 @@
-"""Shared by the PDF and SVG emitters: fitted cuts as formatted path text, fast."""
+"""Shared by the emitters: the knife's paths in device units and fitted cuts as path text, fast."""
 
 from __future__ import annotations
 
@@ -193,35 +193,61 @@ def _offset_loops(pts: np.ndarray, offsets: np.ndarray, r: float):
     return out, out_ofs
 
 
-def format_fit(fit, transform, move: str, line: str, cubic: str, close: str) -> list[str]:
-    """Each path of a `curves.Fit` as text: `move` (two %-fields) at its start, `line` (two) or
-    `cubic` (six) per segment, `close` after a closed path, whose last segment is left to the
-    close when it is a line back to the start. `transform` maps (n, 2) mm to the values written
-    (scaled, flipped, rounded). One C-level format for all the paths."""
+def fit_text(
+    fit, scaled, decimals: int, lead=("", "", ""), trail=("", "", ""), close="", sep=""
+) -> bytes:
+    """Every path of a `curves.Fit` as text, in bulk (emit.numtext): a row per path start
+    (kind 0, two values), per line (1, two) and per cubic (2, six), each row `lead[kind]`,
+    its values separated by spaces, `trail[kind]`; `close` after a closed path, whose last
+    segment is left to the close when it is a line back to the start; `sep` between paths.
+    `scaled(xy)` maps (n, 2) mm to the integers written, 10**decimals per unit."""
+    from .numtext import fixed_text
+
     offsets = fit.offsets
     npath, nseg = len(fit), fit.segments
+    if not npath:
+        return b""
     seg_path = np.repeat(np.arange(npath), np.diff(offsets))
     last = np.zeros(nseg, dtype=bool)
     last[offsets[1:][offsets[1:] > offsets[:-1]] - 1] = True
     keep = ~(last & ~fit.cubic & fit.closed[seg_path])
     kept = np.bincount(seg_path[keep], minlength=npath)
-    # rows: each path's start, then its kept segments; six values each, a mask of which count
+    # rows: each path's start, then its kept segments
     first_row = np.r_[0, np.cumsum(kept + 1)[:-1]]
-    rows = np.zeros((npath + int(kept.sum()), 3, 2))
-    mask = np.zeros((len(rows), 3, 2), dtype=bool)
-    kind = np.zeros(len(rows), dtype=np.int64)
-    rows[first_row, 2] = transform(fit.starts)
-    mask[first_row, 2] = True
-    is_start = np.zeros(len(rows), dtype=bool)
-    is_start[first_row] = True
-    seg_rows = np.flatnonzero(~is_start)
-    rows[seg_rows] = transform(fit.ctrl[keep].reshape(-1, 2)).reshape(-1, 3, 2)
-    cub = fit.cubic[keep]
-    mask[seg_rows, 2] = True
-    mask[seg_rows[cub], :2] = True
-    kind[seg_rows] = np.where(cub, 2, 1)
-    templates = [(move, line, cubic)[k] for k in kind.tolist()]
-    for row, shut in zip((first_row + kept).tolist(), fit.closed.tolist(), strict=True):
-        templates[row] += (close if shut else "") + "\0"
-    text = "".join(templates) % tuple(rows[mask].tolist())
-    return text.split("\0")[:-1]
+    nrow = npath + int(kept.sum())
+    kind = np.ones(nrow, dtype=np.int64)
+    kind[first_row] = 0
+    is_seg = kind > 0
+    kind[is_seg] = np.where(fit.cubic[keep], 2, 1)
+    ends = np.zeros((nrow, 2), dtype=np.int64)
+    ends[first_row] = scaled(fit.starts)
+    pts = scaled(fit.ctrl[keep].reshape(-1, 2)).reshape(-1, 3, 2)
+    ends[is_seg] = pts[:, 2]
+    # the values row by row: a cubic's two handles, then every row's end point
+    nval = np.where(kind == 2, 6, 2)
+    vofs = np.r_[0, np.cumsum(nval)]
+    values = np.empty(int(vofs[-1]), dtype=np.int64)
+    cub_rows = np.flatnonzero(kind == 2)
+    handles = pts[fit.cubic[keep]][:, :2].reshape(-1, 4)
+    values[(vofs[cub_rows][:, None] + np.arange(4)).ravel()] = handles.ravel()
+    values[(vofs[1:][:, None] - 2 + np.arange(2)).ravel()] = ends.ravel()
+    # each row's first value follows the text between rows: the row before's trail, then
+    # where a path begins the close of the one before (if closed) and `sep`, then the row's
+    # lead; the other values follow a space
+    shut = np.zeros(nrow, dtype=bool)
+    shut[first_row + kept] = fit.closed
+    between = ["", sep, close + sep]  # same path, after an open one, after a closed one
+    table = [lead[0].encode(), b" "]
+    for k_prev in range(3):
+        for state in range(3):
+            for k in range(3):
+                table.append((trail[k_prev] + between[state] + lead[k]).encode())
+    state = np.zeros(nrow, dtype=np.int64)
+    state[first_row[1:]] = np.where(shut[first_row[1:] - 1], 2, 1)
+    rows_prefix = np.zeros(nrow, dtype=np.int64)
+    rows_prefix[1:] = 2 + (kind[:-1] * 3 + state[1:]) * 3 + kind[1:]
+    prefix = np.ones(len(values), dtype=np.int64)
+    prefix[vofs[:-1]] = rows_prefix
+    body = fixed_text(values, decimals, prefix, table)
+    tail = trail[kind[-1]] + (close if shut[-1] else "")
+    return body + tail.encode()

@@ -15,7 +15,7 @@ import numpy as np
 from ..curves import TOLERANCE, fit_paths
 from ..errors import escape_controls
 from . import Job
-from .paths import format_fit
+from .paths import fit_text
 
 PT_PER_MM = 72.0 / 25.4
 PAPER_CMYK = (0.0, 0.95, 0.85, 0.05)
@@ -35,15 +35,13 @@ def path_operators(cuts, scale: float = PT_PER_MM, tolerance: float = TOLERANCE)
 
 
 def _operators(fitted, scale: float) -> str:
-    """The operators of fitted cuts (curves.Fit), in points."""
+    """The operators of fitted cuts (curves.Fit), in points, to 0.001 pt."""
 
     def points(xy):
-        return np.round(xy * scale, 3)
+        return np.rint(xy * scale * 1000.0).astype(np.int64)
 
-    text = format_fit(
-        fitted, points, "%.3f %.3f m\n", "%.3f %.3f l\n", "%.3f %.3f %.3f %.3f %.3f %.3f c\n", "h\n"
-    )
-    return "".join(text)
+    text = fit_text(fitted, points, 3, trail=(" m\n", " l\n", " c\n"), close="h\n")
+    return text.decode("ascii")
 
 
 def emit(job: Job) -> bytes:

@@ -12,7 +12,7 @@ import numpy as np
 from ..curves import TOLERANCE, fit_paths
 from ..errors import escape_char
 from . import Job
-from .paths import format_fit
+from .paths import fit_text
 
 _NOT_XML = re.compile("[^\t\n\r\x20-\x7e\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 """Characters XML 1.0 does not allow (C0 controls, even as &#...;, U+FFFE, U+FFFF), and the C1
@@ -37,14 +37,16 @@ def path_datas(paths, closed, height: float, tolerance: float = TOLERANCE) -> li
 
 
 def _datas(fitted, height: float) -> list[str]:
-    """The `d` of each fitted cut (curves.Fit), y flipped about the sheet's `height`."""
+    """The `d` of each fitted cut (curves.Fit), y flipped about the sheet's `height`, to
+    0.0001 mm."""
 
     def points(xy):
-        return np.round(np.column_stack([xy[:, 0], height - xy[:, 1]]), 4) + 0.0  # no -0.0
+        return np.rint(np.column_stack([xy[:, 0], height - xy[:, 1]]) * 10000.0).astype(np.int64)
 
-    return format_fit(
-        fitted, points, "M%.4f %.4f", "L%.4f %.4f", "C%.4f %.4f %.4f %.4f %.4f %.4f", "Z"
-    )
+    if not len(fitted):
+        return []
+    text = fit_text(fitted, points, 4, lead=("M", "L", "C"), close="Z", sep="\n")
+    return text.decode("ascii").split("\n")
 
 
 def _stroke(job: Job) -> tuple[str, float]:
