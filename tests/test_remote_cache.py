@@ -241,6 +241,63 @@ def test_read_mode_from_the_command_line_leaves_the_bucket_empty(s3, tmp_path):
     assert not _warnings(_said(result)) and SECRET not in _said(result)
 
 
+def test_runners_racing_on_the_same_keys_leave_only_whole_entries(s3, tmp_path):
+    """Two builds of the same scenes at once, both local folders empty: both compute and
+    upload every node, each object ends whole under its own key, and the outputs agree."""
+    from papercut_compiler.cache.entry import header
+
+    want = _no_cache_build(tmp_path, SMALL)
+    url = f"s3://{s3.bucket}/race"
+    procs = []
+    for name in ("a", "b"):
+        root = tmp_path / name
+        command = [sys.executable, "-m", "papercut_compiler", "build", *_copy_scenes(root, SMALL), "-o", str(root / "out"), "-q"]
+        procs.append(subprocess.Popen([*command, "--cache", url, "--cache-local", str(root / "local")], stderr=subprocess.PIPE, text=True))
+    for p in procs:
+        _, err = p.communicate(timeout=600)
+        assert p.returncode == 0, err[-3000:]
+        assert not _warnings(err) and SECRET not in err
+    assert _tree(tmp_path / "a" / "out") == _tree(tmp_path / "b" / "out") == want
+    keys = s3.keys()
+    assert keys
+    for k in keys:
+        header(Path(k).stem, s3.client.get_object(Bucket=s3.bucket, Key=k)["Body"].read())  # ValueError if not whole
+
+
+def test_a_mirror_that_denies_missing_entries_is_read_and_said_once(tmp_path, capsys):
+    """A static host that answers 403 for what it does not have (a bucket's website does):
+    those are misses, said once, and the mirror is still used for what it has."""
+    full = tmp_path / "full"
+    want = compile_scene(SCENES / "xor.yaml", cache=NodeCache(full)).files
+
+    class Denying(http.server.SimpleHTTPRequestHandler):
+        def __init__(self, *args, **kw):
+            super().__init__(*args, directory=str(full), **kw)
+
+        def send_error(self, code, message=None, explain=None):
+            super().send_error(403 if code == 404 else code, message, explain)
+
+        def log_message(self, *args):
+            pass
+
+    mirror = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Denying)
+    threading.Thread(target=mirror.serve_forever, daemon=True).start()
+    try:
+        local, spec = parse_cache(f"http://127.0.0.1:{mirror.server_address[1]}", tmp_path / "x", run="denied")
+        capsys.readouterr()
+        first = TieredCache(local, remote=spec)
+        assert compile_scene(SCENES / "operators.yaml", cache=first).files  # nothing of it there
+        assert first.computed and first.fetched == 0 and not first.store.off
+        second = TieredCache(local, remote=spec)
+        assert compile_scene(SCENES / "xor.yaml", cache=second).files == want
+        assert second.computed == [] and second.fetched > 0
+        warned = _warnings(capsys.readouterr().err)
+        assert len(warned) == 1 and "denied a read" in warned[0]
+    finally:
+        mirror.shutdown()
+        mirror.server_close()
+
+
 # --- torn entries -----------------------------------------------------------------------
 
 

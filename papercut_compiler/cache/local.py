@@ -117,6 +117,12 @@ class NodeCache:
                         continue
                     if _unlink(p):
                         freed += size
+        for p in (Path(self.root) / "remote-off").glob("*"):  # a remote's state, per run
+            try:
+                if p.lstat().st_mtime < _now() - 3600:
+                    _unlink(p)
+            except OSError:
+                continue
         entries = []
         for p in (Path(self.root) / FORMAT).glob("*/*"):
             try:

@@ -78,6 +78,7 @@ class RemoteStore:
         token = hashlib.sha256(f"{spec.url}\n{spec.run}".encode()).hexdigest()[:32]
         self.marker = Path(local_root) / "remote-off" / token if spec.run else None
         self._fs: Any = None
+        self._said: set[str] = set()
         self.requests = 0
 
     def _path(self, key: str) -> str:
@@ -117,7 +118,9 @@ class RemoteStore:
         return True
 
     def fetch(self, key: str) -> bytes | None:
-        """The bytes stored under `key`, or None (absent, the remote off or failing)."""
+        """The bytes stored under `key`, or None (absent, denied, the remote off or failing).
+        A denied read is a miss: a bucket answers 403 for a missing key to a reader who may
+        not list it, and a public bucket's website does the same."""
         if not self.spec.reads or not self._usable():
             return None
         self.requests += 1
@@ -126,7 +129,10 @@ class RemoteStore:
         except FileNotFoundError:
             return None
         except Exception as exc:  # noqa: BLE001 - a remote that fails is a slower build
-            self._down(exc)
+            if _denied(exc):
+                self._once("denied", f"the remote cache {self.spec.url} denied a read (access denied: a missing entry without permission to list the bucket, or credentials it does not accept); entries it denies are computed")
+            else:
+                self._down(exc)
             return None
 
     def publish(self, key: str, data: bytes) -> bool:
@@ -136,12 +142,12 @@ class RemoteStore:
         self.requests += 1
         try:
             self._client().pipe_file(self._path(key), data)
-        except PermissionError:
-            self.read_only = True
-            _warn(f"the remote cache {self.spec.url} refused a write (access denied); only reading it for the rest of this run")
-            return False
         except Exception as exc:  # noqa: BLE001
-            self._down(exc)
+            if _denied(exc):
+                self.read_only = True
+                self._once("read-only", f"the remote cache {self.spec.url} refused a write (access denied); only reading it for the rest of this run")
+            else:
+                self._down(exc)
             return False
         return True
 
@@ -154,25 +160,38 @@ class RemoteStore:
             self._client().rm_file(self._path(key))
         except FileNotFoundError:
             pass
-        except PermissionError:
-            self.read_only = True
         except Exception as exc:  # noqa: BLE001
-            self._down(exc)
+            if _denied(exc):
+                self.read_only = True
+            else:
+                self._down(exc)
 
     def _down(self, exc: BaseException) -> None:
         """Switch the remote off for this run, saying so once for the whole build."""
         self.off = _reason(exc, self.spec.timeout)
-        first = True
+        self._once("down", f"the remote cache {self.spec.url} failed ({self.off}); building without it for the rest of this run")
+
+    def _once(self, kind: str, text: str) -> None:
+        """Print `text` as a warning unless this process or another worker of this build (by
+        the marker file of `kind`) said it already."""
+        if kind in self._said:
+            return
+        self._said.add(kind)
         if self.marker is not None:
+            mark = self.marker if kind == "down" else self.marker.with_name(f"{self.marker.name}.{kind}")
             try:
-                self.marker.parent.mkdir(parents=True, exist_ok=True)
-                os.close(os.open(self.marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+                mark.parent.mkdir(parents=True, exist_ok=True)
+                os.close(os.open(mark, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
             except FileExistsError:
-                first = False  # another worker of this build said it already
+                return  # another worker of this build said it
             except OSError:
                 pass
-        if first:
-            _warn(f"the remote cache {self.spec.url} failed ({self.off}); building without it for the rest of this run")
+        _warn(text)
+
+
+def _denied(exc: BaseException) -> bool:
+    """A refusal (HTTP 403) rather than a failure: the store is up but will not do this."""
+    return isinstance(exc, PermissionError) or getattr(exc, "status", None) == 403
 
 
 def _reason(exc: BaseException, timeout: float) -> str:
