@@ -51,6 +51,7 @@ class SceneResult:
     entry: dict | None = None  # the manifest entry
     reason: str = ""
     traceback: str = ""  # an internal error's, printed once by the caller
+    seconds: float | None = None  # CPU seconds of its build (kept in shard records, not here)
 
 
 def _stale_reason(spec: tuple[Path, Path], entry: dict | None, out: Path, want: dict) -> str:
@@ -85,6 +86,7 @@ def _settings(options: BuildOptions) -> dict:
 def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     """Compile and write one scene (in a worker process when building in parallel). Any
     exception but an interrupt is this scene's verdict, not the batch's."""
+    import time
     import traceback
 
     from .cache import open_cache
@@ -92,20 +94,49 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     from .errors import PapercutError
     from .pipeline import compile_scene, write_outputs
 
+    _import_geometry()  # once per process, so that the first scene's time is its own
     cache = open_cache(options.cache_dir, options.cache_max, options.cache_remote) if options.cache_dir else None
+    start = time.process_time()
     try:
         build = compile_scene(scene, options.allow_dirs, None, options.formats, cache, options.warn)
         written = write_outputs(options.out / sub, build.files)
     except PapercutError as exc:
-        return SceneResult(scene, sub, "failed", exc.exit_code, list(exc.diagnostics))
+        failed = SceneResult(scene, sub, "failed", exc.exit_code, list(exc.diagnostics))
+        failed.seconds = time.process_time() - start
+        return failed
     except Exception:  # noqa: BLE001 - a bug, reported as this scene's exit 3
         return SceneResult(scene, sub, "failed", EXIT_BUG, traceback=traceback.format_exc())
+    seconds = time.process_time() - start
     entry = {
         "inputs": dict(sorted(build.inputs.items())),
         "outputs": {name: sha256(data) for name, data in sorted(build.files.items())},
         "settings": _settings(options),
     }
-    return SceneResult(scene, sub, "built", 0, list(build.warnings), [p.name for p in written], entry)
+    built = SceneResult(scene, sub, "built", 0, list(build.warnings), [p.name for p in written], entry)
+    built.seconds = seconds
+    return built
+
+
+_WARM = (
+    "numpy", "shapely", "scipy.sparse", "scipy.sparse.csgraph", "scipy.spatial",
+    "reportlab.pdfgen.canvas", "pypdf",
+    "papercut_compiler.precheck", "papercut_compiler.plan", "papercut_compiler.curves",
+    "papercut_compiler.manufacture.stage", "papercut_compiler.evaluate",
+)
+"""What every build imports: imported before a scene's clock starts, so that the first scene
+a worker builds is not charged the process's imports (the image libraries, cv2 and skimage,
+are left to the photographs that need them)."""
+
+
+def _import_geometry() -> None:
+    """Import _WARM (a no-op once done: every build imports these anyway)."""
+    import importlib
+
+    for name in _WARM:
+        try:
+            importlib.import_module(name)
+        except ImportError:  # pragma: no cover - all are dependencies
+            pass
 
 
 EXIT_BUG = 3
@@ -231,9 +262,51 @@ def scene_key(scene: Path, out: Path) -> str:
     return Path(os.path.relpath(scene.resolve(), out.resolve())).as_posix()
 
 
-def shard(specs: list, index: int, count: int) -> list:
-    """The `index`-th of `count` shards (1-based), by position in the sorted list."""
-    return [s for i, s in enumerate(specs) if i % count == index - 1]
+def shard(specs: list, index: int, count: int, seconds: dict[str, float] | None = None) -> list:
+    """The `index`-th of `count` shards (1-based) of `specs` (scene, subfolder) pairs, in
+    their order: balanced by the CPU seconds of `seconds` (scene id -> seconds, see
+    shards.py), and without history by position (scene i goes to shard i mod count + 1)."""
+    from .shards import plan, scene_id
+
+    names = [scene_id(Path(s[0])) if isinstance(s, tuple) else str(s) for s in specs]
+    assigned = plan(names, count, seconds)
+    return [s for s, k in zip(specs, assigned, strict=True) if k == index]
+
+
+def write_shard_record(
+    specs: list[tuple[Path, Path]],
+    index: int,
+    count: int,
+    seconds: dict[str, float],
+    results: list[SceneResult],
+    options: BuildOptions,
+) -> bool:
+    """Write OUT/manifest.shard-INDEX-of-COUNT.json for a shard build of the whole list
+    `specs`, planned from `seconds` (see shards.py). Not written when the build left no
+    output folder (every scene of the shard failed, never built before), so a failed shard
+    adds nothing; the merge then says which scenes are missing. True when written."""
+    from .pipeline import write_outputs
+    from .shards import plan, record, record_name, rounded, scene_id
+
+    out = options.out
+    if results and not out.is_dir():
+        return False
+    names = [scene_id(scene) for scene, _ in specs]
+    assigned = plan(names, count, seconds)
+    rows = [{"scene": n, "out": sub.as_posix(), "shard": k} for n, (_, sub), k in zip(names, specs, assigned, strict=True)]
+    manifest = _read_manifest(out)["scenes"]
+    built = {}
+    for r in results:
+        key = scene_key(Path(r.scene), out)
+        entry = manifest.get(key)
+        if entry is None or entry.get("failed"):
+            continue
+        name = scene_id(Path(r.scene))
+        took = r.seconds if r.seconds is not None else seconds.get(name)
+        built[name] = {"key": key, **({"seconds": rounded(took)} if took is not None else {})}
+    text = record(index, count, _settings(options), rows, built)
+    write_outputs(out, {record_name(index, count): text})
+    return True
 
 
 def build_scenes(

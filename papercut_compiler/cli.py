@@ -341,7 +341,7 @@ def _warn_rules(text: str | None) -> tuple[str, ...]:
 
 
 def cmd_build(ns: argparse.Namespace) -> int:
-    from .batch import BuildOptions, build_scenes, shard
+    from .batch import BuildOptions, build_scenes
 
     files = scene_files(ns.scenes)
     if not files:
@@ -356,7 +356,8 @@ def cmd_build(ns: argparse.Namespace) -> int:
 
             print(f"papercut: --shard takes I/N with 1 <= I <= N, not {quote(ns.shard)}", file=sys.stderr)
             return EXIT_SCENE
-        files = shard(files, i, n)
+        everything = files
+        files, history = _plan_shard(files, i, n, ns)
     if ns.catalogue and not ns.check:
         _output_file(ns.catalogue, "--catalogue")
     if ns.site and not ns.check:
@@ -378,24 +379,73 @@ def cmd_build(ns: argparse.Namespace) -> int:
     results, code = _run(build_scenes, files, options, progress)
     if results is None:
         return code
-    if ns.catalogue and not ns.check:
-        from .catalogue import entries_for, make_catalogue
-        from .pipeline import write_outputs
+    if ns.shard and not ns.check:
+        from .batch import write_shard_record
 
-        entries = entries_for(results, options.out)
-        target = Path(ns.catalogue)  # checked before the build
-        write_outputs(target.parent, {target.name: make_catalogue(entries)})
-        if not ns.quiet:
-            print(f"catalogue: {len(entries)} design{'' if len(entries) == 1 else 's'} -> {target}")
-    if ns.site and not ns.check:
-        from .site import designs_for, write_site
-
-        pages = write_site(designs_for(results, options.out), Path(ns.site))
-        if not ns.quiet:
-            print(f"site: {pages} design{'' if pages == 1 else 's'} -> {Path(ns.site) / 'index.html'}")
+        write_shard_record(everything, i, n, history, results, options)
+    if not ns.check:
+        _write_catalogue_and_site(ns, results, options.out)
     if not ns.quiet or progress.tally.troubled:
         print(progress.tally.line())
     return max([r.code for r in results] + [EXIT_OK])
+
+
+def _plan_shard(files: list, index: int, count: int, ns: argparse.Namespace) -> tuple[list, dict]:
+    """This shard's scenes and the timing history they were planned from (`--timings`,
+    default the output folder's; none: a split by count)."""
+    from .batch import shard
+    from .shards import TIMINGS, read_timings, scene_id
+
+    source = Path(ns.timings) if ns.timings else Path(ns.out) / TIMINGS
+    history = read_timings(source)
+    mine = shard(files, index, count, history)
+    if not ns.quiet and not ns.check:
+        known = sum(scene_id(p) in history for p, _ in files)
+        how = f"by the CPU times of {known} of {len(files)} scenes in {source.as_posix()}" if known else "by count (no timing history)"
+        print(f"shard {index}/{count}: {len(mine)} of {len(files)} scenes, balanced {how}")
+    return mine, history
+
+
+def _write_catalogue_and_site(ns: argparse.Namespace, results: list, out: Path) -> None:
+    """The catalogue PDF (`--catalogue`) and the gallery (`--site`) of the built designs, their
+    paths checked before the build."""
+    if ns.catalogue:
+        from .catalogue import entries_for, make_catalogue
+        from .pipeline import write_outputs
+
+        entries = entries_for(results, out)
+        target = Path(ns.catalogue)
+        write_outputs(target.parent, {target.name: make_catalogue(entries)})
+        if not ns.quiet:
+            print(f"catalogue: {len(entries)} design{'' if len(entries) == 1 else 's'} -> {target}")
+    if ns.site:
+        from .site import designs_for, write_site
+
+        pages = write_site(designs_for(results, out), Path(ns.site))
+        if not ns.quiet:
+            print(f"site: {pages} design{'' if pages == 1 else 's'} -> {Path(ns.site) / 'index.html'}")
+
+
+def cmd_catalogue(ns: argparse.Namespace) -> int:
+    """Merge the output folders of a sharded build into one, as one machine builds it."""
+    from .errors import escape_controls
+    from .merge import MergeRefused, merge_shards, shard_folders
+
+    if ns.catalogue:
+        _output_file(ns.catalogue, "--catalogue")
+    if ns.site:
+        _output_folder(ns.site, "--site")
+    out = _output_folder(ns.out)
+    try:
+        results = merge_shards(shard_folders(ns.shards), out)
+    except MergeRefused as exc:
+        for line in exc.problems:
+            print(escape_controls(f"papercut: catalogue: {line}"), file=sys.stderr)
+        return EXIT_SCENE
+    if not ns.quiet:
+        print(escape_controls(f"catalogue: {len(results)} scenes from {len(ns.shards)} shard folders -> {out}"))
+    _write_catalogue_and_site(ns, results, out)
+    return EXIT_OK
 
 
 def _check_cache(ns: argparse.Namespace):
@@ -612,12 +662,21 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--cache-size", default="512M", type=_size, help="prune the local cache folder to this size (default 512M)")
     b.add_argument("--catalogue", metavar="FILE.pdf", help="also write every design into one PDF with an index")
     b.add_argument("--site", metavar="DIR", help="also write a static gallery of the designs (index, a page each) into DIR")
-    b.add_argument("--shard", metavar="I/N", help="build only the I-th of N shares of the scenes (CI matrices)")
+    b.add_argument("--shard", metavar="I/N", help="build only the I-th of N shares of the scenes (CI matrices), balanced by their last CPU times")
+    b.add_argument("--timings", metavar="FILE", help="with --shard: the timing history to balance by (default OUT/manifest.timings.json, written by `papercut catalogue`)")
     b.add_argument("--check", action="store_true", help="exit 1 if an output is missing or out of date; write nothing")
     b.add_argument("--force", action="store_true", help="rebuild scenes even when they are up to date")
     b.add_argument("--warn", metavar="RULES", help="report these manufacturability rules as warnings: bridge,strip,hole,web or all")
     b.add_argument("-q", "--quiet", action="store_true", help="print only errors, and the summary line when a scene failed")
     b.set_defaults(func=cmd_build)
+
+    m = sub.add_parser("catalogue", help="merge the output folders of a sharded build into one (manifest, catalogue, site)")
+    m.add_argument("shards", nargs="+", metavar="SHARD_DIR", help="the output folders of `papercut build --shard I/N`")
+    m.add_argument("-o", "--out", required=True, help="the folder to merge into")
+    m.add_argument("--catalogue", metavar="FILE.pdf", help="also write every design into one PDF with an index")
+    m.add_argument("--site", metavar="DIR", help="also write a static gallery of the designs into DIR")
+    m.add_argument("-q", "--quiet", action="store_true", help="print only errors")
+    m.set_defaults(func=cmd_catalogue)
 
     c = sub.add_parser("check", help="validate scenes without writing anything")
     c.add_argument("scenes", nargs="+", help="scene files, folders or globs")
