@@ -130,6 +130,10 @@ def check_scene(
     except SceneError as exc:
         raise SceneError([*exc.diagnostics, *problems, *prechecks(scene)]) from None
     problems.extend(prechecks(scene, graph.nodes))
+    if any(node.kind == "depth" for node in graph.nodes.values()):
+        from .layers.depth import depth_problems
+
+        problems.extend(depth_problems(scene, graph, positions))
     if problems:
         raise SceneError(problems)
     return LoadedScene(p, display, scene, positions), graph

@@ -45,6 +45,7 @@ NODE_MODULES: tuple[str, ...] = (
     "papercut_compiler.transforms",
     "papercut_compiler.symmetry.node",
     "papercut_compiler.bridge.node",
+    "papercut_compiler.layers.depth",
 )
 """Every module that defines node kinds, in the order their kinds appear in the schema."""
 

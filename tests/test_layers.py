@@ -380,3 +380,73 @@ def test_a_batch_build_lists_every_output_and_check_finds_them_current(tmp_path)
     (out / "stack.layer2.plt").unlink()
     check = run_cli("build", str(path), "-o", str(out), "--check", "--no-cache")
     assert check.returncode == 1 and "stack.layer2.plt" in check.stdout + check.stderr
+
+
+# ---- the depth helper ----------------------------------------------------------------------
+
+DEPTH = """\
+version: 1
+name: depth test
+sheet: {width: 100mm, height: 100mm, margin: 5mm}
+material: {min_bridge: 0.5mm, min_hole: 0.6mm, repair: true}
+nodes:
+  photo: {kind: image, src: camera.png, at: [5.5, 5.5], width: 89mm, blur: 2px, connect: {strategy: fast, drop_specks_below: 0.5mm2}}
+  bands: {kind: depth, of: photo, layers: 3, order: ORDER, border: 5mm}
+layers:
+  - {design: bands}
+"""
+
+
+def _depth_scene(tmp_path: Path, order: str) -> Path:
+    import shutil
+
+    from conftest import SCENES
+
+    shutil.copy(SCENES / "images" / "camera.png", tmp_path / "camera.png")
+    return _scene(tmp_path, DEPTH.replace("ORDER", order), f"{order}.yaml")
+
+
+@pytest.mark.slow
+def test_depth_splits_a_photograph_into_one_piece_layers_by_intensity(tmp_path):
+    from papercut_compiler.regions import as_region
+
+    front = _checked(_depth_scene(tmp_path, "dark_front"))
+    assert [v.name for v in front.views] == ["bands-1", "bands-2", "bands-3"]
+    areas = []
+    for region in front.regions:
+        as_region(region.polygon)
+        areas.append(region.polygon.area)
+    # dark_front: the front layer keeps only the darkest pixels, each layer behind more
+    assert areas[0] < areas[1] < areas[2]
+    # each layer is held by its ring round the picture: its outline is the picture's edge
+    for region in front.regions:
+        x0, y0, x1, y1 = region.polygon.bounds
+        assert x0 == pytest.approx(5.5, abs=0.5) and x1 == pytest.approx(94.5, abs=0.5)
+    back = _checked(_depth_scene(tmp_path, "dark_back"))
+    assert [round(r.polygon.area, 3) for r in back.regions] == [round(a, 3) for a in areas[::-1]]
+
+
+def test_depth_names_an_image_node_and_stands_as_a_layer(tmp_path):
+    text = HEAD + NODES + "  d: {kind: depth, of: frame, layers: 3}\n  e: {kind: depth, of: phot, layers: 2}\n"
+    text += "  u: {kind: union, a: frame, b: e}\nlayers:\n  - {design: d}\n  - {design: u}\n"
+    path = _scene(tmp_path, text)
+    from papercut_compiler.pipeline import check_scene
+
+    with pytest.raises(SceneError) as info:
+        check_scene(path)
+    got = sorted((d.position.line, d.message) for d in info.value.diagnostics)
+    lines = text.splitlines()
+    d_line = lines.index("  d: {kind: depth, of: frame, layers: 3}") + 1
+    e_line = d_line + 1
+    assert got == [
+        (d_line, "depth: 'frame' is a frame node; a depth helper splits an image node"),
+        (e_line, "depth: no node named 'phot'"),
+        (e_line + 1, "a depth node makes several layers: write it as a layer's design under layers:, not as an operand"),
+    ]
+
+
+def test_depth_thresholds_are_one_per_layer_and_increase(tmp_path):
+    text = HEAD + NODES + "  d: {kind: depth, of: frame, layers: 3, thresholds: [40, 30]}\nlayers:\n  - {design: d}\n"
+    result = run_cli("check", str(_scene(tmp_path, text)))
+    assert result.returncode == 2
+    assert "thresholds: give 3 levels, one per layer (got 2)" in result.stderr

@@ -58,7 +58,7 @@ def check_layers(loaded, graph, allow_dirs=(), limits=None, cache=None, warn=())
     """Check every layer, then the stack: SceneError or DesignError with every layer's errors."""
     from ..pipeline import check_design
 
-    views = layer_views(loaded, graph)
+    views = layer_views(loaded, graph, allow_dirs, limits)
     checked: list[Any] = []
     scene_errors: list[Diagnostic] = []
     design_errors: list[Diagnostic] = []

@@ -130,34 +130,64 @@ def layer_name(layer: Any) -> str | None:
     return layer.design if isinstance(layer.design, str) else None
 
 
-def layer_views(loaded: Any, graph: Any) -> list[LayerView]:
-    """One view per layer, front to back."""
+def layer_views(loaded: Any, graph: Any, allow_dirs=(), limits: Any = None) -> list[LayerView]:
+    """One view per layer, front to back; a layer whose design is a `depth` node is one view
+    per band of the photograph (layers/depth.py), named after it: portrait-1, portrait-2, ..."""
+    from ..context import Limits
     from ..pipeline import LoadedScene
     from ..resolve import Graph
 
     scene = loaded.scene
-    views = []
+    limits = limits or Limits()
+    views: list[LayerView] = []
     for i, (layer, root) in enumerate(zip(scene.layers, graph.roots, strict=True)):
         material = layer.material.limits(scene.material)
         own = scene.model_copy(update={"design": layer.design, "material": material})
-        reach = _reachable(graph, root)
-        sub = Graph(
-            graph.nodes, graph.operands, root, tuple(loc for loc in graph.order if loc in reach)
-        )
-        view_loaded = LoadedScene(loaded.path, loaded.display, own, LayerPositions(loaded.positions, i))
+        positions = LayerPositions(loaded.positions, i)
         gap = scene.stack.spacing if layer.spacer is None else layer.spacer
-        views.append(
-            LayerView(
-                i,
-                layer_name(layer),
-                view_loaded,
-                sub,
-                layer.material.color.lower(),
-                layer.material.opacity,
-                gap,
+        name = layer_name(layer)
+        node = graph.nodes[root]
+        if node.kind == "depth":
+            parts = _depth_graphs(graph, root, node, scene, loaded, allow_dirs, limits, positions)
+        else:
+            reach = _reachable(graph, root)
+            order = tuple(loc for loc in graph.order if loc in reach)
+            parts = [Graph(graph.nodes, graph.operands, root, order)]
+        for j, sub in enumerate(parts):
+            views.append(
+                LayerView(
+                    len(views),
+                    name if len(parts) == 1 else f"{name or 'depth'}-{j + 1}",
+                    LoadedScene(loaded.path, loaded.display, own, positions),
+                    sub,
+                    layer.material.color.lower(),
+                    layer.material.opacity,
+                    gap,
+                )
             )
-        )
     return views
+
+
+def _depth_graphs(graph, root, node, scene, loaded, allow_dirs, limits, positions) -> list:
+    """A graph per band of a depth node: its root a node of its own, the band's image node
+    (at a data path below the depth node's, where messages fall back to the depth node)."""
+    from ..context import FileProblem
+    from ..errors import SceneError
+    from ..resolve import Graph
+    from .depth import bands
+
+    image = scene.nodes[node.of]
+    try:
+        made = bands(node, image, loaded.path.parent, allow_dirs, limits)
+    except (FileProblem, ValueError) as exc:
+        raise SceneError([Diagnostic(positions.lookup(root + ("of",)), f"depth: {exc}")]) from None
+    out = []
+    for j, band in enumerate(made):
+        loc = root + ("band", j + 1)
+        nodes = {**graph.nodes, loc: band}
+        operands = {**graph.operands, loc: {}}
+        out.append(Graph(nodes, operands, loc, (loc,)))
+    return out
 
 
 def _reachable(graph: Any, root: tuple) -> set:
