@@ -467,3 +467,49 @@ def test_preview_of_a_layer_that_falls_apart_names_it_and_shows_its_pieces(tmp_p
     assert any(d.message.startswith("layer 3 (back): ") and "falls apart" in d.message for d in snap.diagnostics)
     assert snap.layers == () and len(snap.pieces) >= 1
     assert 'class="piece"' in draw(snap)
+
+
+# --- bounds on the work --------------------------------------------------------------------------
+
+
+def wobbly_disc(n: int, radius: float = 40.0) -> Polygon:
+    """A disc whose outline has `n` vertices, each nudged in and out (no vertex is redundant)."""
+    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    r = radius + 0.5 * np.sin(a * 97) + 0.05 * np.cos(a * 1013)
+    return Polygon(np.column_stack([50 + r * np.cos(a), 50 + r * np.sin(a)]))
+
+
+def test_model_over_its_vertex_budget_is_simplified_first(monkeypatch):
+    monkeypatch.setattr(model3d, "MODEL_VERTICES", 3000)
+    monkeypatch.setattr(model3d, "MODEL_RING_VERTICES", 800)
+    paper = wobbly_disc(4000).difference(Point(50, 50).buffer(10, 64))
+    layers = (StackLayer("long", paper, "#336699", 0.0, 0.3), StackLayer("plain", box(0, 0, 100, 100), "#ffffff", 3.3, 0.3))
+    stack = Stack(layers, 100, 100)
+    tolerance, papers = model3d.model_tolerance(stack)
+    assert tolerance > 0
+    total, longest = model3d._counts(papers)
+    assert total <= 3000 and longest <= 800
+    scene = trimesh.load(io.BytesIO(model3d.write_glb(stack)), file_type="glb")
+    got = scene_meshes(scene)["long"]
+    assert got.is_watertight and got.is_volume
+    assert len(got.vertices) <= 2 * 3000
+    # the simplified paper is within the tolerance of the paper: its volume within a band
+    band = paper.boundary.length * tolerance
+    assert abs(got.volume / model3d.MM_TO_M**3 - paper.area * 0.3) <= band * 0.3
+    # a stack within the budget is not touched
+    assert model3d.model_tolerance(sample_stack())[0] == 0.0
+
+
+def test_lightbox_of_many_layers_is_drawn_smaller_and_renders():
+    many = tuple(
+        StackLayer(f"l{k}", frame(2 + 2 * k), "#%02x8040" % (20 * k), z=3.3 * k, thickness=0.3) for k in range(12)
+    )
+    stack = Stack(many, W, H)
+    scale = lightbox.panel_scale(stack, 600)
+    assert round(W * scale) * round(H * scale) * len(many) <= lightbox.MAX_STACK_PIXELS * 1.01
+    back, front, scale = views(stack, 20)
+    # the deepest frame shows in the front view (12 sheets in front cast at most 6 shadows on it)
+    inner = at(front, scale, 2 + 2 * 11 + 1, H / 2)
+    assert inner.sum() > 0
+    with pytest.raises(ValueError, match="at least one layer"):
+        lightbox.render_lightbox(Stack((), W, H), 50)

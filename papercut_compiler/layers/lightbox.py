@@ -26,8 +26,14 @@ if TYPE_CHECKING:
 
     from .stack import Stack
 
-MAX_PANEL_PIXELS = 4_000_000
+MAX_PANEL_PIXELS = 2_500_000
 """Pixels of one view at most: a larger `dpi` is lowered to fit (before any raster is made)."""
+MAX_STACK_PIXELS = 24_000_000
+"""Mask pixels of all layers together at most (each a float32): a stack of many layers is
+drawn at a lower resolution, so its masks stay under 100 MB."""
+MAX_SHADOW_CASTERS = 6
+"""In the front-lit view a surface takes the shadows of this many sheets in front of it at
+most, the nearest (farther ones are blurred to a faint shade; this bounds the work)."""
 SUPERSAMPLE = 3
 """Each mask is drawn at this many times the resolution, then averaged down (antialiasing)."""
 SUBPIXEL_BITS = 4
@@ -79,13 +85,14 @@ def _srgb8(linear: np.ndarray) -> np.ndarray:
 
 def panel_scale(stack: Stack, dpi: float) -> float:
     """Pixels per mm of each view: `dpi` / 25.4, lowered so one view has at most
-    MAX_PANEL_PIXELS pixels."""
+    MAX_PANEL_PIXELS pixels and all the layers' masks MAX_STACK_PIXELS."""
     if not (math.isfinite(dpi) and dpi > 0):
         raise ValueError(f"dpi must be a positive number, not {dpi!r}")
     if not (stack.sheet_w > 0 and stack.sheet_h > 0):
         raise ValueError("the sheet must have a positive size")
     scale = dpi / 25.4
-    most = math.sqrt(MAX_PANEL_PIXELS / (stack.sheet_w * stack.sheet_h))
+    pixels = min(MAX_PANEL_PIXELS, MAX_STACK_PIXELS / max(1, len(stack.layers)))
+    most = math.sqrt(pixels / (stack.sheet_w * stack.sheet_h))
     return min(scale, most)
 
 
@@ -94,15 +101,14 @@ def coverage(paper: BaseGeometry, size: tuple[int, int], scale: float, sheet_h: 
     rings filled even-odd at SUPERSAMPLE times the resolution, then averaged down."""
     import cv2
     import numpy as np
-    import shapely
+
+    from ..regions import polygons_of
 
     w, h = size
     fine = SUPERSAMPLE * scale
     one = 1 << SUBPIXEL_BITS
     rings = []
-    for poly in shapely.get_parts(paper):
-        if poly.geom_type != "Polygon" or poly.is_empty:
-            continue
+    for poly in polygons_of(paper):
         for ring in (poly.exterior, *poly.interiors):
             xy = np.asarray(ring.coords, dtype=np.float64)[:, :2]
             px = np.empty_like(xy)
@@ -213,12 +219,14 @@ def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
     view = np.zeros((h, w, 3), np.float32)
     seen = np.ones((h, w), np.float32)  # the share of each pixel not yet covered by paper in front
     for j, (z, color, mask) in enumerate(surfaces):
+        share = seen * mask
+        if not share.any():  # hidden behind the paper in front
+            continue
         light = np.full((h, w), FRONT_LIGHT, np.float32)
-        for k in range(j):
+        for k in range(max(0, j - MAX_SHADOW_CASTERS), j):
             front = layers[k]
             depth = z - (front.z + front.thickness)
             light *= 1 - FRONT_SHADOW * _soft(masks[k], depth, scale)
-        share = seen * mask
         view += (share * light)[:, :, None] * np.asarray(_linear(color), np.float32)
         seen = seen * (1 - mask)
     return view
@@ -230,6 +238,8 @@ def render_lightbox(stack: Stack, dpi: float) -> bytes:
     import cv2
     import numpy as np
 
+    if not stack.layers:
+        raise ValueError("a stack needs at least one layer")
     scale = panel_scale(stack, dpi)
     w = max(1, round(stack.sheet_w * scale))
     h = max(1, round(stack.sheet_h * scale))

@@ -64,17 +64,61 @@ def rings(paper: BaseGeometry) -> list[np.ndarray]:
     """Every ring (exterior and interiors) of the paper's polygons as (n, 2) float64 arrays,
     without the repeated closing point."""
     import numpy as np
-    import shapely
+
+    from ..regions import polygons_of
 
     out = []
-    for poly in shapely.get_parts(paper):
-        if poly.geom_type != "Polygon" or poly.is_empty:
-            continue
+    for poly in polygons_of(paper):
         for ring in (poly.exterior, *poly.interiors):
             xy = np.asarray(ring.coords, dtype=np.float64)[:-1, :2]
             if len(xy) >= 3:
                 out.append(np.ascontiguousarray(xy))
     return out
+
+
+MODEL_VERTICES = 120_000
+"""Outline vertices of the whole model at most, and MODEL_RING_VERTICES of one ring: the
+triangulation of one long ring grows with the square of its length (a 32k-vertex ring takes
+1 s). A stack over either is simplified for the model (every layer with one tolerance, the
+least of 0.01 mm times a power of 4 that fits) before anything is extruded; the cut files are
+not affected."""
+MODEL_RING_VERTICES = 25_000
+FIRST_TOLERANCE = 0.01
+"""The first simplification tolerance tried (mm)."""
+
+
+def _counts(papers: list) -> tuple[int, int]:
+    """(vertices of all rings, vertices of the longest ring) of the papers."""
+    from ..regions import polygons_of
+
+    total, longest = 0, 0
+    for paper in papers:
+        for poly in polygons_of(paper):
+            for ring in (poly.exterior, *poly.interiors):
+                n = len(ring.coords) - 1
+                total += n
+                longest = max(longest, n)
+    return total, longest
+
+
+def model_tolerance(stack: Stack) -> tuple[float, list]:
+    """(tolerance, papers): the simplification the model needs (0.0 and the layers' own paper
+    when the stack fits MODEL_VERTICES and MODEL_RING_VERTICES)."""
+    import shapely
+
+    papers = [layer.paper for layer in stack.layers]
+    tolerance = 0.0
+    while True:
+        total, longest = _counts(papers)
+        if total <= MODEL_VERTICES and longest <= MODEL_RING_VERTICES:
+            return tolerance, papers
+        tolerance = FIRST_TOLERANCE if tolerance == 0 else tolerance * 4
+        papers = [
+            shapely.make_valid(shapely.simplify(layer.paper, tolerance, preserve_topology=True))
+            for layer in stack.layers
+        ]
+        if tolerance > 1e6:  # pragma: no cover - a polygon simplifies to a few vertices long before
+            raise ValueError("the stack cannot be simplified to the model's vertex budget")
 
 
 def layer_mesh(layer: StackLayer) -> LayerMesh:
@@ -99,8 +143,15 @@ def layer_mesh(layer: StackLayer) -> LayerMesh:
 
 
 def stack_meshes(stack: Stack) -> list[LayerMesh]:
-    """Every layer's mesh, front to back."""
-    return [layer_mesh(layer) for layer in stack.layers]
+    """Every layer's mesh, front to back (simplified first when the stack is over the model's
+    vertex budget: model_tolerance)."""
+    import dataclasses
+
+    tolerance, papers = model_tolerance(stack)
+    layers = stack.layers
+    if tolerance:
+        layers = tuple(dataclasses.replace(layer, paper=p) for layer, p in zip(layers, papers, strict=True))
+    return [layer_mesh(layer) for layer in layers]
 
 
 def _linear_rgba(color: str) -> list[float]:
