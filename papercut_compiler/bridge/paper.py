@@ -21,30 +21,24 @@ class PaperIndex:
 
     def __init__(self, pieces: list[Polygon]):
         import shapely
-        from shapely.geometry import Polygon
 
         self.pieces = list(pieces)
         self.pieces_array = np.array(self.pieces, dtype=object)
         shapely.prepare(self.pieces_array)
         self.piece_tree = shapely.STRtree(self.pieces_array)
         self._nearest: tuple[float, np.ndarray] | None = None
-        self.exteriors = np.array([Polygon(p.exterior) for p in self.pieces], dtype=object)
+        outer = shapely.get_exterior_ring(self.pieces_array)
+        self.exteriors = shapely.polygons(outer)
         self.ext_tree = shapely.STRtree(self.exteriors)
-        holes, owner = [], []
-        for k, p in enumerate(self.pieces):
-            for r in p.interiors:
-                holes.append(Polygon(r))
-                owner.append(k)
-        self.holes = np.array(holes, dtype=object)
-        self.hole_owner = np.array(owner, dtype=int)
+        # every ring, exterior first, as lines (their owner's piece number alongside)
+        rings, owner = shapely.get_rings(self.pieces_array, return_index=True)
+        first = np.r_[True, owner[1:] != owner[:-1]]
+        self.holes = shapely.polygons(rings[~first])
+        self.hole_owner = owner[~first]
         self.hole_tree = shapely.STRtree(self.holes)
-        rings, ring_owner = [], []
-        for k, p in enumerate(self.pieces):
-            for r in (p.exterior, *p.interiors):
-                rings.append(shapely.LineString(r.coords))
-                ring_owner.append(k)
-        self.rings = np.array(rings, dtype=object)
-        self.ring_owner = np.array(ring_owner, dtype=int)
+        coords, which = shapely.get_coordinates(rings, return_index=True)
+        self.rings = shapely.linestrings(coords, indices=which)
+        self.ring_owner = owner
         self.ring_length = shapely.length(self.rings)
         coords, ring = shapely.get_coordinates(self.rings, return_index=True)
         same = ring[:-1] == ring[1:]

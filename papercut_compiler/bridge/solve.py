@@ -138,7 +138,7 @@ class _Builder:
         self.index = index
         self.o = options
         self.placed: list[Bridge] = []
-        self._bounds = np.empty((0, 4))
+        self._bounds: np.ndarray | None = None  # of the bridges placed, made when needed
         self.avoid = options.avoid
         if self.avoid is not None:
             shapely.prepare(self.avoid)
@@ -278,6 +278,8 @@ class _Builder:
             return False
         x0, y0, x1, y1 = corridor.bounds
         c = self.o.clearance
+        if self._bounds is None:
+            self._bounds = shapely.bounds(np.array([b.polygon for b in self.placed], dtype=object))
         bb = self._bounds
         close = np.flatnonzero(
             (bb[:, 0] <= x1 + c) & (bb[:, 2] >= x0 - c) & (bb[:, 1] <= y1 + c) & (bb[:, 3] >= y0 - c)
@@ -286,12 +288,12 @@ class _Builder:
 
     def place(self, bridge: Bridge) -> None:
         self.placed.append(bridge)
-        self._bounds = np.vstack([self._bounds, np.asarray(bridge.polygon.bounds)[None, :]])
+        self._bounds = None
 
     def forget(self, count: int) -> None:
         """Take back the bridges placed after the first `count`."""
         del self.placed[count:]
-        self._bounds = self._bounds[:count]
+        self._bounds = None
 
     def orbit(self, c: Candidate, maps: list) -> list[Bridge] | str:
         """The bridge along `c` and its images under `maps`, all placed; or the reason one
