@@ -4,6 +4,7 @@ code and by a raster piece count of our own; the node in scenes, its notes and e
 from __future__ import annotations
 
 import json
+import math
 import textwrap
 
 import numpy as np
@@ -134,6 +135,43 @@ def test_bridged_holes_have_no_islands():
     paper = box(20, 30, 80, 70).difference(holes)
     assert len(polygons_of(paper)) == 1 and raster_pieces(paper) == 1
     assert all(b.angle in (0.0, 90.0) for b in plan.bridges)
+
+
+def test_stencil_gives_a_large_counter_a_second_bridge():
+    from papercut_compiler.bridge.solve import hold_for
+    from papercut_compiler.text.glyphs import Layout, bundled_font, text_outline
+
+    def bridged(text: str, size: float, hold: float | None):
+        glyphs = text_outline(text, bundled_font("Vera"), Layout(size=size, at=(0, 0)), 0.02)
+        options = Options(width=size / 12, clearance=0.6, style="stencil", hold=hold)
+        return bridge_holes(glyphs, options)
+
+    hold = hold_for(0.5, 0.5)
+    assert len(bridged("O", 24, hold)[1].bridges) == 1
+    holes, plan = bridged("O", 48, hold)
+    assert len(plan.bridges) == 2 and not plan.stranded
+    a, b = plan.bridges
+    assert a.angle == b.angle  # one orientation a glyph
+    assert math.dist(a.middle, b.middle) > 0.6 * (holes.bounds[3] - holes.bounds[1])  # opposite
+    paper = box(*np.add(holes.bounds, (-5, -5, 5, 5))).difference(holes)
+    assert len(polygons_of(paper)) == 1 and raster_pieces(paper) == 1
+    assert len(bridged("A", 48, hold)[1].bridges) == 1  # a small counter for the letter
+    assert len(bridged("O", 48, None)[1].bridges) == 1  # without the rule: one a counter
+    # a stiffer (thicker) card holds more with one bridge
+    assert len(bridged("O", 48, hold_for(1.0, 0.5))[1].bridges) == 1
+
+
+def test_a_long_thin_island_needs_two_bridges_in_the_stencil_style():
+    from papercut_compiler.bridge.solve import hold_for, needs_two
+
+    options = Options(width=1.0, clearance=0.6, style="stencil", hold=hold_for(0.5, 0.5))
+    slot = box(0, 0, 60, 4)
+    assert needs_two(slot, (30, 4), options)  # 240 mm² with a 30 mm lever on a 1 mm bridge
+    assert not needs_two(box(0, 0, 8, 4), (4, 4), options)
+    sheet = box(-10, -10, 70, 14).difference(box(-2, -2, 62, 6))
+    plan = plan_bridges(polygons_of(sheet.union(slot)), options)
+    assert len(plan.bridges) == 2 and not plan.stranded
+    assert abs(plan.bridges[0].middle[0] - plan.bridges[1].middle[0]) > 30  # spread along it
 
 
 def test_deterministic():

@@ -12,7 +12,7 @@ import pytest
 import shapely
 from shapely.geometry import box
 
-from papercut_compiler.bridge.solve import Options, bridge_holes
+from papercut_compiler.bridge.solve import Options, bridge_holes, hold_for
 from papercut_compiler.context import Sheet
 from papercut_compiler.manufacture.measure import thin_parts
 from papercut_compiler.manufacture.rules import CHECKS, check_manufacturable
@@ -24,7 +24,7 @@ CHARS = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
 DEJAVU = Path("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 MATERIAL = Material()
 SHEET = Sheet(1000, 1000, 0)
-OPTIONS = Options(width=0.75, clearance=0.6, style="stencil")  # the defaults for this material
+OPTIONS = Options(width=0.75, clearance=0.6, style="stencil", hold=hold_for(0.5, 0.5))  # this material's defaults
 
 
 def faces():

@@ -65,7 +65,7 @@ class Bridge(NodeModel):
 
 def options_for(node, ctx: EvalContext, avoid=None):
     """The solver's options from a node's fields and the scene's material."""
-    from .solve import Options
+    from .solve import Options, hold_for
 
     m = ctx.material
     min_bridge = m.min_bridge if m is not None else 0.5
@@ -81,6 +81,7 @@ def options_for(node, ctx: EvalContext, avoid=None):
         avoid=avoid,
         symmetric=getattr(node, "symmetric", False),
         tolerance=ctx.tolerance,
+        hold=hold_for(min_bridge, min_web),
     )
 
 

@@ -35,6 +35,12 @@ if TYPE_CHECKING:
 SQUARE = 0.5
 """A bridge meets an outline at 60 degrees or more: |cos| of its angle with the outline."""
 
+HOLD = 4000.0
+"""The stencil style's rule (`needs_two`): one bridge holds an island while its area times
+its lever over the bridge's width is at most HOLD times the square of the material's thinnest
+paper: 1,000 mm² for the default 0.5 mm card. The counters of letters up to about 24 mm keep
+one bridge each; an O of 36 mm (Vera), or a counter long for its width, gets two."""
+
 REASONS = {
     "paper": "every way across meets other paper first",
     "clearance": "every bridge there comes within {clearance:g} mm of other paper or another bridge (min_web, min_hole)",
@@ -55,6 +61,7 @@ class Options:
     avoid: BaseGeometry | None = None
     symmetric: bool = False  # repeat each bridge by the design's rotations and mirrors
     tolerance: float = 0.02  # the scene's chord tolerance: how far a symmetric outline may stray
+    hold: float | None = None  # stencil: area x lever / width (mm²) one bridge holds; None: no limit
 
 
 @dataclass(frozen=True)
@@ -412,8 +419,8 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
             continue
         for b in got:
             joined += sets.join(b.i, b.j)
-    if options.count > 1:
-        _extra_bridges(plan, builder, pool, options.count, maps)
+    if options.count > 1 or (options.style == "stencil" and options.hold is not None):
+        _extra_bridges(plan, builder, pool, options, maps)
     plan.bridges = list(builder.placed)
     plan.refused = reasons
     root = sets.find(0)
@@ -494,11 +501,44 @@ def _directed_pool(
     return out
 
 
-def _extra_bridges(plan: Plan, builder: _Builder, pool, count: int, maps: list) -> None:
-    """Up to `count` bridges on every island, each extra one as far from the island's other
-    bridges as it can be (opposite, for two), among those not much longer than its shortest."""
+def needs_two(island: Polygon, at: tuple[float, float], options: Options) -> bool:
+    """Whether an island hung from one bridge at `at` swings (the stencil style's rule).
+
+    The island's weight turns it about the bridge: its moment is its area times its lever (the
+    distance from the bridge to its farthest point), and the bridge resists in proportion to
+    its width. One bridge holds the island while area x lever / width is at most
+    `options.hold` (mm²), which grows with the card's stiffness (see `hold_for`)."""
+    import shapely
+
+    if options.hold is None:
+        return False
+    pts = shapely.get_coordinates(island.exterior)
+    lever = float(np.max(np.hypot(pts[:, 0] - at[0], pts[:, 1] - at[1])))
+    return island.area * lever / options.width > options.hold
+
+
+def hold_for(min_bridge: float, min_web: float) -> float:
+    """The stencil style's `hold` for a material: HOLD times the square of the thinnest paper
+    it holds (the larger of min_bridge and min_web). The material has no stiffness of its
+    own; a card that needs wider necks is a thicker one, and a card's resistance to bending
+    grows with the cube of its thickness while its weight grows with it, so what one bridge
+    holds grows with the square."""
+    return HOLD * max(min_bridge, min_web, 1e-3) ** 2
+
+
+def _extra_bridges(plan: Plan, builder: _Builder, pool, options: Options, maps: list) -> None:
+    """Up to `count` bridges on every island (in the stencil style, two on an island that one
+    bridge cannot hold: `needs_two`), each extra one as far from the island's other bridges
+    as it can be (opposite, for two), among those not much longer than its shortest."""
     for k in range(1, len(plan.pieces)):
         mine = [b for b in builder.placed if k in (b.i, b.j)]
+        count = options.count
+        if options.style == "stencil" and len(mine) == 1 and count < 2:
+            b = mine[0]
+            if needs_two(plan.pieces[k], b.a if b.i == k else b.b, options):
+                count = 2
+        if len(mine) >= count:
+            continue
         found = [c for t, c in pool(k) if t == min(t for t, _ in pool(k))] if pool(k) else []
         if not found:
             continue
