@@ -41,6 +41,10 @@ its lever over the bridge's width is at most HOLD times the square of the materi
 paper: 1,000 mm² for the default 0.5 mm card. The counters of letters up to about 24 mm keep
 one bridge each; an O of 36 mm (Vera), or a counter long for its width, gets two."""
 
+LONG = 2.0
+"""The stencil style tries a vertical or horizontal bridge longer than LONG times an island's
+shortest way out (plus two widths) only after the bridges along the outline's normals."""
+
 REASONS = {
     "paper": "every way across meets other paper first",
     "clearance": "every bridge there comes within {clearance:g} mm of other paper or another bridge (min_web, min_hole)",
@@ -465,7 +469,9 @@ def _stencil_pools(index: PaperIndex, options: Options, reaches, directions) -> 
     """The stencil style's candidates: for each glyph (the hole that holds its counters), the
     orientation (vertical or horizontal) whose shortest rays are shortest in sum over its
     counters is tier 0 for all of them, so a glyph's bridges run one way and cross its
-    thinnest strokes; the other orientation is tier 1, rays along the normals tier 2."""
+    thinnest strokes; the other orientation is tier 1, rays along the normals tier 2. A
+    vertical or horizontal ray more than LONG times the island's shortest way out (plus two
+    widths) is tier 3: a long bridge across a letter reads as a stroke, not a stencil's cut."""
     import shapely
 
     n = len(index.pieces)
@@ -481,8 +487,13 @@ def _stencil_pools(index: PaperIndex, options: Options, reaches, directions) -> 
     out = {}
     for k, options_k in found.items():
         chosen = min(range(len(options_k)), key=lambda t: (totals[glyph[k]][t], t))
-        out[k] = [(0 if t == chosen else 1, c) for t, o in enumerate(options_k) for c in o]
-        out[k] += [(2, c) for c in rays(index, k, options.width, float(reaches[k]))]
+        normals = rays(index, k, options.width, float(reaches[k]))
+        shortest = min((c.length for o in (*options_k, normals) for c in o), default=0.0)
+        far = LONG * shortest + 2 * options.width  # longer: tried after the normals
+        out[k] = [
+            ((0 if t == chosen else 1) if c.length <= far else 3, c) for t, o in enumerate(options_k) for c in o
+        ]
+        out[k] += [(2, c) for c in normals]
     return out
 
 
