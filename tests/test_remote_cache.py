@@ -230,12 +230,17 @@ def test_write_mode_never_reads_and_read_mode_never_writes(s3, tmp_path):
     assert fresh.computed == [] and fresh.fetched > 0
 
 
-def test_read_mode_from_the_command_line_leaves_the_bucket_empty(s3, tmp_path):
+def test_read_mode_from_the_environment_leaves_the_bucket_empty(s3, tmp_path, monkeypatch):
+    """PAPERCUT_CACHE and PAPERCUT_CACHE_LOCAL name the cache, and fsspec's
+    FSSPEC_S3_ENDPOINT_URL the endpoint (an endpoint not reached would be a warning)."""
+    monkeypatch.delenv("AWS_ENDPOINT_URL")
     scenes = _copy_scenes(tmp_path, SMALL)
-    result = run_cli(
-        "build", *scenes, "-o", str(tmp_path / "out"), "-q", "-j", "2",
-        "--cache", f"s3://{s3.bucket}/pr", "--cache-mode", "read", "--cache-local", str(tmp_path / "local"),
-    )
+    env = {
+        "PAPERCUT_CACHE": f"s3://{s3.bucket}/pr",
+        "PAPERCUT_CACHE_LOCAL": str(tmp_path / "local"),
+        "FSSPEC_S3_ENDPOINT_URL": s3.endpoint,
+    }
+    result = run_cli("build", *scenes, "-o", str(tmp_path / "out"), "-q", "-j", "2", "--cache-mode", "read", env=env)
     assert result.returncode == 0, result.stderr[-3000:]
     assert s3.keys() == [] and list((tmp_path / "local").rglob("*.wkb"))
     assert not _warnings(_said(result)) and SECRET not in _said(result)
@@ -417,6 +422,21 @@ def test_a_remote_that_was_never_there_is_said_once_by_all_workers(s3, tmp_path)
     assert _tree(root / "out") == want
     assert len(_warnings(_said(result))) == 1, _said(result)
     assert SECRET not in _said(result)
+
+
+def test_a_bucket_that_does_not_exist_is_said_once_not_taken_for_misses(s3, tmp_path, capsys):
+    want = compile_scene(SCENES / "xor.yaml", cache=NodeCache(tmp_path / "plain")).files
+    capsys.readouterr()
+    spec = RemoteSpec("s3://no-such-bucket/ci", "read", 5.0, "missing")
+    for scene in ("xor.yaml", "operators.yaml"):
+        cache = TieredCache(tmp_path / "local", remote=spec)
+        files = compile_scene(SCENES / scene, cache=cache).files
+        assert cache.computed and cache.fetched == 0
+        if scene == "xor.yaml":
+            assert files == want
+    assert cache.store.requests == 1 and cache.store.off == "no such bucket"
+    warned = _warnings(capsys.readouterr().err)
+    assert len(warned) == 1 and "no such bucket" in warned[0]
 
 
 def test_a_remote_that_never_answers_times_out_once(tmp_path, monkeypatch, capsys):

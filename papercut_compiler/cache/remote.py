@@ -126,7 +126,9 @@ class RemoteStore:
         self.requests += 1
         try:
             return self._client().cat_file(self._path(key))
-        except FileNotFoundError:
+        except FileNotFoundError as exc:
+            if _code(exc) == "NoSuchBucket":  # every read would miss, and every write fail
+                self._down(exc)
             return None
         except Exception as exc:  # noqa: BLE001 - a remote that fails is a slower build
             if _denied(exc):
@@ -200,6 +202,10 @@ def _reason(exc: BaseException, timeout: float) -> str:
     import socket
 
     names = {type(c).__name__ for c in _chain(exc)}
+    if _code(exc) == "NoSuchBucket":
+        return "no such bucket"
+    if "NoCredentialsError" in names:
+        return "no credentials: set AWS_ACCESS_KEY_ID and AWS_SECRET_ACCESS_KEY, or AWS_PROFILE"
     if isinstance(exc, asyncio.TimeoutError | socket.timeout | TimeoutError) or any(
         "Timeout" in n for n in names
     ):
@@ -209,6 +215,15 @@ def _reason(exc: BaseException, timeout: float) -> str:
     if isinstance(exc, PermissionError):
         return "access denied"
     return type(exc).__name__
+
+
+def _code(exc: BaseException) -> str:
+    """The S3 error code (NoSuchKey, NoSuchBucket, ...) behind an exception, or ''."""
+    for c in _chain(exc):
+        response = getattr(c, "response", None)
+        if isinstance(response, dict):
+            return str(response.get("Error", {}).get("Code", ""))
+    return ""
 
 
 def _chain(exc: BaseException) -> list[BaseException]:
