@@ -1,8 +1,8 @@
 """The previews of a layered stack (issue #14): light box and 3D export, per layer and in all.
 
-0. A 6-layer scene (SCENE below: frame, trees, near and far hills, a sky with a moon and stars,
-   a back sheet) built through the pipeline: each layer's check (one piece, manufacturable),
-   the whole build, and its light box, GLB and 3MF from the checked stack.
+0. The gallery's 6-layer scene (scenes/shadowbox_landscape.yaml) through the pipeline: each
+   layer's check (one piece, manufacturable), every layer and the stack's checks, the light box,
+   GLB and 3MF from the checked stack, and the whole build.
 1. A 6-layer landscape shadow box, 200 x 150 mm (a frame, trees, near and far hills, a sky with
    a moon and stars, a warm back sheet), built from shapely shapes as `Stack` objects: the time
    of each layer's light-box mask and 3D mesh, then of the whole light box (150 dpi), the GLB
@@ -19,7 +19,6 @@ import argparse
 import math
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -31,62 +30,19 @@ from shapely.geometry import Point, Polygon, box  # noqa: E402
 from papercut_compiler.layers import lightbox, model3d  # noqa: E402
 from papercut_compiler.layers.stack import Stack, StackLayer  # noqa: E402
 
-SCENE = """\
-version: 1
-name: six layers
-sheet: {width: 200mm, height: 150mm, margin: 4mm}
-material: {min_bridge: 0.8mm, min_hole: 1mm}
-outputs: [pdf, lightbox, glb, 3mf]
-nodes:
-  border: {kind: frame, border: 6}
-  panel: {kind: rectangle, center: [100, 75], size: [192, 142]}
-  window: {kind: rectangle, center: [100, 75], size: [160, 112], corner_radius: 10}
-  front: {kind: difference, a: panel, b: window}
-  ground: {kind: rectangle, center: [100, 14], size: [192, 20]}
-  trees:
-    kind: group
-    of:
-      - {kind: polygon, center: [30, 40], radius: 16, sides: 3}
-      - {kind: polygon, center: [30, 56], radius: 12, sides: 3}
-      - {kind: rectangle, center: [30, 27], size: [4, 12]}
-      - {kind: polygon, center: [52, 36], radius: 12, sides: 3}
-      - {kind: rectangle, center: [52, 25], size: [3, 10]}
-      - {kind: polygon, center: [160, 44], radius: 20, sides: 3}
-      - {kind: polygon, center: [160, 62], radius: 15, sides: 3}
-      - {kind: rectangle, center: [160, 27], size: [5, 14]}
-  near_hill: {kind: ellipse, center: [70, 20], radii: [110, 36]}
-  far_hill: {kind: ellipse, center: [140, 30], radii: [100, 50]}
-  moon: {kind: circle, center: [140, 108], radius: 14}
-  stars:
-    kind: group
-    of:
-      - {kind: star, center: [40, 115], radius: 4, ratio: 0.45, points: 5}
-      - {kind: star, center: [70, 125], radius: 3, ratio: 0.45, points: 5}
-      - {kind: star, center: [95, 108], radius: 3.5, ratio: 0.45, points: 5}
-      - {kind: star, center: [58, 98], radius: 2.5, ratio: 0.45, points: 5}
-      - moon
-  sky_sheet: {kind: difference, a: panel, b: stars}
-layers:
-  - {design: front, name: frame, material: {color: "#1b1b1b"}}
-  - {design: {kind: union, a: border, b: {kind: union, a: ground, b: trees}}, name: trees, material: {color: "#1f3b2a"}}
-  - {design: {kind: union, a: border, b: {kind: intersect, a: panel, b: near_hill}}, name: near_hills, material: {color: "#3f6f4f"}}
-  - {design: {kind: union, a: border, b: {kind: intersect, a: panel, b: far_hill}}, name: far_hills, material: {color: "#8aa39a"}}
-  - {design: sky_sheet, name: sky, material: {color: "#2c3e73"}}
-  - {design: panel, name: back, material: {color: "#f4e3b1"}}
-stack: {spacing: 4mm, spacers: false, preview_dpi: 120}
-"""
+SCENE = Path(__file__).resolve().parents[1] / "scenes" / "shadowbox_landscape.yaml"
+"""The gallery's 6-layer shadow box (shapes, a lattice tiling, motifs and bridges, spacers)."""
 
 
-def build_scene(folder: Path) -> None:
+def build_scene() -> None:
     """Part 0: SCENE through the pipeline, timed per layer and per output."""
     from papercut_compiler.layers.build import check_layers, stack_of
     from papercut_compiler.layers.views import layer_views
     from papercut_compiler.pipeline import check_design, check_scene, compile_scene
 
-    path = folder / "shadowbox.yaml"
-    path.write_text(SCENE)
+    path = SCENE
     (loaded, graph), t_load = timed(check_scene, path)
-    print(f"6-layer scene through the pipeline (load and check: {t_load})")
+    print(f"{path.name} through the pipeline, {len(loaded.scene.layers)} layers (load and check: {t_load})")
     for view in layer_views(loaded, graph):
         checked, t_layer = timed(check_design, view.loaded, view.graph)
         n = sum(len(r) for r in model3d.rings(checked.region.polygon))
@@ -94,13 +50,14 @@ def build_scene(folder: Path) -> None:
     result, t_all = timed(check_layers, loaded, graph)
     print(f"  every layer and the stack's checks: {t_all}")
     stack = stack_of(loaded, result)
+    print(f"  the stack: {len(stack.layers)} sheets with the spacers, {outline_vertices(stack):,} outline vertices")
     dpi = loaded.scene.stack.preview_dpi
     _, t_png = timed(lightbox.render_lightbox, stack, dpi)
     _, t_glb = timed(model3d.write_glb, stack)
     _, t_3mf = timed(model3d.write_3mf, stack)
     print(f"  light box {dpi:g} dpi: {t_png}; GLB: {t_glb}; 3MF: {t_3mf}")
-    build, t_build = timed(compile_scene, path)
-    print(f"  the whole build ({len(build.files)} files): {t_build}\n")
+    build, t_build = timed(compile_scene, path, (), None, ["pdf", "lightbox", "glb", "3mf"])
+    print(f"  the whole build, pdf, light box, GLB and 3MF ({len(build.files)} files): {t_build}\n")
 
 
 def _border(w: float, h: float, margin: float):
@@ -193,8 +150,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, help="write landscape.png, .glb, .3mf and dense.glb here")
     args = parser.parse_args()
 
-    with tempfile.TemporaryDirectory() as tmp:
-        build_scene(Path(tmp))
+    build_scene()
 
     stack = landscape()
     dpi = 150

@@ -513,3 +513,39 @@ def test_lightbox_of_many_layers_is_drawn_smaller_and_renders():
     assert inner.sum() > 0
     with pytest.raises(ValueError, match="at least one layer"):
         lightbox.render_lightbox(Stack((), W, H), 50)
+
+
+# --- through the pipeline ------------------------------------------------------------------------------
+
+
+def test_a_layered_build_writes_models_that_match_its_report(tmp_path):
+    """`outputs: [glb, 3mf, lightbox]` of a layered scene with spacers: every layer and spacer
+    a closed mesh at the depth and of the area the build's report gives, the same bytes twice."""
+    from papercut_compiler.pipeline import compile_scene
+
+    path = tmp_path / "stack.yaml"
+    path.write_text(LAYERED.replace("version: 1\n", "version: 1\noutputs: [glb, 3mf, lightbox]\n"))
+    build = compile_scene(path)
+    assert {"stack.glb", "stack.3mf", "stack.lightbox.png"} <= set(build.files)
+    report = json.loads(build.files["stack.json"])
+    t = report["stack"]["paper_thickness_mm"]
+    meshes = scene_meshes(trimesh.load(io.BytesIO(build.files["stack.glb"]), file_type="glb"))
+    names = [layer["name"] for layer in report["layers"]]
+    assert set(names) <= set(meshes) and len(meshes) == len(names) + len(report["spacers"])
+    for layer in report["layers"]:
+        mesh = meshes[layer["name"]]
+        assert mesh.is_watertight and mesh.is_volume
+        lo, hi = mesh.bounds / model3d.MM_TO_M
+        assert [lo[2], hi[2]] == pytest.approx([-(layer["z_mm"] + t), -layer["z_mm"]], abs=1e-4)
+        assert mesh.volume / model3d.MM_TO_M**3 == pytest.approx(layer["paper_area_mm2"] * t, rel=1e-5)
+        assert [lo[0], lo[1], hi[0], hi[1]] == pytest.approx(layer["bounds_mm"], abs=2e-3)
+    spacers = sorted((m for name, m in meshes.items() if name not in names), key=lambda m: -m.bounds[1][2])
+    for spacer, entry, layer in zip(spacers, report["spacers"], report["layers"], strict=False):
+        assert spacer.is_watertight and spacer.is_volume
+        lo, hi = spacer.bounds / model3d.MM_TO_M
+        # glued to the back of the layer in front, as thick as the gap
+        assert [lo[2], hi[2]] == pytest.approx([-(layer["z_mm"] + t + entry["thickness_mm"]), -(layer["z_mm"] + t)], abs=1e-4)
+    decode(build.files["stack.lightbox.png"])
+    again = compile_scene(path)
+    for name in ("stack.glb", "stack.3mf", "stack.lightbox.png"):
+        assert again.files[name] == build.files[name], name
