@@ -41,6 +41,9 @@ its lever over the bridge's width is at most HOLD times the square of the materi
 paper: 1,000 mm² for the default 0.5 mm card. The counters of letters up to about 24 mm keep
 one bridge each; an O of 36 mm (Vera), or a counter long for its width, gets two."""
 
+BULK_ROUNDS = 3
+"""Rounds of the bulk build: each takes, for the parts still apart, the next shortest lines."""
+
 LONG = 2.0
 """The stencil style tries a vertical or horizontal bridge longer than LONG times an island's
 shortest way out (plus two widths) only after the bridges along the outline's normals."""
@@ -398,7 +401,12 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
     if directions is None:
         pairs, ends = pair_lines(index, options.width)
         if not maps:
-            joined += _bulk_tree(builder, sets, index, pairs, ends)
+            tried = np.zeros(len(pairs), bool)
+            for _ in range(BULK_ROUNDS):
+                joins = _bulk_tree(builder, sets, index, pairs, ends, tried)
+                joined += joins
+                if joins == 0 or joined == n:
+                    break
             apart = np.array([sets.find(int(a)) != sets.find(int(b)) for a, b in pairs], bool)
             pairs, ends = pairs[apart], ends[apart]
         first = centred(index, pairs, ends, options.width)
@@ -436,10 +444,13 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
     return plan
 
 
-def _bulk_tree(builder: _Builder, sets: _Sets, index: PaperIndex, pairs: np.ndarray, ends: np.ndarray) -> int:
-    """Kruskal's tree over the shortest lines between neighbours (shortest first), built at
-    once (bulk.py) before the one-by-one loop: the tree's bridges that the fast tests accept
-    are placed and joined, and the loop tries the rest exactly. Returns the joins made."""
+def _bulk_tree(
+    builder: _Builder, sets: _Sets, index: PaperIndex, pairs: np.ndarray, ends: np.ndarray, tried: np.ndarray
+) -> int:
+    """Kruskal's tree over the shortest lines between neighbours (shortest first) not `tried`
+    yet, across the parts `sets` has not joined, built at once (bulk.py) before the one-by-one
+    loop: the bridges that the fast tests accept are placed and joined (the loop tries the
+    rest exactly). Marks the lines tried; returns the joins made."""
     from .bulk import build_many
 
     if len(pairs) == 0:
@@ -447,7 +458,13 @@ def _bulk_tree(builder: _Builder, sets: _Sets, index: PaperIndex, pairs: np.ndar
     length = np.round(np.hypot(*(ends[:, 1] - ends[:, 0]).T), 9)
     order = np.lexsort((ends[:, 0, 1], ends[:, 0, 0], pairs[:, 1], pairs[:, 0], length))
     trial = _Sets(len(index.pieces))
-    tree = np.array([k for k in order.tolist() if trial.join(int(pairs[k, 0]), int(pairs[k, 1]))], int)
+    trial.parent = [sets.find(k) for k in range(len(index.pieces))]
+    tree = np.array(
+        [k for k in order.tolist() if not tried[k] and trial.join(int(pairs[k, 0]), int(pairs[k, 1]))], int
+    )
+    if len(tree) == 0:
+        return 0
+    tried[tree] = True
     joins = 0
     for got in build_many(builder, centred(index, pairs[tree], ends[tree], builder.o.width)):
         if got is not None and sets.join(got.i, got.j):
