@@ -9,6 +9,7 @@ caller checks it anyway.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -53,6 +54,7 @@ def cell_holes(
         per_cell[i] = polygons_of(g)
     if rim and min_hole > 0:
         per_cell = _join_slivers(cells, per_cell, inner, line, min_hole)
+        per_cell = _join_corners(cells, per_cell, inner, line, min_hole)
     return wide_enough([h for holes in per_cell for h in holes], min_hole)
 
 
@@ -90,6 +92,74 @@ def _join_slivers(cells, per_cell: list, inner, line: float, min_hole: float) ->
         out[j] = _cell_hole(merged, inner, line)
         for i in joined:
             out[i] = []
+    return out
+
+
+CORNER = 0.5
+"""With `rim`, the cells with a hole within this many cell widths of a corner of the window
+become one hole."""
+
+SHARP = 100.0
+"""A convex vertex of the window's outline narrower than this inside (degrees) is a corner:
+a square's, not a hexagon's, whose 120 degrees leave a bar room to meet the rim."""
+
+
+def _join_corners(cells, per_cell: list, inner, line: float, min_hole: float) -> list:
+    """The cells whose holes reach into a corner of `inner` joined into one hole, so that the
+    window keeps its corner: one hole fills it, and no bar meets the rim there, where it would
+    leave a sliver of a hole between itself and the rim running into the corner. Where a bar
+    of a cell left out ends near the rim, the part of the hole between them narrower than
+    min_hole goes (`_without_slivers`)."""
+    sizes = [math.sqrt(cells[i].area) for i, h in enumerate(per_cell) if h]
+    if not sizes:
+        return per_cell
+    reach = CORNER * float(np.median(sizes))
+    holes = [(i, h) for i, hs in enumerate(per_cell) for h in hs]
+    if not holes:
+        return per_cell
+    tree = shapely.STRtree([h for _, h in holes])
+    out = list(per_cell)
+    for corner in _corners(inner):
+        zone = corner.buffer(reach, quad_segs=4)
+        near = sorted({holes[k][0] for k in tree.query(zone, predicate="intersects")})
+        near = [i for i in near if out[i]]
+        if len(near) < 2:
+            continue
+        merged = shapely.union_all([cells[i] for i in near], grid_size=GRID)
+        first = near[0]
+        out[first] = _without_slivers(MultiPolygon(_cell_hole(merged, inner, line)), min_hole)
+        for i in near[1:]:
+            out[i] = []
+    return out
+
+
+def _without_slivers(hole: BaseGeometry, min_hole: float) -> list[Polygon]:
+    """`hole` less its parts narrower than `min_hole` that are more than the tip of a corner:
+    what opening by min_hole/2 removes, where it removes more than it rounds off a right angle.
+    The corners themselves stay sharp, like every other hole's."""
+    r = min_hole / 2.0
+    opened = shapely.buffer(shapely.buffer(hole, -r, quad_segs=8), r, quad_segs=8)
+    tip = 2 * r * r * (1 - math.pi / 4)
+    thin = [q for q in polygons_of(shapely.difference(hole, opened)) if q.area > tip]
+    if not thin:
+        return polygons_of(hole)
+    return polygons_of(shapely.difference(hole, shapely.union_all(thin), grid_size=GRID))
+
+
+def _corners(inner: BaseGeometry) -> list:
+    """The convex vertices of `inner`'s outer rings narrower than SHARP inside."""
+    out = []
+    for poly in polygons_of(inner):
+        ring = np.asarray(poly.exterior.coords)[:-1]
+        if len(ring) < 3:
+            continue
+        ccw = poly.exterior.is_ccw
+        prev, nxt = np.roll(ring, 1, axis=0) - ring, np.roll(ring, -1, axis=0) - ring
+        cross = prev[:, 0] * nxt[:, 1] - prev[:, 1] * nxt[:, 0]
+        convex = cross < 0 if ccw else cross > 0
+        cos = (prev * nxt).sum(axis=1) / (np.hypot(*prev.T) * np.hypot(*nxt.T) + 1e-300)
+        inside = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        out.extend(shapely.Point(p) for p in ring[convex & (inside < SHARP)])
     return out
 
 
