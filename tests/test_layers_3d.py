@@ -234,6 +234,33 @@ def test_3mf_package_is_reproducible_and_coloured():
     assert items == [obj.get("id") for obj in model.findall("m:resources/m:object", ns)]
 
 
+def test_3mf_reads_in_lib3mf_strict_mode():
+    """lib3mf, the 3MF Consortium's reference implementation, reads the package in strict mode
+    without a warning: millimetres, every object a manifold oriented mesh in its layer's colour."""
+    lib3mf = pytest.importorskip("lib3mf", reason="lib3mf is in the test extra: pip install -e '.[test]'")
+    stack = sample_stack()
+    wrapper = lib3mf.get_wrapper()
+    model = wrapper.CreateModel()
+    reader = model.QueryReader("3mf")
+    reader.SetStrictModeActive(True)
+    reader.ReadFromBuffer(bytearray(model3d.write_3mf(stack)))
+    assert [reader.GetWarning(i) for i in range(reader.GetWarningCount())] == []
+    assert model.GetUnit() == lib3mf.ModelUnit.MilliMeter
+    groups = model.GetBaseMaterialGroups()
+    assert groups.MoveNext()
+    group = groups.GetCurrentBaseMaterialGroup()
+    colours = {}
+    objects = model.GetMeshObjects()
+    while objects.MoveNext():
+        obj = objects.GetCurrentMeshObject()
+        assert obj.IsManifoldAndOriented(), obj.GetName()
+        resource, prop, has = obj.GetObjectLevelProperty()
+        assert has and resource == group.GetResourceID() and group.GetName(prop) == obj.GetName()
+        c = group.GetDisplayColor(prop)
+        colours[obj.GetName()] = "#%02x%02x%02x" % (c.Red, c.Green, c.Blue)
+    assert colours == {layer.name: layer.color for layer in stack.layers}
+
+
 def test_3mf_names_are_escaped():
     layer = StackLayer('a "quoted" <name> & \x1b', box(0, 0, 10, 10), "#ff0000", z=0.0, thickness=0.3)
     data = model3d.write_3mf(Stack((layer,), 10, 10))
