@@ -576,3 +576,13 @@ def test_a_layered_build_writes_models_that_match_its_report(tmp_path):
     again = compile_scene(path)
     for name in ("stack.glb", "stack.3mf", "stack.lightbox.png"):
         assert again.files[name] == build.files[name], name
+
+
+def test_lightbox_of_a_stack_lit_from_the_front_shows_that_view_first():
+    import dataclasses
+
+    back_lit = sample_stack()
+    front_lit = dataclasses.replace(back_lit, light="front")
+    b_left, b_right, _ = views(back_lit, 40)
+    f_left, f_right, _ = views(front_lit, 40)
+    assert np.array_equal(f_left, b_right) and np.array_equal(f_right, b_left)

@@ -12,6 +12,9 @@ Both views are composited in linear light from each layer's paper rasterised as 
   of the box), darkened by the soft shadows of the layers in front of it, each shifted and
   blurred in proportion to its distance.
 
+The view of the stack's own light (`Stack.light`: "back" for a light box, "front" for a shadow
+box lit from the room) is on the left, the other beside it.
+
 Deterministic: the same stack gives the same bytes (no metadata in the PNG, fixed compression).
 """
 
@@ -233,8 +236,8 @@ def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
 
 
 def render_lightbox(stack: Stack, dpi: float) -> bytes:
-    """A PNG of the stack lit from behind (left) beside the stack lit from the front (right),
-    each the sheet's size at `dpi` (lowered to fit MAX_PANEL_PIXELS)."""
+    """A PNG of the stack lit from behind beside the stack lit from the front (the view of
+    `stack.light` on the left), each the sheet's size at `dpi` (lowered as panel_scale says)."""
     import cv2
     import numpy as np
 
@@ -245,6 +248,8 @@ def render_lightbox(stack: Stack, dpi: float) -> bytes:
     h = max(1, round(stack.sheet_h * scale))
     masks = [coverage(layer.paper, (w, h), scale, stack.sheet_h) for layer in stack.layers]
     views = [_srgb8(backlit(stack, masks, scale)), _srgb8(frontlit(stack, masks, scale))]
+    if stack.light == "front":
+        views.reverse()
     pad = max(4, round(min(w, h) * 0.04))
     canvas = np.empty((h + 2 * pad, 2 * w + 3 * pad, 3), np.uint8)
     canvas[:] = _srgb8(np.asarray(_linear(CANVAS), np.float32))

@@ -1,6 +1,6 @@
 """A layered scene's drawing in the preview: every layer's sheet side by side, front to back,
 each its paper in its own colour with its label, and below them the light box of the whole
-stack (layers/lightbox.py: lit from behind beside lit from the front) as an embedded PNG.
+stack (layers/lightbox.py: lit from behind and from the front) as an embedded PNG.
 
 Coordinates are millimetres: sheet k sits at x = k * (width + GAP), its y flipped (SVG's y
 points down); the light box spans the row's width below the labels.
@@ -67,8 +67,8 @@ def draw_layers(snap: Snapshot) -> str:
         href = "data:image/png;base64," + base64.b64encode(snap.lightbox).decode("ascii")
         out.append(
             f'<image class="lightbox" x="0" y="{h + label_h + gap:.3f}" width="{row_w:g}" '
-            f'height="{box_h:.3f}" href="{href}"><title>the stack lit from behind (left) and '
-            "from the front (right)</title></image>"
+            f'height="{box_h:.3f}" href="{href}"><title>the stack lit from behind and from the '
+            "front (the scene's light on the left)</title></image>"
         )
     out.append("</svg>")
     return "\n".join(out) + "\n"
