@@ -168,7 +168,13 @@ def evaluate_scene(
 ):
     """The checked root Region, the nodes' values (with a cache, only those it had to evaluate,
     unless `everything`), and the inputs read. `keys` are the nodes' cache keys, when the
-    caller has them already. `notes`, a list, gets the nodes' notes: (node, text, data)."""
+    caller has them already. `notes`, a list, gets the nodes' notes: (node, text, data).
+    For a layered scene every layer is evaluated (each with its own keys) and the root is the
+    front layer's; errors name their layers."""
+    if graph.roots:
+        from .layers.build import evaluate_layers
+
+        return evaluate_layers(loaded, graph, allow_dirs, limits, cache, everything, notes)
     from .evaluate import evaluate
     from .keys import node_keys
     from .regions import NotOnePiece, Pattern, Region, as_region

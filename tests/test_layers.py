@@ -450,3 +450,81 @@ def test_depth_thresholds_are_one_per_layer_and_increase(tmp_path):
     result = run_cli("check", str(_scene(tmp_path, text)))
     assert result.returncode == 2
     assert "thresholds: give 3 levels, one per layer (got 2)" in result.stderr
+
+
+# ---- the stack's previews, and the other ways into a layered scene ------------------------
+
+
+def test_the_stack_previews_are_written_from_the_checked_layers(tmp_path):
+    import io
+
+    from PIL import Image
+
+    from papercut_compiler.layers import lightbox, model3d
+    from papercut_compiler.layers.build import stack_of
+    from papercut_compiler.pipeline import check_scene, compile_scene
+
+    path = _stack(tmp_path, outputs="[pdf, glb, 3mf, lightbox]")
+    build = compile_scene(path)
+    assert build.files["stack.glb"][:4] == b"glTF"
+    assert build.files["stack.3mf"][:2] == b"PK"
+    with Image.open(io.BytesIO(build.files["stack.lightbox.png"])) as im:
+        assert im.format == "PNG" and im.width > im.height
+    # the stack the previews draw: the registered layers and the spacers, at their depths
+    loaded, graph = check_scene(path)
+    stack = stack_of(loaded, _checked(path))
+    assert [layer.name for layer in stack.layers] == [
+        "front", "spacer1", "hills", "spacer3", "moon", "spacer5", "back"
+    ]
+    assert [round(layer.z, 6) for layer in stack.layers] == [0, 0.3, 3.3, 3.6, 6.6, 6.9, 11.9]
+    assert stack.layers[0].color == "#1b1b1b" and stack.light == "back"
+    assert build.files["stack.glb"] == model3d.write_glb(stack)
+    assert build.files["stack.lightbox.png"] == lightbox.render_lightbox(stack, 100.0)
+
+
+def test_check_design_and_evaluate_see_every_layer(tmp_path):
+    from papercut_compiler.pipeline import check_design, check_scene, evaluate_scene
+
+    path = _stack(tmp_path)
+    loaded, graph = check_scene(path)
+    region, values, _ = evaluate_scene(loaded, graph)
+    assert ("nodes", "hills") in values and ("nodes", "front") in values
+    assert region.polygon.area == pytest.approx(110 * 90 - 90 * 70 + (4 - 3.14159) * 25, rel=1e-3)
+    checked = check_design(loaded, graph)
+    assert checked.region.polygon.area < region.polygon.area  # the registration holes are cut
+    broken = path.read_text().replace("- {design: hills}", "- {design: {kind: union, a: frame, b: disc}}")
+    loaded, graph = check_scene(_scene(tmp_path, broken, "broken.yaml"))
+    with pytest.raises(DesignError) as info:
+        evaluate_scene(loaded, graph)
+    assert info.value.diagnostics[0].message.startswith("layer 2: union: the result falls apart")
+
+
+def test_markup_is_refused_for_a_layered_scene(tmp_path):
+    path = _stack(tmp_path)
+    result = run_cli("check", "--design", "--markup", str(tmp_path / "m.pdf"), str(path))
+    assert result.returncode == 2
+    assert "--markup draws one design" in result.stderr and not (tmp_path / "m.pdf").exists()
+    assert run_cli("check", "--design", str(path)).returncode == 0
+
+
+def test_a_cached_parallel_build_in_another_folder_equals_a_cold_one(tmp_path):
+    import shutil
+
+    cold, warm = tmp_path / "a", tmp_path / "b"
+    for root in (cold, warm):
+        (root / "scenes").mkdir(parents=True)
+        _stack(root / "scenes")
+        shutil.copy(root / "scenes" / "stack.yaml", root / "scenes" / "second.yaml")
+    result = run_cli("build", "scenes", "-o", "out", "--no-cache", "-j", "1", cwd=cold)
+    assert result.returncode == 0, result.stderr
+    cache = str(tmp_path / "cache")
+    for _ in range(2):  # filling the cache, then from it
+        result = run_cli("build", "scenes", "-o", "out", "--cache", cache, "-j", "2", "--force", cwd=warm)
+        assert result.returncode == 0, result.stderr
+        for f in sorted((cold / "out").iterdir()):
+            if f.name != "manifest.json":
+                assert (warm / "out" / f.name).read_bytes() == f.read_bytes(), f.name
+    shard = run_cli("build", "scenes", "-o", "shard", "--no-cache", "--shard", "1/2", cwd=warm)
+    assert shard.returncode == 0, shard.stderr
+    built = {p.name for p in (warm / "shard").iterdir()}
+    assert len({n.split(".")[0] for n in built if n.endswith(".layer1.pdf")}) == 1

@@ -81,6 +81,36 @@ def check_layers(loaded, graph, allow_dirs=(), limits=None, cache=None, warn=())
     return result
 
 
+def evaluate_layers(loaded, graph, allow_dirs=(), limits=None, cache=None, everything=False, notes=None):
+    """pipeline.evaluate_scene for a layered scene: every layer evaluated (one piece, on the
+    sheet), all their errors at once, each naming its layer; (the front layer's region, every
+    layer's values, the files read)."""
+    from ..pipeline import evaluate_scene
+
+    regions, values, inputs = [], {}, {}
+    scene_errors: list[Diagnostic] = []
+    design_errors: list[Diagnostic] = []
+    for view in layer_views(loaded, graph, allow_dirs, limits):
+        try:
+            region, own, read = evaluate_scene(
+                view.loaded, view.graph, allow_dirs, limits, cache, everything, None, notes
+            )
+        except SceneError as exc:
+            scene_errors.extend(view.said(d) for d in exc.diagnostics)
+            continue
+        except DesignError as exc:
+            design_errors.extend(view.said(d) for d in exc.diagnostics)
+            continue
+        regions.append(region)
+        values.update(own)
+        inputs.update(read)
+    if scene_errors:
+        raise SceneError(scene_errors + design_errors)
+    if design_errors:
+        raise DesignError(design_errors)
+    return regions[0], values, dict(sorted(inputs.items()))
+
+
 def _sheet(scene) -> tuple[float, float, float]:
     return (scene.sheet.width, scene.sheet.height, scene.sheet.margin)
 

@@ -77,15 +77,6 @@ def shape_problems(scene: Any, positions: Any) -> list[Diagnostic]:
                 "a scene has either 'design' or 'layers', not both",
             )
         )
-    for i, fmt in enumerate(scene.outputs):
-        if fmt in STACK_OUTPUTS and scene.layers and not _available(fmt):
-            out.append(
-                Diagnostic(
-                    positions.lookup(("outputs", i)),
-                    f"output '{fmt}' is not available: this installation has no "
-                    f"papercut_compiler/layers/{_MODULES[fmt]}.py",
-                )
-            )
     if not scene.layers:
         for i, fmt in enumerate(scene.outputs):
             if fmt in STACK_OUTPUTS:
@@ -106,16 +97,6 @@ def shape_problems(scene: Any, positions: Any) -> list[Diagnostic]:
             )
         names.setdefault(layer.name or "", i)
     return out
-
-
-_MODULES = {"lightbox": "lightbox", "glb": "model3d", "3mf": "model3d"}
-
-
-def _available(fmt: str) -> bool:
-    """Whether the module that writes a stack output is installed (looked up, not imported)."""
-    from importlib.util import find_spec
-
-    return find_spec(f"papercut_compiler.layers.{_MODULES[fmt]}") is not None
 
 
 def check_shape(scene: Any, positions: Any) -> None:
