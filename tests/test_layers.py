@@ -528,3 +528,34 @@ def test_a_cached_parallel_build_in_another_folder_equals_a_cold_one(tmp_path):
     assert shard.returncode == 0, shard.stderr
     built = {p.name for p in (warm / "shard").iterdir()}
     assert len({n.split(".")[0] for n in built if n.endswith(".layer1.pdf")}) == 1
+
+
+def test_the_editor_completes_and_finds_names_in_layers(tmp_path):
+    from papercut_compiler.lsp.completion import complete
+    from papercut_compiler.lsp.symbols import index
+
+    text = HEAD + NODES + LAYERS
+    found = index(text, str(tmp_path / "stack.yaml"))
+    refs = {(r.name, r.loc) for r in found.references}
+    assert ("hills", ("layers", 1, "design")) in refs
+    assert ("disc", ("layers", 3, "design", "b", "a")) in refs
+    lines = text.splitlines()
+    i = lines.index("  - {design: hills}")
+    col = lines[i].index("hills")
+    names = [c.label for c in complete(lines, i, col, found)]
+    assert names == sorted(names) and {"hills", "moon", "front"} <= set(names)
+
+
+def test_the_number_of_layers_is_bounded_before_any_work(tmp_path):
+    many = HEAD + NODES + "layers:\n" + "  - {design: front}\n" * 33
+    result = run_cli("check", str(_scene(tmp_path, many, "many.yaml")))
+    assert result.returncode == 2 and "at most 32 items" in result.stderr, result.stderr
+    photo = "  photo: {kind: image, src: p.png, at: [10, 10], width: 50mm}\n"
+    bands = "  d: {kind: depth, of: photo, layers: 12}\n"
+    deep = HEAD + NODES + photo + bands + "layers:\n" + "  - {design: d}\n" * 3
+    from papercut_compiler.pipeline import check_scene
+
+    with pytest.raises(SceneError) as info:
+        check_scene(_scene(tmp_path, deep, "deep.yaml"))
+    messages = [d.message for d in info.value.diagnostics]
+    assert "the stack has 36 layers with its depth helpers' bands, over the limit of 32" in messages

@@ -101,6 +101,16 @@ def depth_problems(scene: Any, graph: Any, positions: Any) -> list[Diagnostic]:
     depth_locs = {loc for loc, n in graph.nodes.items() if n.kind == "depth"}
     if not depth_locs:
         return out
+    from .model import MAX_LAYERS
+
+    sheets = sum(graph.nodes[r].layers if r in depth_locs else 1 for r in graph.roots)
+    if sheets > MAX_LAYERS:
+        out.append(
+            Diagnostic(
+                positions.lookup(("layers",), key=True),
+                f"the stack has {sheets} layers with its depth helpers' bands, over the limit of {MAX_LAYERS}",
+            )
+        )
     for loc in sorted(graph.operands, key=repr):
         for field, ref in sorted(graph.operands[loc].items()):
             refs = ref if isinstance(ref, list) else [ref]

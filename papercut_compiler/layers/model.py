@@ -18,6 +18,10 @@ COLOR_PATTERN = r"^#[0-9a-fA-F]{6}$"
 DEFAULT_COLOR = "#f4efe6"
 """An off-white card: the paper of most shadow boxes."""
 
+MAX_LAYERS = 32
+"""The most sheets a stack may have, its depth helpers' bands counted (each is a design to
+check and a set of files; a real shadow box has a handful)."""
+
 STACK_OUTPUTS: tuple[str, ...] = ("glb", "3mf", "lightbox")
 """Outputs of the whole stack of a layered scene (layers/lightbox.py, layers/model3d.py)."""
 STACK_SUFFIXES = {"glb": ".glb", "3mf": ".3mf", "lightbox": ".lightbox.png"}

@@ -99,12 +99,6 @@ def shape_problems(scene: Any, positions: Any) -> list[Diagnostic]:
     return out
 
 
-def check_shape(scene: Any, positions: Any) -> None:
-    problems = shape_problems(scene, positions)
-    if problems:
-        raise SceneError(problems)
-
-
 def layer_name(layer: Any) -> str | None:
     if layer.name is not None:
         return layer.name
@@ -153,7 +147,6 @@ def _depth_graphs(graph, root, node, scene, loaded, allow_dirs, limits, position
     """A graph per band of a depth node: its root a node of its own, the band's image node
     (at a data path below the depth node's, where messages fall back to the depth node)."""
     from ..context import FileProblem
-    from ..errors import SceneError
     from ..resolve import Graph
     from .depth import bands
 

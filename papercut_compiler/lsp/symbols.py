@@ -112,6 +112,10 @@ def index(text: str, path: str = "scene.yaml") -> SceneIndex | None:
                 visit(node, ("nodes", name))
     if "design" in data:
         operand(data["design"], ("design",))
+    layers = data.get("layers")
+    for i, layer in enumerate(layers if isinstance(layers, list) else []):
+        if isinstance(layer, dict) and "design" in layer:
+            operand(layer["design"], ("layers", i, "design"))
     out.extents = _extents(out.kinds, positions, lines)
     return out
 

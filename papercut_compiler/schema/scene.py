@@ -31,7 +31,7 @@ def scene_model() -> type[NodeModel]:
     """The Scene model, built once every node kind and output format is known."""
     global _SCENE
     if _SCENE is None:
-        from ..layers.model import STACK_OUTPUTS, StackSettings, layer_model
+        from ..layers.model import MAX_LAYERS, STACK_OUTPUTS, StackSettings, layer_model
         from ..registry import EMITTERS, node_types
 
         node, operand = node_types()
@@ -70,6 +70,7 @@ def scene_model() -> type[NodeModel]:
                 Field(
                     None,
                     min_length=1,
+                    max_length=MAX_LAYERS,
                     description="A shadow box instead of `design`: the layers, front to back.",
                 ),
             ),
