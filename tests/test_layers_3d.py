@@ -454,12 +454,13 @@ stack: {spacing: 3mm, spacers: true}
 def test_preview_shows_the_layers_side_by_side_and_the_light_box(tmp_path):
     from papercut_compiler.preview.drawing import draw
     from papercut_compiler.preview.payload import figures
-    from papercut_compiler.preview.snapshot import OK, build_snapshot
+    from papercut_compiler.preview.snapshot import OK, build_snapshot, summary
 
     path = tmp_path / "stack.yaml"
     path.write_text(LAYERED)
     snap = build_snapshot(path, str(path))
     assert snap.status == OK, snap.diagnostics
+    assert summary(snap, "stack.yaml").startswith("stack.yaml: ok, 3 layers (")
     assert [label for label, _, _ in snap.layers] == ["layer 1 (front)", "layer 2 (hills)", "layer 3 (back)"]
     assert figures(snap)["layers"] == 3
     svg = ET.fromstring(draw(snap))

@@ -175,6 +175,8 @@ def internal_error(scene: Path, display: str, exc: BaseException) -> Snapshot:
 def summary(snap: Snapshot, display: str) -> str:
     """One line for the terminal after each build."""
     took = f"({snap.seconds:.2f} s)"
+    if snap.status == OK and snap.layers:
+        return f"{display}: ok, {len(snap.layers)} layers {took}"
     if snap.status == OK:
         holes = len(snap.region.polygon.interiors) if snap.region is not None else 0
         return f"{display}: ok, {holes} holes {took}"
