@@ -171,10 +171,13 @@ def gltf_validator(tmp_path_factory) -> list[str]:
         pytest.skip("the Khronos glTF validator needs node and npm (`npm install gltf-validator`); CI has no npm")
     where = tmp_path_factory.mktemp("gltf-validator")
     try:
-        got = subprocess.run([npm, "install", "--no-audit", "--no-fund", "--prefix", str(where), "gltf-validator@2.0.0-dev.3.10"],
-                             capture_output=True, text=True, timeout=300)
+        got = subprocess.run(
+            [npm, "install", "--no-audit", "--no-fund", "--fetch-retries=1", "--fetch-timeout=20000",
+             "--prefix", str(where), "gltf-validator@2.0.0-dev.3.10"],
+            capture_output=True, text=True, timeout=120,
+        )
     except subprocess.TimeoutExpired:
-        pytest.skip("npm install gltf-validator took over 300 s (no network?)")
+        pytest.skip("npm install gltf-validator took over 120 s (no network?)")
     if got.returncode != 0:
         pytest.skip(f"npm install gltf-validator failed (no network?): {got.stderr.strip()[-300:]}")
     script = where / "validate.js"
