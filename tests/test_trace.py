@@ -143,3 +143,29 @@ def test_a_huge_smoothing_is_bounded_and_stays_exact(camera_1024):
     place = Placement(0.0, 0.0, 1.0, paper.shape[0])
     shape = vectorize(paper, place, tolerance=0.1, smoothing=5000.0)
     assert shape.is_valid and (inside(rings_px(shape, place), paper.shape) == paper).all()
+
+
+def test_dots_and_pinholes_of_a_few_pixels_come_out_round():
+    """A lone pixel is a lozenge and a 2x2 blob an octagon in the raw outline; their edges'
+    midpoints let the smoothing round them, so the curve fit makes them a few cubics, not
+    four or eight lines with sharp corners. A pinhole in paper the same."""
+    from papercut_compiler.curves import CORNER_ANGLE, fit_paths
+
+    paper = np.zeros((24, 24), dtype=bool)
+    paper[3, 3] = True
+    paper[8:10, 3:5] = True
+    paper[14:21, 12:21] = True
+    paper[17, 16] = False  # a pinhole
+    place = Placement(0.0, 0.0, 1.0, paper.shape[0])
+    shape = vectorize(paper, place, tolerance=0.05, smoothing=1.0)
+    assert shape.is_valid and (inside(rings_px(shape, place), paper.shape) == paper).all()
+    rings = [shapely.get_coordinates(r)[:-1] for r in shapely.get_rings(shapely.get_parts(shape))]
+    small = [r for r in rings if np.ptp(r, axis=0).max() < 3]
+    assert len(small) == 3
+    for ring in small:
+        d = np.diff(np.vstack([ring, ring[:2]]), axis=0)
+        a = np.arctan2(d[:, 1], d[:, 0])
+        turn = np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi)
+        assert turn.max() < CORNER_ANGLE
+        f = fit_paths([ring], [True], 0.05)
+        assert f.cubic.all() and f.segments <= 4

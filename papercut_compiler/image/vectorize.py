@@ -7,8 +7,11 @@ the holes, RETR_TREE) and turned into those midpoints with a table (`_cracks`); 
 nesting says which ring is an outline and which a hole of which outline, so polygons are built
 directly, without overlay. Then, for every ring at once:
 
-- a Gaussian along the ring (`smoothing` px) removes the staircase, each vertex moved at most
-  `MAX_SHIFT` px from where it was;
+- a ring of a few pixels (a lone pixel's lozenge, a 2x2 blob's octagon) is rounded by
+  subdivision (`_round_small`), so that the curve fit makes it a round dot and not a polygon
+  with sharp corners; it is not simplified;
+- a Gaussian along every other ring (`smoothing` px) removes the staircase, each vertex moved
+  at most `MAX_SHIFT` px from where it was;
 - Douglas-Peucker within the scene's tolerance, at most `MAX_SIMPLIFY` px.
 
 Why the bounds: no two parts of the raw outline come closer than 0.707 px (a saddle), and no
@@ -36,6 +39,10 @@ sharp turns that the fit keeps as lines and corners (more segments, measured in 
 MAX_SIGMA = 16.0
 """The widest smoothing (px): with each vertex kept within MAX_SHIFT of where it was, a wider
 Gaussian changes almost nothing, and its cost grows with its width."""
+
+SMALL_RING = 16
+"""Rings with fewer vertices (blobs and holes of a few pixels) are rounded by subdivision
+(`_round_small`) instead of the Gaussian."""
 
 CHUNK = 1 << 22
 """Padded points smoothed per batch."""
@@ -144,19 +151,70 @@ def trace(paper: np.ndarray) -> Rings:
     return Rings(xy, offsets, shell)
 
 
-def _smooth(rings: Rings, sigma: float) -> np.ndarray:
-    """Every ring of at least 8 vertices filtered by a Gaussian along it (circular), each vertex
-    moved at most MAX_SHIFT; sigma at most MAX_SIGMA. Rings are filtered in batches of about
-    CHUNK padded points, so memory stays bounded whatever the mask."""
+def _midpoints(rings: Rings, which: np.ndarray) -> Rings:
+    """The rings marked in `which` with the midpoint of each edge added."""
+    xy, ofs = rings.xy, rings.offsets
+    n = np.diff(ofs)
+    rid = _ring_ids(ofs)
+    nxt = np.arange(len(xy)) + 1
+    nxt[ofs[1:] - 1] = ofs[:-1]
+    twice = which[rid]
+    count = np.where(twice, 2, 1)
+    at = np.cumsum(count) - count
+    out = np.empty((int(count.sum()), 2))
+    out[at] = xy
+    mid = np.flatnonzero(twice)
+    out[at[mid] + 1] = 0.5 * (xy[mid] + xy[nxt[mid]])
+    offsets = np.r_[0, np.cumsum(np.where(which, 2 * n, n))].astype(np.int64)
+    return Rings(out, offsets, rings.shell)
+
+
+def _round_small(rings: Rings) -> tuple[Rings, np.ndarray]:
+    """Rings of fewer than SMALL_RING vertices (blobs and holes of a few pixels: a lone
+    pixel's lozenge, a 2x2 octagon) subdivided until they have that many: each edge's midpoint
+    added, then every vertex of the ring moved to (previous + 2 x itself + next) / 4, so that
+    their 45- and 90-degree turns become turns the curve fit rounds, as a punched dot is
+    round. A round moves a vertex by a quarter of the turn it makes, 0.125 px at a lozenge's
+    corner, 0.19 px in all for a lone pixel: within MAX_SHIFT of the raw outline. Returns the
+    rings and which were subdivided (the Gaussian and the simplification leave them)."""
+    small = np.diff(rings.offsets) < SMALL_RING
+    while True:
+        n = np.diff(rings.offsets)
+        grow = small & (n < SMALL_RING)
+        if not grow.any():
+            return rings, small
+        rings = _midpoints(rings, grow)
+        xy, ofs = rings.xy, rings.offsets
+        rid = _ring_ids(ofs)
+        idx = np.flatnonzero(grow[rid])
+        prev, nxt = idx - 1, idx + 1
+        first, last = ofs[:-1][rid[idx]], ofs[1:][rid[idx]] - 1
+        prev = np.where(idx == first, last, prev)
+        nxt = np.where(idx == last, first, nxt)
+        new = xy.copy()
+        new[idx] = 0.25 * (xy[prev] + 2.0 * xy[idx] + xy[nxt])
+        rings = Rings(new, ofs, rings.shell)
+
+
+def _smooth(rings: Rings, sigma: float, skip: np.ndarray | None = None) -> np.ndarray:
+    """Every ring of at least 8 vertices, but those marked in `skip`, filtered by a Gaussian
+    along it (circular), each vertex moved at most MAX_SHIFT; sigma at most MAX_SIGMA. Rings
+    are filtered in batches of about CHUNK padded points, so memory stays bounded whatever
+    the mask."""
+    out = rings.xy.copy()
+    n = np.diff(rings.offsets)
+    big = (n >= 8) if skip is None else (n >= 8) & ~skip
+    if sigma > 0 and big.any():
+        _filter(rings, out, np.flatnonzero(big), min(sigma, MAX_SIGMA))
+    return out
+
+
+def _filter(rings: Rings, out: np.ndarray, big: np.ndarray, sigma: float) -> None:
+    """The rings `big` of `rings` Gaussian-filtered into `out` (see _smooth)."""
     from scipy import ndimage
 
     xy = rings.xy
-    out = xy.copy()
     n = np.diff(rings.offsets)
-    big = np.flatnonzero(n >= 8)
-    if sigma <= 0 or not len(big):
-        return out
-    sigma = min(sigma, MAX_SIGMA)
     radius = int(4.0 * sigma + 0.5)
     x = np.arange(-radius, radius + 1)
     w = np.exp(-0.5 * (x / sigma) ** 2)
@@ -175,7 +233,6 @@ def _smooth(rings: Rings, sigma: float) -> np.ndarray:
         norm = np.hypot(shift[:, 0], shift[:, 1])
         scale = np.minimum(1.0, MAX_SHIFT / np.maximum(norm, 1e-12))
         out[at] = xy[at] + shift * scale[:, None]
-    return out
 
 
 def _batches(batch: np.ndarray):
@@ -185,16 +242,20 @@ def _batches(batch: np.ndarray):
     return zip(edges[:-1].tolist(), edges[1:].tolist(), strict=True)
 
 
-def _polygons(rings: Rings, xy: np.ndarray, place: Placement, eps: float) -> np.ndarray:
-    """One shapely Polygon per outline ring, its holes inside, from the vertices `xy`."""
+def _polygons(
+    rings: Rings, xy: np.ndarray, place: Placement, eps: float, keep: np.ndarray | None = None
+) -> np.ndarray:
+    """One shapely Polygon per outline ring, its holes inside, from the vertices `xy`; the
+    rings not marked in `keep` simplified within `eps` px."""
     import shapely
 
     rid = _ring_ids(rings.offsets)
     sheet = place.to_sheet(xy[:, ::-1])
     lr = shapely.linearrings(sheet, indices=rid)
     if eps > 0:
-        simple = shapely.simplify(lr, eps * place.pixel, preserve_topology=False)
-        lr = np.where(shapely.get_num_coordinates(simple) >= 4, simple, lr)
+        some = np.flatnonzero(~keep) if keep is not None else np.arange(len(lr))
+        simple = shapely.simplify(lr[some], eps * place.pixel, preserve_topology=False)
+        lr[some] = np.where(shapely.get_num_coordinates(simple) >= 4, simple, lr[some])
     order = np.lexsort((rings.shell != np.arange(len(lr)), rings.shell))
     return shapely.polygons(
         lr[order], indices=np.unique(rings.shell[order], return_inverse=True)[1]
@@ -212,7 +273,12 @@ def vectorize(paper: np.ndarray, place: Placement, tolerance: float, smoothing: 
     if not len(rings.shell):
         return Polygon()
     eps = min(tolerance / place.pixel, MAX_SIMPLIFY)
-    polys = _polygons(rings, _smooth(rings, smoothing), place, eps)
+    # the few-pixel rings densified (twice: a lone pixel's lozenge has 4 vertices, an
+    # octagon 8), and not simplified: that would take the new vertices out again
+    small = None
+    if smoothing > 0:
+        rings, small = _round_small(rings)
+    polys = _polygons(rings, _smooth(rings, smoothing, small), place, eps, small)
     # each polygon checked on its own; pieces cannot meet (every point stays within
     # MAX_SHIFT + MAX_SIMPLIFY of the raw outline, whose pieces are 0.707 px apart)
     bad = ~shapely.is_valid(polys)
