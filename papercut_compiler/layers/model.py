@@ -7,10 +7,12 @@ gap behind it, and a name for its messages and files.
 
 from __future__ import annotations
 
+import re
 from typing import Any, Literal
 
-from pydantic import ConfigDict, Field, create_model
+from pydantic import ConfigDict, Field, create_model, field_validator
 
+from ..errors import quote
 from ..manufacture.settings import Material
 from ..schema.base import NodeModel, NonNegativeLength, PositiveLength
 
@@ -33,10 +35,21 @@ class LayerMaterial(Material):
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    color: str = Field(DEFAULT_COLOR, pattern=COLOR_PATTERN, description="The card's colour, #rrggbb.")
+    color: str = Field(
+        DEFAULT_COLOR,
+        description="The card's colour, #rrggbb.",
+        json_schema_extra={"pattern": COLOR_PATTERN},
+    )
     opacity: float = Field(
         0.85, ge=0, le=1, description="How much of the light one sheet of this card stops (0..1)."
     )
+
+    @field_validator("color")
+    @classmethod
+    def _hex(cls, value: str) -> str:
+        if not re.fullmatch(COLOR_PATTERN, value):
+            raise ValueError(f"{quote(value)} is not a colour: write #rrggbb, like #1b1b1b")
+        return value.lower()
 
     def limits(self, scene_material: Material) -> Material:
         """The scene's material with the limits this layer sets put over it."""
