@@ -323,7 +323,8 @@ def views(stack: Stack, dpi: float) -> tuple[np.ndarray, np.ndarray, float]:
 
 def at(view: np.ndarray, scale: float, x: float, y: float) -> np.ndarray:
     """The pixel of sheet point (x, y) mm (y up) in a view."""
-    return view[int((H - y) * scale), int(x * scale)]
+    row = min(int((H - y) * scale), view.shape[0] - 1)
+    return view[row, min(int(x * scale), view.shape[1] - 1)]
 
 
 def test_lightbox_holes_are_brighter_than_paper():
@@ -590,3 +591,35 @@ def test_lightbox_of_a_stack_lit_from_the_front_shows_that_view_first():
     b_left, b_right, _ = views(back_lit, 40)
     f_left, f_right, _ = views(front_lit, 40)
     assert np.array_equal(f_left, b_right) and np.array_equal(f_right, b_left)
+
+
+_layer = st.tuples(
+    st.floats(0, 40), st.floats(0, 30), st.floats(5, 80), st.floats(5, 60),  # a box of paper
+    st.floats(0, 1),  # opacity
+    st.sampled_from(["#000000", "#ffffff", "#1b1b1b", "#c8a040", "#2c3e9a"]),
+    st.floats(0, 8),  # gap behind (0: touching)
+    st.floats(0.05, 3),  # thickness
+)
+
+
+@settings(derandomize=True, max_examples=15, deadline=None)
+@given(specs=st.lists(_layer, min_size=1, max_size=5), light=st.sampled_from(["back", "front"]))
+def test_any_stack_renders_a_light_box(specs, light):
+    """Any stack (touching sheets, clear and opaque paper, sheets that miss each other, an empty
+    one): the light box is drawn, the bare panel white where no sheet has paper, the same
+    bytes twice."""
+    layers, z = [], 0.0
+    for k, (x, y, w, h, opacity, color, gap, thickness) in enumerate(specs):
+        paper = box(x, y, min(W, x + w), min(H, y + h)) if k != 3 else Polygon()
+        layers.append(StackLayer(f"l{k}", paper, color, z, thickness, opacity))
+        z += thickness + gap
+    stack = Stack(tuple(layers), W, H, light)
+    png = lightbox.render_lightbox(stack, 20)
+    assert png == lightbox.render_lightbox(stack, 20)
+    back, front, scale = views(stack, 20)
+    if light == "front":
+        back, front = front, back
+    covered = shapely.union_all([layer.paper for layer in layers])
+    corner = (W - 0.5, H - 0.5)
+    if not covered.buffer(2).contains(Point(corner)):
+        assert at(back, scale, *corner).min() >= 240
