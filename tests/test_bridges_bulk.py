@@ -12,7 +12,7 @@ from test_bridges import bridge_widths_ok, raster_pieces
 from papercut_compiler.bridge.bulk import build_many
 from papercut_compiler.bridge.candidates import Candidate, nearest_pairs
 from papercut_compiler.bridge.paper import PaperIndex
-from papercut_compiler.bridge.solve import Options, _Builder, plan_bridges
+from papercut_compiler.bridge.solve import Bridge, Options, _Builder, plan_bridges
 from papercut_compiler.regions import polygons_of
 
 OPTIONS = Options(width=1.0, clearance=0.6)
@@ -37,13 +37,17 @@ def test_what_the_fast_tests_accept_the_exact_test_accepts():
     builder = _Builder(index, OPTIONS)
     cands = nearest_pairs(index, OPTIONS.width)
     got = build_many(builder, cands)
-    accepted = [(c, g) for c, g in zip(cands, got, strict=True) if g is not None]
+    accepted = [(c, g) for c, g in zip(cands, got, strict=True) if isinstance(g, Bridge)]
+    refused = [(c, g) for c, g in zip(cands, got, strict=True) if isinstance(g, str)]
     assert len(accepted) > len(pieces)  # most of the neighbours' shortest lines
+    assert refused  # some meet a round island's outline at a corner of a square one
     for c, g in accepted:
         exact = builder.build(c)  # nothing placed: each on its own
         assert not isinstance(exact, str), (c, exact)
         assert g.polygon.symmetric_difference(exact.polygon).area < 0.01 * exact.polygon.area
         assert g.area == pytest.approx(exact.area, rel=1e-3)
+    for c, why in refused:  # for the same reason
+        assert builder.build(c) == why
 
 
 def test_a_bridge_out_of_a_notch_is_left_to_the_exact_test():
@@ -57,7 +61,7 @@ def test_a_bridge_out_of_a_notch_is_left_to_the_exact_test():
     plain = Candidate(3.0, 1, 0, (13.0, 22.0), (13.0, 25.0))
     got = build_many(builder, [notch, plain])
     assert got[0] is None
-    assert got[1] is not None and got[1].length == pytest.approx(3.0)
+    assert isinstance(got[1], Bridge) and got[1].length == pytest.approx(3.0)
 
 
 def test_accepted_bridges_keep_clear_of_each_other():
@@ -71,8 +75,8 @@ def test_accepted_bridges_keep_clear_of_each_other():
         return Candidate(3.0, 1, 0, (x, 22.0), (x, 25.0))
 
     near = build_many(builder, [up(13.0), up(14.4)])
-    assert near[0] is not None and near[1] is None
-    assert all(g is not None for g in build_many(builder, [up(13.0), up(19.0)]))
+    assert isinstance(near[0], Bridge) and near[1] is None
+    assert all(isinstance(g, Bridge) for g in build_many(builder, [up(13.0), up(19.0)]))
 
 
 def test_a_lattice_is_one_piece_with_a_bridge_an_island():

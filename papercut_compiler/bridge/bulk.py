@@ -40,18 +40,24 @@ SQUARE_TAN = math.tan(math.radians(30))
 """How far an outline within 30 degrees of square strays along the bridge, per unit across."""
 
 
-def build_many(builder: _Builder, cands: list[Candidate]) -> list[Bridge | None]:
-    """The bridge along each candidate when the fast tests accept it, else None; accepted
-    bridges are clear of each other (a later one conflicting with an earlier one is None)."""
+def build_many(builder: _Builder, cands: list[Candidate]) -> list[Bridge | str | None]:
+    """For each candidate: its bridge when the fast tests accept it; the reason (a key of
+    solve.REASONS) when it fails one of `build`'s own tests, which `build` would refuse it
+    for too (square, narrow, paper); else None, undecided. Accepted bridges are clear of each
+    other (a later one conflicting with an earlier one is undecided)."""
     import shapely
 
     from ..regions import GRID
     from .solve import SQUARE, Bridge
 
     m = len(cands)
-    out: list[Bridge | None] = [None] * m
+    out: list[Bridge | str | None] = [None] * m
     if m == 0:
         return out
+
+    def refuse(bad: np.ndarray, why: str) -> None:
+        for q in np.flatnonzero(bad & ok):
+            out[q] = why
     index = builder.index
     w, clear = builder.o.width, builder.o.clearance
     h = w / 2
@@ -63,12 +69,17 @@ def build_many(builder: _Builder, cands: list[Candidate]) -> list[Bridge | None]
     ok = length > 0.2 * w  # room for the zone beside it
     d = (b - a) / np.maximum(length, 1e-12)[:, None]
     n = np.stack([-d[:, 1], d[:, 0]], axis=1)
+    square = np.ones(m, bool)
     for p, k in ((a, i), (b, j)):
         t = index.tangents(p, k, h)
-        ok &= np.abs(np.einsum("ij,ij->i", t, d)) <= SQUARE
+        square &= np.abs(np.einsum("ij,ij->i", t, d)) <= SQUARE
+    refuse(~square, "square")
+    ok &= square
     depth_a = _depths(index, a, i, -d, n, h)
     depth_b = _depths(index, b, j, d, n, h)
-    ok &= np.isfinite(depth_a) & np.isfinite(depth_b)
+    deep = np.isfinite(depth_a) & np.isfinite(depth_b)
+    refuse(~deep, "narrow")
+    ok &= deep
     if not ok.any():
         return out
     p0 = a - (np.where(ok, depth_a, 0) + 0.02 * w)[:, None] * d
@@ -79,13 +90,22 @@ def build_many(builder: _Builder, cands: list[Candidate]) -> list[Bridge | None]
     tree = index.piece_tree
     # the middle lies in the gap, and only the two pieces are near the rectangle
     hit, _ = tree.query(mids, predicate="intersects")
-    ok[hit] = False
-    r, k = tree.query(rects, predicate="dwithin", distance=clear)
+    inside = np.zeros(m, bool)
+    inside[hit] = True
+    refuse(inside, "paper")
+    ok &= ~inside
+    # (measured against the outlines' segments: paper of a piece near the rectangle has its
+    # outline near it, as the rectangle's ends lie on the outlines of i and j, outside any
+    # other piece; and a distance to a segment is cheap where one to a sheet with a thousand
+    # holes is not)
+    segs = index.seg_tree
+    r, s = segs.query(rects, predicate="dwithin", distance=clear)
+    k = index.seg_owner[s]
     other = (k != i[r]) & (k != j[r])
     ok[r[other]] = False
     # nothing at all beside the bridge: the zone within the clearance of its sides, less a
     # 30-degree wedge at each end where an outline near square (and its corner) may run
-    r, _ = tree.query(_beside(a, b, d, n, h + clear, 0.05 * w)[ok], predicate="intersects")
+    r, _ = segs.query(_beside(a, b, d, n, h + clear, 0.05 * w)[ok], predicate="intersects")
     ok[np.flatnonzero(ok)[r]] = False
     if builder.avoid is not None:
         ok[ok] &= ~shapely.intersects(builder.avoid, rects[ok])

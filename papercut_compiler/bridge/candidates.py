@@ -135,25 +135,32 @@ def _centred(pieces: np.ndarray, pairs: np.ndarray, ends: np.ndarray, width: flo
     return out
 
 
-def samples(index: PaperIndex, piece: int, spacing: float, most: int = 4000) -> tuple[np.ndarray, np.ndarray]:
-    """Points spaced along the piece's outline and the outline's outward normals there."""
+def samples_many(
+    index: PaperIndex, pieces: np.ndarray, spacing: float, most: int = 4000
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points spaced along each piece's outline (at most `most` a piece), the outline's
+    outward normals there, and the number of the piece (of `pieces`) each belongs to."""
     import shapely
 
-    ring = index.rings[np.flatnonzero(index.ring_owner == piece)[0]]  # its exterior
-    total = float(shapely.length(ring))
-    count = int(min(most, max(8, np.ceil(total / spacing))))
-    at = (np.arange(count) + 0.5) * total / count
+    first = np.r_[True, index.ring_owner[1:] != index.ring_owner[:-1]]
+    exterior = np.flatnonzero(first)[np.searchsorted(index.ring_owner[first], pieces)]
+    rings = index.rings[exterior]
+    total = index.ring_length[exterior]
+    count = np.minimum(most, np.maximum(8, np.ceil(total / spacing))).astype(int)
+    which = np.repeat(np.arange(len(pieces)), count)
+    start = np.r_[0, np.cumsum(count)[:-1]]
+    step = np.arange(len(which)) - np.repeat(start, count)
+    at = (step + 0.5) * (total / count)[which]
+    ring, length = rings[which], total[which]
     pts = shapely.get_coordinates(shapely.line_interpolate_point(ring, at))
-    ahead = shapely.get_coordinates(shapely.line_interpolate_point(ring, np.mod(at + spacing / 2, total)))
-    behind = shapely.get_coordinates(shapely.line_interpolate_point(ring, np.mod(at - spacing / 2, total)))
+    ahead = shapely.get_coordinates(shapely.line_interpolate_point(ring, np.mod(at + spacing / 2, length)))
+    behind = shapely.get_coordinates(shapely.line_interpolate_point(ring, np.mod(at - spacing / 2, length)))
     t = ahead - behind
     t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
     normal = np.stack([t[:, 1], -t[:, 0]], axis=1)  # right of the direction of travel
-    if shapely.is_ccw(ring):
-        pass  # counter-clockwise: the right-hand side is outside
-    else:
-        normal = -normal
-    return pts, normal
+    # counter-clockwise rings have the outside on the right; clockwise ones on the left
+    normal[~shapely.is_ccw(rings)[which]] *= -1
+    return pts, normal, which
 
 
 def rays(
@@ -165,23 +172,35 @@ def rays(
 ) -> list[Candidate]:
     """Rays from the piece's outline to the first boundary of another piece within `reach`:
     along the outward normal (no `directions`) or along each of `directions` (unit vectors)."""
-    pts, normal = samples(index, piece, width / 2)
+    return rays_many(index, np.array([piece]), width, np.array([reach]), directions)[0]
+
+
+def rays_many(
+    index: PaperIndex,
+    pieces: np.ndarray,
+    width: float,
+    reaches: np.ndarray,
+    directions: np.ndarray | None = None,
+) -> list[list[Candidate]]:
+    """`rays` for each of `pieces` (with its reach), cast all at once."""
+    pts, normal, which = samples_many(index, pieces, width / 2)
     if directions is None:
         origins, dirs = pts, normal
     else:
-        origins = np.repeat(pts, len(directions), axis=0)
+        m = len(directions)
+        origins = np.repeat(pts, m, axis=0)
         dirs = np.tile(np.asarray(directions, float), (len(pts), 1))
-        outward = np.einsum("ij,ij->i", np.repeat(normal, len(directions), axis=0), dirs) > 0.1
-        origins, dirs = origins[outward], dirs[outward]
+        which = np.repeat(which, m)
+        outward = np.einsum("ij,ij->i", np.repeat(normal, m, axis=0), dirs) > 0.1
+        origins, dirs, which = origins[outward], dirs[outward], which[outward]
+    out: list[list[Candidate]] = [[] for _ in pieces]
     if len(origins) == 0:
-        return []
-    dist, hit, _ = index.cast(origins, dirs, reach, skip=width * 1e-3)
-    ok = np.isfinite(dist) & (hit >= 0) & (hit != piece)
-    dist, hit, origins = dist[ok], hit[ok], origins[ok]
+        return out
+    dist, hit, _ = index.cast(origins, dirs, np.asarray(reaches, float)[which], skip=width * 1e-3)
+    own = np.asarray(pieces)[which]
+    ok = np.isfinite(dist) & (hit >= 0) & (hit != own)
+    dist, hit, origins, which, own = dist[ok], hit[ok], origins[ok], which[ok], own[ok]
     ends = origins + dirs[ok] * dist[:, None]
-    return _sorted(
-        [
-            Candidate(float(d), piece, int(h), (float(o[0]), float(o[1])), (float(e[0]), float(e[1])))
-            for d, h, o, e in zip(dist, hit, origins, ends, strict=True)
-        ]
-    )
+    for d, h, o, e, w, k in zip(dist, hit, origins, ends, which, own, strict=True):
+        out[w].append(Candidate(float(d), int(k), int(h), (float(o[0]), float(o[1])), (float(e[0]), float(e[1]))))
+    return [_sorted(c) for c in out]

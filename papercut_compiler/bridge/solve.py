@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .candidates import Candidate, centred, pair_lines, rays
+from .candidates import Candidate, centred, pair_lines, rays, rays_many
 from .paper import PaperIndex
 
 if TYPE_CHECKING:
@@ -43,6 +44,10 @@ one bridge each; an O of 36 mm (Vera), or a counter long for its width, gets two
 
 BULK_ROUNDS = 3
 """Rounds of the bulk build: each takes, for the parts still apart, the next shortest lines."""
+
+POOL_ROUNDS = 12
+"""Rounds of the bulk build in the directed styles: each takes every unjoined island's next
+ray (rays from neighbouring points along an outline often fail together, at a corner)."""
 
 LONG = 2.0
 """The stencil style tries a vertical or horizontal bridge longer than LONG times an island's
@@ -379,6 +384,7 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
         for k in (c.i, c.j):
             failures.setdefault(k, {}).setdefault(why, 0)
             failures[k][why] += 1
+        reasons[why] = reasons.get(why, 0) + 1
 
     pools: dict[int, list[tuple[int, Candidate]]] = {}
 
@@ -403,7 +409,7 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
         if not maps:
             tried = np.zeros(len(pairs), bool)
             for _ in range(BULK_ROUNDS):
-                joins = _bulk_tree(builder, sets, index, pairs, ends, tried)
+                joins = _bulk_tree(builder, sets, index, pairs, ends, tried, fail)
                 joined += joins
                 if joins == 0 or joined == n:
                     break
@@ -412,7 +418,11 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
         first = centred(index, pairs, ends, options.width)
         heap = [(0, round(c.length, 9), c.a, next(made), c) for c in first]
     else:
-        heap = [(t, round(c.length, 9), c.a, next(made), c) for k in range(1, n) for t, c in pool(k)]
+        heap = sorted((t, round(c.length, 9), c.a, next(made), c) for k in range(1, n) for t, c in pool(k))
+        if not maps:
+            done = _bulk_pools(builder, sets, heap, fail)
+            joined += done[0]
+            heap = [e for e in heap if e[3] not in done[1] and sets.find(e[-1].i) != sets.find(e[-1].j)]
     heapq.heapify(heap)
     expanded: set[int] = set()
     while heap and joined < n:
@@ -422,7 +432,6 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
         got = builder.orbit(c, maps)
         if isinstance(got, str):
             fail(c, got)
-            reasons[got] = reasons.get(got, 0) + 1
             for k in (c.i, c.j):
                 if k not in expanded and directions is None:
                     expanded.add(k)
@@ -445,14 +454,17 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
 
 
 def _bulk_tree(
-    builder: _Builder, sets: _Sets, index: PaperIndex, pairs: np.ndarray, ends: np.ndarray, tried: np.ndarray
+    builder: _Builder,
+    sets: _Sets,
+    index: PaperIndex,
+    pairs: np.ndarray,
+    ends: np.ndarray,
+    tried: np.ndarray,
+    fail: Callable[[Candidate, str], None],
 ) -> int:
     """Kruskal's tree over the shortest lines between neighbours (shortest first) not `tried`
-    yet, across the parts `sets` has not joined, built at once (bulk.py) before the one-by-one
-    loop: the bridges that the fast tests accept are placed and joined (the loop tries the
-    rest exactly). Marks the lines tried; returns the joins made."""
-    from .bulk import build_many
-
+    yet, across the parts `sets` has not joined, built in one round (`_round`). Marks the
+    lines tried; returns the joins made."""
     if len(pairs) == 0:
         return 0
     length = np.round(np.hypot(*(ends[:, 1] - ends[:, 0]).T), 9)
@@ -465,11 +477,65 @@ def _bulk_tree(
     if len(tree) == 0:
         return 0
     tried[tree] = True
+    return _round(builder, sets, centred(index, pairs[tree], ends[tree], builder.o.width), fail)
+
+
+def _bulk_pools(builder: _Builder, sets: _Sets, entries: list[tuple], fail) -> tuple[int, set[int]]:
+    """The directed styles' candidates (heap entries, best first) in bulk rounds: each round
+    takes every unjoined island's best candidate not tried yet, keeps Kruskal's forest of
+    them over the parts still apart, and builds it (`_round`). Returns the joins made and
+    the entries tried (by their order-made number)."""
+    mine: dict[int, list[tuple]] = {}
+    for e in entries:
+        mine.setdefault(e[-1].i, []).append(e)
+    at = dict.fromkeys(mine, 0)
+    tried: set[int] = set()
     joins = 0
-    for got in build_many(builder, centred(index, pairs[tree], ends[tree], builder.o.width)):
-        if got is not None and sets.join(got.i, got.j):
-            builder.place(got)
-            joins += 1
+    for _ in range(POOL_ROUNDS):
+        root = sets.find(0)
+        picks = []
+        for k in sorted(mine):
+            if sets.find(k) == root:
+                continue
+            row = mine[k]
+            while at[k] < len(row) and sets.find(row[at[k]][-1].i) == sets.find(row[at[k]][-1].j):
+                at[k] += 1
+            if at[k] < len(row):
+                picks.append(row[at[k]])
+        if not picks:
+            break
+        trial = _Sets(len(sets.parent))
+        trial.parent = [sets.find(k) for k in range(len(sets.parent))]
+        tree = [e for e in sorted(picks) if trial.join(e[-1].i, e[-1].j)]
+        for e in tree:
+            tried.add(e[3])
+            at[e[-1].i] += 1
+        joins += _round(builder, sets, [e[-1] for e in tree], fail)
+    return joins, tried
+
+
+def _round(builder: _Builder, sets: _Sets, cands: list[Candidate], fail) -> int:
+    """Candidates joining parts apart (a forest: no two join the same parts) built at once
+    (bulk.py): those accepted are placed, those refused by a test `build` shares are failed,
+    and the undecided are built one by one, exactly, after them. Returns the joins made."""
+    from .bulk import build_many
+
+    got = build_many(builder, cands)
+    joins = 0
+    for c, g in zip(cands, got, strict=True):
+        if isinstance(g, Bridge):
+            builder.place(g)
+            joins += sets.join(g.i, g.j)
+        elif isinstance(g, str):
+            fail(c, g)
+    for c, g in zip(cands, got, strict=True):
+        if g is None and sets.find(c.i) != sets.find(c.j):
+            exact = builder.build(c)
+            if isinstance(exact, str):
+                fail(c, exact)
+            else:
+                builder.place(exact)
+                joins += sets.join(exact.i, exact.j)
     return joins
 
 
@@ -492,7 +558,10 @@ def _stencil_pools(index: PaperIndex, options: Options, reaches, directions) -> 
     import shapely
 
     n = len(index.pieces)
-    found = {k: [rays(index, k, options.width, float(reaches[k]), d) for d in directions] for k in range(1, n)}
+    islands = np.arange(1, n)
+    cast = [rays_many(index, islands, options.width, reaches[islands], d) for d in directions]
+    normal_rays = rays_many(index, islands, options.width, reaches[islands])
+    found = {int(k): [c[q] for c in cast] for q, k in enumerate(islands)}
     glyph: dict[int, object] = {}
     for k in range(1, n):
         inside = index.hole_tree.query(shapely.point_on_surface(index.pieces[k]), predicate="within")
@@ -504,7 +573,7 @@ def _stencil_pools(index: PaperIndex, options: Options, reaches, directions) -> 
     out = {}
     for k, options_k in found.items():
         chosen = min(range(len(options_k)), key=lambda t: (totals[glyph[k]][t], t))
-        normals = rays(index, k, options.width, float(reaches[k]))
+        normals = normal_rays[k - 1]
         shortest = min((c.length for o in (*options_k, normals) for c in o), default=0.0)
         far = LONG * shortest + 2 * options.width  # longer: tried after the normals
         out[k] = [
