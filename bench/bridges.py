@@ -8,7 +8,7 @@ joined by `bridge` (vector, 1 mm bridges, the knife's clearance) and, as the bas
 image pipeline's connect (Section 3.2, the C kernel: Dijkstra paths thickened, every pixel the
 same cost) on the same design rasterised at 10 px/mm. Printed: time of each (the raster's
 rasterisation not counted; wall and CPU time, as the machine may be shared), and the paper
-each added, as ratios.
+each added, as ratios. Then six lines of stencil text (450 counters), bridged.
 """
 
 from __future__ import annotations
@@ -86,6 +86,25 @@ def main() -> None:
         f"{raster_s:.3f} s ({raster_cpu:.3f} s of CPU), {result.merges} merges, {added:.1f} mm² added"
     )
     print(f"ratios: raster / bridge time {raster_s / vector_s:.2f}; bridge / raster area {area / added:.2f}")
+    stencil()
+
+
+def stencil() -> None:
+    """Six lines of 10 mm stencil text (Vera) cut as holes: 450 counters bridged."""
+    from papercut_compiler.bridge.solve import bridge_holes, hold_for
+    from papercut_compiler.text.glyphs import Layout, bundled_font, text_outline
+
+    font = bundled_font("Vera")
+    line = "BOAD PQR ABDO 8 Bee dog pod " * 3
+    glyphs = shapely.union_all([text_outline(line, font, Layout(size=10, at=(0, -14 * k)), 0.02) for k in range(6)])
+    counters = sum(len(p.interiors) for p in polygons_of(glyphs))
+    options = Options(width=10 / 12, clearance=0.6, style="stencil", hold=hold_for(0.5, 0.5))
+    t, cpu = time.perf_counter(), time.process_time()
+    _, plan = bridge_holes(glyphs, options)
+    print(
+        f"stencil text: {counters} counters, {len(plan.bridges)} bridges in {time.perf_counter() - t:.3f} s "
+        f"({time.process_time() - cpu:.3f} s of CPU)"
+    )
 
 
 if __name__ == "__main__":
