@@ -125,6 +125,15 @@ def _warnings(text: str) -> list[str]:
     return [line for line in text.splitlines() if line.startswith("papercut: warning:")]
 
 
+@pytest.fixture(scope="module")
+def small_cold(tmp_path_factory) -> dict[str, bytes]:
+    """The outputs of SMALL built with no cache at all (what every cached build must equal)."""
+    root = tmp_path_factory.mktemp("cold")
+    result = run_cli("build", *_copy_scenes(root, SMALL), "-o", str(root / "out"), "-q", "--no-cache")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return _tree(root / "out")
+
+
 # --- URLs -------------------------------------------------------------------------------
 
 
@@ -246,12 +255,12 @@ def test_read_mode_from_the_environment_leaves_the_bucket_empty(s3, tmp_path, mo
     assert not _warnings(_said(result)) and SECRET not in _said(result)
 
 
-def test_runners_racing_on_the_same_keys_leave_only_whole_entries(s3, tmp_path):
+def test_runners_racing_on_the_same_keys_leave_only_whole_entries(s3, tmp_path, small_cold):
     """Two builds of the same scenes at once, both local folders empty: both compute and
     upload every node, each object ends whole under its own key, and the outputs agree."""
     from papercut_compiler.cache.entry import header
 
-    want = _no_cache_build(tmp_path, SMALL)
+    want = small_cold
     url = f"s3://{s3.bucket}/race"
     procs = []
     for name in ("a", "b"):
@@ -379,18 +388,11 @@ def test_a_process_killed_mid_upload_leaves_nothing_usable(s3, tmp_path):
 # --- a remote that fails ----------------------------------------------------------------
 
 
-def _no_cache_build(tmp_path: Path, names: tuple[str, ...]) -> dict[str, bytes]:
-    root = tmp_path / "cold"
-    result = run_cli("build", *_copy_scenes(root, names), "-o", str(root / "out"), "-q", "--no-cache")
-    assert result.returncode == 0, result.stderr[-3000:]
-    return _tree(root / "out")
-
-
-def test_the_server_stopped_mid_build_leaves_a_correct_build_and_one_warning(s3, tmp_path, capsys):
+def test_the_server_stopped_mid_build_leaves_a_correct_build_and_one_warning(s3, tmp_path, capsys, small_cold):
     from papercut_compiler.batch import BuildOptions, build_scenes
     from papercut_compiler.cli import scene_files
 
-    want = _no_cache_build(tmp_path, SMALL)
+    want = small_cold
     root = tmp_path / "warm"
     files = scene_files(_copy_scenes(root, SMALL))
     options = BuildOptions(out=root / "out", cache_dir=root / "local", cache_remote=_spec(s3, run="stopped"))
@@ -410,8 +412,8 @@ def test_the_server_stopped_mid_build_leaves_a_correct_build_and_one_warning(s3,
     assert SECRET not in said.out + said.err
 
 
-def test_a_remote_that_was_never_there_is_said_once_by_all_workers(s3, tmp_path):
-    want = _no_cache_build(tmp_path, SMALL)
+def test_a_remote_that_was_never_there_is_said_once_by_all_workers(s3, tmp_path, small_cold):
+    want = small_cold
     s3.stop()
     root = tmp_path / "down"
     result = run_cli(
