@@ -368,36 +368,36 @@ against every vertex and edge of the run, so sampling decides only how good the 
 
 def _samples(seq: _Seq, a, b, k: int):
     """k points on each run's polyline, evenly spaced by arc length (ends exact), as x and y
-    (runs, k), and their chord-length parameters. Arc length in whole nanometres (seq.nm): a
+    (k, runs), and their chord-length parameters. Arc length in whole nanometres (seq.nm): a
     run's samples do not depend on the paths before it in the batch."""
     nm = seq.nm
     span = nm[b] - nm[a]
     j = np.arange(k, dtype=np.int64)
-    target = nm[a][:, None] + (j[None] * span[:, None]) // (k - 1)
+    target = nm[a][None, :] + (j[:, None] * span[None, :]) // (k - 1)
     e = np.searchsorted(nm, target, side="right") - 1
-    e = np.clip(e, a[:, None], (b - 1)[:, None])
+    e = np.clip(e, a[None, :], (b - 1)[None, :])
     pts = seq.z[e] + ((target - nm[e]) * 1e-9) * seq.u[e]
-    pts[:, 0] = seq.z[a]
-    pts[:, -1] = seq.z[b]
-    u = np.broadcast_to(j / (k - 1), pts.shape).copy()
+    pts[0] = seq.z[a]
+    pts[-1] = seq.z[b]
+    u = np.broadcast_to((j / (k - 1))[:, None], pts.shape).copy()
     return pts.real.copy(), pts.imag.copy(), u
 
 
 def _handles(px, py, p0, p3, ta, tb, u, arc):
-    """Least-squares control points along the end tangents (Schneider), per run (a row of
-    (px, py) at parameters `u`); where the system is singular or the handles come out
-    negative or huge, a third of the chord."""
+    """Least-squares control points along the end tangents (Schneider), per run (a column of
+    the (k, runs) arrays px, py at parameters `u`); where the system is singular or the
+    handles come out negative or huge, a third of the chord."""
     mt = 1.0 - u
     b1 = 3.0 * mt * mt * u
     b2 = 3.0 * mt * u * u
     e0 = mt * mt * mt + b1  # the weight of p0 in B(u) with both handles at their ends
     e3 = b2 + u * u * u
-    s11, s22, s12 = (b1 * b1).sum(1), (b2 * b2).sum(1), (b1 * b2).sum(1)
+    s11, s22, s12 = (b1 * b1).sum(0), (b2 * b2).sum(0), (b1 * b2).sum(0)
     # residual sums: sum (pts - p0 e0 - p3 e3) * b_k
-    rx = px - p0.real[:, None] * e0 - p3.real[:, None] * e3
-    ry = py - p0.imag[:, None] * e0 - p3.imag[:, None] * e3
-    r1 = (rx * b1).sum(1) + 1j * (ry * b1).sum(1)
-    r2 = (rx * b2).sum(1) + 1j * (ry * b2).sum(1)
+    rx = px - p0.real * e0 - p3.real * e3
+    ry = py - p0.imag * e0 - p3.imag * e3
+    r1 = (rx * b1).sum(0) + 1j * (ry * b1).sum(0)
+    r2 = (rx * b2).sum(0) + 1j * (ry * b2).sum(0)
     c12 = -(ta * np.conj(tb)).real * s12  # tangent at the end points backwards: -tb
     x1 = (r1 * np.conj(ta)).real
     x2 = -(r2 * np.conj(tb)).real
@@ -420,13 +420,13 @@ def _power(p0, c1, c2, p3):
 
 def _newton(p0, c1, c2, p3, px, py, u):
     """One Newton step of each sample's parameter towards the nearest point of its run's curve,
-    in x and y apart (real arithmetic on (runs, k) arrays)."""
+    in x and y apart (real arithmetic on (k, runs) arrays)."""
     step = np.zeros_like(u)
     num = np.zeros_like(u)
     den = np.zeros_like(u)
     k0, k1, k2, k3 = _power(p0, c1, c2, p3)
     for part, pp in ((np.real, px), (np.imag, py)):
-        a0, a1, a2, a3 = (part(x)[:, None] for x in (k0, k1, k2, k3))
+        a0, a1, a2, a3 = (part(x) for x in (k0, k1, k2, k3))
         q = ((a3 * u + a2) * u + a1) * u + a0 - pp
         q1 = (3.0 * a3 * u + 2.0 * a2) * u + a1
         q2 = 6.0 * a3 * u + 2.0 * a2
@@ -438,17 +438,17 @@ def _newton(p0, c1, c2, p3, px, py, u):
 
 def _fit_samples(seq: _Seq, a, b, ta, tb, k: int):
     """Schneider's fit of every run to k samples of it, Newton-reparametrised: (c1, c2, and
-    the samples' final parameters (runs, k))."""
+    the samples' final parameters (k, runs))."""
     p0, p3 = seq.z[a], seq.z[b]
     arc = seq.s[b] - seq.s[a]
     px, py, u = _samples(seq, a, b, k)
     c1, c2 = _handles(px, py, p0, p3, ta, tb, u, arc)
     for _ in range(NEWTON_ROUNDS):
         un = _newton(p0, c1, c2, p3, px, py, u)
-        un[:, 0], un[:, -1] = 0.0, 1.0
+        un[0], un[-1] = 0.0, 1.0
         # a run whose parameters would fall out of order keeps its old ones
-        back = (np.diff(un, axis=1) < 0).any(axis=1)
-        u = np.where(back[:, None], u, un)
+        back = (np.diff(un, axis=0) < 0).any(axis=0)
+        u = np.where(back, u, un)
         c1, c2 = _handles(px, py, p0, p3, ta, tb, u, arc)
     return c1, c2, u
 
@@ -478,8 +478,8 @@ def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
         ra = a[sel][r]
         x = (nm[g[at]] - nm[ra]) * ((k - 1) / (nm[b[sel]] - nm[a[sel]]))[r]
         j = np.clip(np.floor(x).astype(np.int64), 0, k - 2)
-        lo = us[r, j]
-        uv[at] = lo + (x - j) * (us[r, j + 1] - lo)
+        lo = us[j, r]
+        uv[at] = lo + (x - j) * (us[j + 1, r] - lo)
     k0, k1, k2, k3 = (kk[rid] for kk in _power(p0, c1, c2, p3))
     pv = z[g]
     uv[off[:-1]] = 0.0
