@@ -4,8 +4,9 @@
 - `candidates.py`: where bridges may go (shortest lines between pieces, or rays in fixed
   directions for `angle` and the stencil style).
 - `solve.py`: the greedy join (Kruskal over candidates, shortest first) and its result.
-- `bulk.py`: Kruskal's tree of shortest lines built and tested at once (vectorised), so a
-  thousand islands take a fraction of a second; what it cannot decide goes to `solve.py`.
+- `bulk.py`: many candidates built and tested at once (vectorised), in rounds of Kruskal's
+  forest (solve.py), so a thousand islands take a fraction of a second; what its tests
+  cannot decide goes to the exact one-by-one build.
 - `node.py`: the `bridge` node kind; `text` with `stencil: true` uses `solve.bridge_holes`.
 
 Heavy libraries are imported inside functions, so `papercut check` stays fast.
