@@ -12,8 +12,14 @@ the part of that rectangle outside the paper that holds the segment. It is kept 
 - it does not cross the `avoid` region.
 
 A shortest line that fails is replaced by rays along the outline's normals of both pieces. With
-`count` above 1 each island gets more bridges, spread around it. Deterministic: candidates are
-sorted by length and position, and nothing is random.
+`count` above 1 each island gets more bridges, spread around it (in the stencil style, also
+an island one bridge cannot hold: `needs_two`). Deterministic: candidates are sorted by length
+and position, and nothing is random.
+
+Before the one-by-one loop, the candidates go in rounds (`_bulk_tree`, `_bulk_pools`): each
+round takes Kruskal's forest of the best untried candidates across the parts still apart and
+builds it at once (bulk.py), the exact build taking only what the fast tests leave undecided.
+The symmetric option keeps to the loop (each bridge is built with its images).
 """
 
 from __future__ import annotations
