@@ -6,7 +6,9 @@ scikit-image's camera thresholded at 100 (paper = darker), upscaled to 1024² an
 (nearest), raw and made one piece by `connect_components`. For each mask: time (median of
 `--runs`), segments (ours: lines + cubics of the PDF's curve fit at twice the tolerance;
 potrace: the `l` and `c` segments of its SVG), and IoU against the mask at its resolution (both
-outputs rasterised at the pixel centres, potrace's curves and ours flattened), and the ratios.
+outputs rasterised at the pixel centres, potrace's curves and ours flattened), and the ratios;
+then our segments at potrace's IoU (the coarsest tolerance, found by bisection, at which our
+curves are still at least as faithful as potrace's), the comparison the target asks for.
 Ours is timed twice: the trace alone (`vectorize`, which the build caches as a node) and with
 the curve fit the emitters add; the ratios are both against potrace's time. Pixels are millimetres here, so the tolerance is in pixels.
 
@@ -20,6 +22,7 @@ the steadier comparison.
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import resource
 import shutil
@@ -120,6 +123,32 @@ def ours(mask: np.ndarray, tolerance: float, smoothing: float):
     return (t_trace, t_fit, c_trace, c_fit), shape, rings_px(shape, place), fitted, place
 
 
+def curve_iou(mask: np.ndarray, tolerance: float, smoothing: float) -> tuple[float, int]:
+    """(IoU of our fitted curves against the mask, segments) at one tolerance."""
+    _, _, _, fitted, place = ours(mask, tolerance, smoothing)
+    curves = []
+    for p in range(len(fitted)):
+        s = fitted.sample(p, SAMPLES)
+        curves.append(np.column_stack([s[:, 0] / place.pixel - 0.5, place.rows - s[:, 1] - 0.5]))
+    return iou(inside(curves, mask.shape), mask), fitted.segments
+
+
+def at_iou(mask: np.ndarray, target: float, smoothing: float, steps: int = 7):
+    """(tolerance, IoU, segments) of ours at the coarsest tolerance (px, between 0.05 and 2,
+    by bisection on its logarithm) whose curves are still at least `target` IoU: our segment
+    count at the peer's faithfulness."""
+    lo, hi = math.log(0.05), math.log(2.0)
+    best = (0.05, *curve_iou(mask, 0.05, smoothing))
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        score, segs = curve_iou(mask, math.exp(mid), smoothing)
+        if score >= target:
+            best, lo = (math.exp(mid), score, segs), mid
+        else:
+            hi = mid
+    return best
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=5)
@@ -166,6 +195,11 @@ def main() -> None:
                 f"{label:16s} {t_trace * 1000:8.1f}ms {t_fit * 1000:6.1f}ms "
                 f"{t_pot * 1000:6.1f}ms {t_trace / t_pot:4.1f}x/{t_fit / t_pot:4.1f}x {segs:6d} {p_segs:7d} "
                 f"{segs / p_segs:5.2f}x {iou_ours:7.4f} {iou_pot:7.4f}  {valid}"
+            )
+            tol_m, iou_m, segs_m = at_iou(mask, iou_pot, args.smoothing)
+            print(
+                f"{'':16s} at potrace's IoU: tolerance {tol_m:.3f} px, {segs_m} segments "
+                f"({segs_m / p_segs:.2f}x potrace's), IoU {iou_m:.4f}"
             )
             print(
                 f"{'':16s} CPU: {c_trace * 1000:.1f} ms / {c_fit * 1000:.1f} ms against "

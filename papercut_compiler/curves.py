@@ -167,8 +167,8 @@ def _sequences(paths, closed) -> _Seq:
     n = np.array([len(p) for p in pts], dtype=np.int64)
     if npath and not n.all():
         raise ValueError("a path without points")
-    raw = np.vstack(pts) if npath else np.zeros((0, 2))
-    zr = raw[:, 0] + 1j * raw[:, 1]
+    raw = np.concatenate(pts) if npath else np.zeros((0, 2))
+    zr = np.ascontiguousarray(raw, dtype=float).view(complex).ravel()  # x + iy, no copy
     pid = np.repeat(np.arange(npath), n)
     # drop repeated points, and a closed path's repeated start
     keep = np.ones(len(zr), dtype=bool)

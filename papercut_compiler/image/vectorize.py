@@ -73,6 +73,9 @@ def _crack_table() -> tuple[np.ndarray, np.ndarray]:
 
 
 _COUNT, _DIRS = _crack_table()
+# the same as one table of offsets from the border pixel: pair * 4 + j -> (dx, dy), the frame
+# of the padding taken off
+_HALF = (0.5 * _D8[_DIRS.ravel()] - _PAD).astype(float)
 
 
 @dataclass(frozen=True)
@@ -141,7 +144,7 @@ def trace(paper: np.ndarray) -> Rings:
     cnt = _COUNT[pair]
     src = np.repeat(idx, cnt)
     j = np.arange(len(src)) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-    xy = pix[src] + 0.5 * _D8[_DIRS[pair[src], j]] - _PAD
+    xy = pix[src] + _HALF[pair[src] * 4 + j]
     per_ring = np.bincount(rid[src], minlength=len(keep))
     offsets = np.r_[0, np.cumsum(per_ring)].astype(np.int64)
     where = np.full(len(parent), -1, dtype=np.int64)
