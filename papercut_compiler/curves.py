@@ -516,27 +516,33 @@ def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
             eg = e_g[sid]
             ds = _seg_dist(qs, z[eg], length[eg] * u_edge[eg], length[eg])
             worst = np.zeros(len(cand))
-            np.maximum.at(worst, sid, ds)
+            worst[more] = np.maximum.reduceat(ds, np.cumsum(m) - m)
             bound = np.maximum(bound, worst + acc[e_rid] * gap * gap / 8.0)
         err_e[cand] = bound
         worst_e = np.zeros(nrun)
-        np.maximum.at(worst_e, e_rid, bound)
+        head = np.flatnonzero(np.r_[True, e_rid[1:] != e_rid[:-1]])
+        worst_e[e_rid[head]] = np.maximum.reduceat(bound, head)
         ok &= worst_e <= tol
-    split = _split_vertex(rid, g, off, inner, a, b, err_v, err_e)
+    split = np.zeros(nrun, dtype=np.int64)
+    bad = np.flatnonzero(~ok)
+    if len(bad):
+        split[bad] = _split_vertex(rid, g, off, inner, a, b, err_v, err_e, bad)
     return ok, c1, c2, split
 
 
-def _split_vertex(rid, g, off, inner, a, b, err_v, err_e):
-    """Per run, the interior vertex of largest error (its own, or of the curve along either of
-    its edges), kept to the middle half of the run so that splits stay balanced."""
+def _split_vertex(rid, g, off, inner, a, b, err_v, err_e, runs):
+    """For each of `runs`, the interior vertex of largest error (its own, or of the curve along
+    either of its edges), kept to the middle half of the run so that splits stay balanced."""
     score = err_v.copy()
     score[inner] = np.maximum(score[inner], err_e)
     score[inner + 1] = np.maximum(score[inner + 1], err_e)
-    n_e = b - a
-    lo = np.maximum(a + n_e // 4, a + 1)[rid]
-    hi = np.minimum(b - n_e // 4, b - 1)[rid]
-    score = np.where((g >= lo) & (g <= hi), score, -1.0)
-    return g[_first_argmax(score, off)]
+    sub, pos, sub_off = _ranges(off[runs], off[runs + 1] - 1)
+    n_e = (b - a)[runs]
+    lo = np.maximum(a[runs] + n_e // 4, a[runs] + 1)[sub]
+    hi = np.minimum(b[runs] - n_e // 4, b[runs] - 1)[sub]
+    gs = g[pos]
+    score = np.where((gs >= lo) & (gs <= hi), score[pos], -1.0)
+    return gs[_first_argmax(score, sub_off)]
 
 
 def _assemble(seq: _Seq, out) -> Fit:
