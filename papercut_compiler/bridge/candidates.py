@@ -37,14 +37,14 @@ def _sorted(cands: list[Candidate]) -> list[Candidate]:
 def nearest_pairs(index: PaperIndex, width: float) -> list[Candidate]:
     """Shortest lines between neighbouring pieces (`pair_lines`), each moved to the middle of
     where the two outlines run closest (`centred`)."""
-    pairs, ends = pair_lines(index, width)
-    return centred(index, pairs, ends, width)
+    pairs, ends, rings = pair_lines(index, width)
+    return centred(index, pairs, ends, rings, width)
 
 
-def pair_lines(index: PaperIndex, width: float) -> tuple[np.ndarray, np.ndarray]:
-    """The neighbouring pairs (i < j, rows) and the shortest line between each (m x 2 x 2):
-    each piece to every piece within twice its nearest neighbour's distance (plus two
-    widths), widened until the pairs connect all."""
+def pair_lines(index: PaperIndex, width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The neighbouring pairs (i < j, rows), the shortest line between each (m x 2 x 2, from
+    i to j) and the rings of i and j it joins (m x 2): each piece to every piece within twice
+    its nearest neighbour's distance (plus two widths), widened until the pairs connect all."""
     import shapely
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
@@ -52,30 +52,38 @@ def pair_lines(index: PaperIndex, width: float) -> tuple[np.ndarray, np.ndarray]
     pieces = index.pieces_array
     n = len(pieces)
     if n < 2:
-        return np.empty((0, 2), int), np.empty((0, 2, 2))
-    tree = index.piece_tree
+        return np.empty((0, 2), int), np.empty((0, 2, 2)), np.empty((0, 2), int)
     x0, y0, x1, y1 = shapely.total_bounds(pieces)
     diagonal = float(np.hypot(x1 - x0, y1 - y0))
     reach = np.minimum(2 * index.nearest(2 * width), 2 * diagonal) + 2 * width
+    every = np.arange(len(index.rings))
+    owner = index.ring_owner
     while True:
-        i, j = tree.query(pieces, predicate="dwithin", distance=reach)
-        keep = i != j
-        i, j = np.minimum(i[keep], j[keep]), np.maximum(i[keep], j[keep])
-        pairs = np.unique(np.stack([i, j], axis=1), axis=0) if len(i) else np.empty((0, 2), int)
+        r, s, dist = index.ring_pairs(every, reach[owner])
+        flip = owner[r] > owner[s]
+        r, s = np.where(flip, s, r), np.where(flip, r, s)  # r on the lower-numbered piece
+        # the nearest rings of each pair of pieces (ties: the lowest ring numbers)
+        order = np.lexsort((s, r, dist, owner[s], owner[r]))
+        r, s = r[order], s[order]
+        key = owner[r] * n + owner[s]
+        first = np.r_[True, key[1:] != key[:-1]] if len(key) else np.zeros(0, bool)
+        r, s = r[first], s[first]
+        pairs = np.stack([owner[r], owner[s]], axis=1)
         graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
         count, labels = connected_components(graph, directed=False)
         if count == 1 or reach.min() > diagonal:
             break
         reach = np.where(labels != labels[0], reach * 2, reach)  # widen the stranded pieces'
-    lines = shapely.shortest_line(pieces[pairs[:, 0]], pieces[pairs[:, 1]])
-    return pairs, shapely.get_coordinates(lines).reshape(-1, 2, 2)
+    lines = shapely.shortest_line(index.rings[r], index.rings[s])
+    return pairs, shapely.get_coordinates(lines).reshape(-1, 2, 2), np.stack([r, s], axis=1)
 
 
-def centred(index: PaperIndex, pairs: np.ndarray, ends: np.ndarray, width: float) -> list[Candidate]:
-    """Candidates along the lines `ends` between the `pairs`, moved by `_centred`, sorted."""
+def centred(index: PaperIndex, pairs: np.ndarray, ends: np.ndarray, rings: np.ndarray, width: float) -> list[Candidate]:
+    """Candidates along the lines `ends` between the `pairs` (joining `rings`), moved by
+    `_centred`, sorted."""
     if len(pairs) == 0:
         return []
-    ends = _centred(index.pieces_array, pairs, ends, width)
+    ends = _centred(index.rings[rings[:, 0]], index.rings[rings[:, 1]], ends, width)
     lengths = np.hypot(*(ends[:, 1] - ends[:, 0]).T)
     return _sorted(
         [
@@ -85,7 +93,7 @@ def centred(index: PaperIndex, pairs: np.ndarray, ends: np.ndarray, width: float
     )
 
 
-def _centred(pieces: np.ndarray, pairs: np.ndarray, ends: np.ndarray, width: float) -> np.ndarray:
+def _centred(ring_a: np.ndarray, ring_b: np.ndarray, ends: np.ndarray, width: float) -> np.ndarray:
     """The shortest lines moved to the middle of where the two outlines run closest.
 
     Where two outlines run parallel (two cells of a lattice, the two sides of a stroke) every
@@ -101,8 +109,10 @@ def _centred(pieces: np.ndarray, pairs: np.ndarray, ends: np.ndarray, width: flo
     lo = np.minimum(a, b) - pad[:, None]
     hi = np.maximum(a, b) + pad[:, None]
     windows = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
-    first = shapely.intersection(shapely.boundary(pieces[pairs[:, 0]]), windows)
-    second = shapely.intersection(pieces[pairs[:, 1]], windows)
+    # the two outlines near the line (the rings it joins: the paper of the second lies beyond
+    # its ring, so distances to it are distances to the ring)
+    first = shapely.intersection(ring_a, windows)
+    second = shapely.intersection(ring_b, windows)
     near = shapely.buffer(second, d + 0.05 * width, quad_segs=4)
     close = shapely.intersection(first, near)
     out = ends.copy()

@@ -27,6 +27,7 @@ class PaperIndex:
         shapely.prepare(self.pieces_array)
         self.piece_tree = shapely.STRtree(self.pieces_array)
         self._nearest: tuple[float, np.ndarray] | None = None
+        self._ring_tree = None
         outer = shapely.get_exterior_ring(self.pieces_array)
         self.exteriors = shapely.polygons(outer)
         self.ext_tree = shapely.STRtree(self.exteriors)
@@ -49,12 +50,27 @@ class PaperIndex:
         self.segments = shapely.linestrings(np.stack([self.seg_a, self.seg_b], axis=1))
         self.seg_tree = shapely.STRtree(self.segments)
 
+    def ring_pairs(self, rings: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Pairs of outline rings of different pieces within `reach` (one a ring of `rings`):
+        (ring of `rings`, other ring, distance). Two pieces of paper do not overlap, so their
+        distance is that of their nearest rings; and a ring of a sheet with a thousand holes
+        is measured where a query on the whole sheet would measure every hole."""
+        import shapely
+
+        if self._ring_tree is None:
+            self._ring_tree = shapely.STRtree(self.rings)
+        q, s = self._ring_tree.query(self.rings[rings], predicate="dwithin", distance=reach)
+        r = rings[q]
+        other = self.ring_owner[r] != self.ring_owner[s]
+        r, s = r[other], s[other]
+        return r, s, shapely.distance(self.rings[r], self.rings[s])
+
     def nearest(self, start: float) -> np.ndarray:
         """Each piece's distance to its nearest other piece (inf for a piece alone).
 
-        Found by `dwithin` queries from `start`, four times as far each round for the pieces
-        still without a neighbour, and exact distances over the pairs found: faster than
-        `query_nearest(exclusive=True)`, which tests every candidate for equality."""
+        Found by `dwithin` queries over the rings from `start`, four times as far each round
+        for the pieces still without a neighbour: faster than `query_nearest(exclusive=True)`,
+        which tests every candidate for equality."""
         import shapely
 
         if self._nearest is not None and self._nearest[0] == start:
@@ -67,10 +83,9 @@ class PaperIndex:
         todo = np.arange(n) if n > 1 else np.arange(0)
         reach = max(start, 1e-6)
         while len(todo):
-            q, k = self.piece_tree.query(pieces[todo], predicate="dwithin", distance=reach)
-            other = todo[q] != k
-            q, k = q[other], k[other]
-            np.minimum.at(out, todo[q], shapely.distance(pieces[todo[q]], pieces[k]))
+            rings = np.flatnonzero(np.isin(self.ring_owner, todo))
+            r, _, dist = self.ring_pairs(rings, np.full(len(rings), reach))
+            np.minimum.at(out, self.ring_owner[r], dist)
             todo = todo[~np.isfinite(out[todo])]
             if reach > diagonal:
                 break

@@ -411,17 +411,17 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
     made = iter(range(1 << 62))
     joined = 1
     if directions is None:
-        pairs, ends = pair_lines(index, options.width)
+        pairs, ends, rings = pair_lines(index, options.width)
         if not maps:
             tried = np.zeros(len(pairs), bool)
             for _ in range(BULK_ROUNDS):
-                joins = _bulk_tree(builder, sets, index, pairs, ends, tried, fail)
+                joins = _bulk_tree(builder, sets, index, (pairs, ends, rings), tried, fail)
                 joined += joins
                 if joins == 0 or joined == n:
                     break
             apart = np.array([sets.find(int(a)) != sets.find(int(b)) for a, b in pairs], bool)
-            pairs, ends = pairs[apart], ends[apart]
-        first = centred(index, pairs, ends, options.width)
+            pairs, ends, rings = pairs[apart], ends[apart], rings[apart]
+        first = centred(index, pairs, ends, rings, options.width)
         heap = [(0, round(c.length, 9), c.a, next(made), c) for c in first]
     else:
         heap = sorted((t, round(c.length, 9), c.a, next(made), c) for k in range(1, n) for t, c in pool(k))
@@ -463,14 +463,14 @@ def _bulk_tree(
     builder: _Builder,
     sets: _Sets,
     index: PaperIndex,
-    pairs: np.ndarray,
-    ends: np.ndarray,
+    lines: tuple[np.ndarray, np.ndarray, np.ndarray],
     tried: np.ndarray,
     fail: Callable[[Candidate, str], None],
 ) -> int:
     """Kruskal's tree over the shortest lines between neighbours (shortest first) not `tried`
     yet, across the parts `sets` has not joined, built in one round (`_round`). Marks the
-    lines tried; returns the joins made."""
+    lines tried; returns the joins made. `lines`: pair_lines' pairs, ends and rings."""
+    pairs, ends, rings = lines
     if len(pairs) == 0:
         return 0
     length = np.round(np.hypot(*(ends[:, 1] - ends[:, 0]).T), 9)
@@ -483,7 +483,7 @@ def _bulk_tree(
     if len(tree) == 0:
         return 0
     tried[tree] = True
-    return _round(builder, sets, centred(index, pairs[tree], ends[tree], builder.o.width), fail)
+    return _round(builder, sets, centred(index, pairs[tree], ends[tree], rings[tree], builder.o.width), fail)
 
 
 def _bulk_pools(builder: _Builder, sets: _Sets, entries: list[tuple], fail) -> tuple[int, set[int]]:
