@@ -428,14 +428,19 @@ def _write_catalogue_and_site(ns: argparse.Namespace, results: list, out: Path) 
 
 def cmd_catalogue(ns: argparse.Namespace) -> int:
     """Merge the output folders of a sharded build into one, as one machine builds it."""
-    from .errors import escape_controls
-    from .merge import MergeRefused, merge_shards, shard_folders
-
     if ns.catalogue:
         _output_file(ns.catalogue, "--catalogue")
     if ns.site:
         _output_folder(ns.site, "--site")
     out = _output_folder(ns.out)
+    code, bug = _run(_merge, ns, out)
+    return bug if code is None else code
+
+
+def _merge(ns: argparse.Namespace, out: Path) -> int:
+    from .errors import escape_controls
+    from .merge import MergeRefused, merge_shards, shard_folders
+
     try:
         results = merge_shards(shard_folders(ns.shards), out)
     except MergeRefused as exc:

@@ -3,7 +3,7 @@
 `papercut catalogue SHARD_DIR... -o OUT` reads the shard records (shards.py) in the folders
 given, checks that they are the N shards of one plan, built with the same settings and
 versions, each scene built by exactly one of them with outputs whose bytes are the ones its
-manifest lists; then copies those outputs into OUT and writes OUT/manifest.json through the
+manifest lists, from the scene files (and the files they read) that are here; then copies those outputs into OUT and writes OUT/manifest.json through the
 same code a single build uses, so OUT is byte for byte what `papercut build` of the whole list
 on one machine writes, plus the timing history OUT/manifest.timings.json for the next split.
 
@@ -217,6 +217,21 @@ def _outputs_of(s: _Shard, scene: str, sub: str) -> tuple[dict | None, str]:
     return entry, ""
 
 
+def _inputs_differ(scene: str, entry: dict) -> str:
+    """Why the scene here is not the one its shard built ('' when it is): the merge runs from
+    the folder the shards were built from, on the same files, or the manifest's keys (relative
+    to the scene) and the site's sources would be another checkout's."""
+    inputs = entry.get("inputs")
+    if not isinstance(inputs, dict) or not inputs:
+        return f"{scene}: its manifest entry lists no inputs"
+    if not Path(scene).is_file():
+        return f"{scene}: no such scene file here; merge from the folder the shards were built from"
+    for rel, sha in sorted(inputs.items()):
+        if not isinstance(rel, str) or file_sha256(str(Path(scene).parent / rel)) != sha:
+            return f"{scene}: its input {str(rel)[:80]} is not the file its shard built from; merge the shards of this checkout"
+    return ""
+
+
 def plan_merge(folders: list[Path]) -> tuple[list[_Shard], list[tuple[str, str, _Shard, dict]]]:
     """Everything the merge will copy, as (scene, subfolder, shard, manifest entry) in the
     plan's order; MergeRefused with every problem found."""
@@ -239,6 +254,8 @@ def plan_merge(folders: list[Path]) -> tuple[list[_Shard], list[tuple[str, str, 
     todo = []
     for scene, sub, k in shards[0].plan:
         entry, why = _outputs_of(by_index[k], scene, sub)
+        if not why:
+            why = _inputs_differ(scene, entry)
         if why:
             problems.append(why)
         else:

@@ -299,3 +299,16 @@ def test_a_failed_scene_keeps_its_shard_from_merging(small):
     assert result.returncode == 1
     err = _refused(small, "sh/shard-1", "sh/shard-2", "sh/shard-3")
     assert "scenes/s1.yaml" in err
+
+
+def test_the_merge_runs_on_the_scenes_the_shards_built(small):
+    moved = small / "elsewhere"
+    moved.mkdir()
+    shutil.copytree(small / "sh", moved / "sh")
+    result = run_cli("catalogue", "sh/shard-1", "sh/shard-2", "sh/shard-3", "-o", "out", cwd=moved)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "scenes/s0.yaml: no such scene file here" in result.stderr
+    assert not (moved / "out").exists()
+    (small / "scenes" / "s2.yaml").write_text(SQUARE.replace("NAME", "changed"))
+    err = _refused(small, "sh/shard-1", "sh/shard-2", "sh/shard-3")
+    assert "scenes/s2.yaml: its input s2.yaml is not the file its shard built from" in err
