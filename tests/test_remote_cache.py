@@ -385,6 +385,90 @@ def test_a_process_killed_mid_upload_leaves_nothing_usable(s3, tmp_path):
     assert cache.fetched == 0 and cache.computed and cache.published == len(keys)
 
 
+PUBLISH = """
+import sys
+from pathlib import Path
+from papercut_compiler.cache.remote import RemoteSpec, RemoteStore
+data = Path(sys.argv[3]).read_bytes()
+if RemoteStore(RemoteSpec(sys.argv[1], timeout=60), Path(sys.argv[2])).publish(sys.argv[4], data):
+    print("published")
+"""
+
+
+class _HalfwayProxy:
+    """A TCP proxy to the server that forwards a request's first `limit` bytes, then holds the
+    rest: the client is then mid-upload, for as long as the test likes. The server's answers
+    (a 100 Continue) go back as they come."""
+
+    def __init__(self, upstream: int, limit: int):
+        self.upstream, self.limit = upstream, limit
+        self.listener = socket.socket()
+        self.listener.bind(("127.0.0.1", 0))
+        self.listener.listen(4)
+        self.port = self.listener.getsockname()[1]
+        self.halfway = threading.Event()
+        self.done = threading.Event()
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self) -> None:
+        client, _ = self.listener.accept()
+        server = socket.create_connection(("127.0.0.1", self.upstream))
+
+        def back() -> None:
+            try:
+                while data := server.recv(65536):
+                    client.sendall(data)
+            except OSError:
+                pass
+
+        threading.Thread(target=back, daemon=True).start()
+        sent = 0
+        try:
+            while True:
+                data = client.recv(65536)
+                if not data:
+                    break  # the client is gone
+                if sent + len(data) >= self.limit:
+                    server.sendall(data[: self.limit - sent])
+                    sent = self.limit
+                    self.halfway.set()
+                    continue  # hold the rest
+                server.sendall(data)
+                sent += len(data)
+        except OSError:
+            pass
+        finally:
+            server.close()
+            client.close()
+            self.done.set()
+
+
+def test_our_upload_killed_midway_leaves_no_object(s3, tmp_path, monkeypatch):
+    keys, want = _filled(s3, tmp_path)
+    key = keys[0]
+    data = s3.client.get_object(Bucket=s3.bucket, Key=key)["Body"].read()
+    s3.client.delete_object(Bucket=s3.bucket, Key=key)
+    data = data + b"\0" * 2_000_000  # long enough to be cut in the middle of its body
+    (tmp_path / "entry").write_bytes(data)
+    proxy = _HalfwayProxy(s3.port, 1_000_000)
+    env = {**__import__("os").environ, "AWS_ENDPOINT_URL": f"http://127.0.0.1:{proxy.port}"}
+    node = Path(key).stem
+    uploader = subprocess.Popen(
+        [sys.executable, "-c", PUBLISH, f"s3://{s3.bucket}/ci", str(tmp_path / "l"), str(tmp_path / "entry"), node],
+        env=env, stdout=subprocess.PIPE, text=True,
+    )
+    try:
+        assert proxy.halfway.wait(120), "the upload never got halfway"
+    finally:
+        uploader.send_signal(signal.SIGKILL)
+        out, _ = uploader.communicate(timeout=60)
+    assert "published" not in out
+    assert proxy.done.wait(60)
+    assert key not in s3.keys()
+    cache = TieredCache(tmp_path / "second", remote=_spec(s3))
+    assert compile_scene(SCENES / "xor.yaml", cache=cache).files == want
+
+
 # --- a remote that fails ----------------------------------------------------------------
 
 
