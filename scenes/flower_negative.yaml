@@ -1,8 +1,12 @@
 # yaml-language-server: $schema=../schemas/scene.schema.json
 # Figure 6 of the paper, negative: a dahlia (the paper used a chrysanthemum), its foreground
-# extracted by GrabCut from a rectangle, thresholded on the maximum of R, G and B.
-# Negative: the binary image is inverted before connectivity, so paper is the lit petals and the
-# shadows between them are cut away.
+# extracted by GrabCut from a rectangle. Each petal is a cup whose lit rim stands against the
+# shaded inside of the next: a difference of Gaussians, darker than the petal-sized mean,
+# finds the cups. The value is the minimum of R, G and B (for an orange flower its blue: the
+# maximum, its red, is nearly flat over the petals), and the photograph is read at twice its
+# resolution so that the rims, two to four of its pixels wide, survive the closes.
+# Negative: the binary image is inverted before connectivity, so paper is the lit petals and
+# the shaded cups between them are cut away.
 # In both designs the red paper is one connected piece.
 # Photograph: "flower.jpg" shipped with scikit-learn, by vultilion on Flickr, CC BY 2.0.
 version: 1
@@ -17,12 +21,12 @@ nodes:
     at: [-40.2, -5]
     width: 240mm
     foreground: {kind: grabcut, rect: [24%, 14%, 72%, 86%], iterations: 4}
-    blur: 1.5px
-    value: max
+    blur: 1px
+    value: min
+    upsample: 2
+    close: 1px
     layers:
-      - {kind: threshold, interval: [0, 200]}
-      - {kind: threshold, rect: [0%, 0%, 100%, 45%], interval: [0, 225]}   # the lit top of the flower
-      - {kind: dog, sigma: 2px, threshold: 2.0, width: 1px}                # petal edges (Gooch et al.)
+      - {kind: dog, sigma: 1.5px, k: 4, threshold: 3, width: 1px}   # the shaded cups
     polarity: negative
     connect: {strategy: fast, drop_specks_below: 0.3mm2}
 design: dahlia

@@ -1,7 +1,11 @@
 # yaml-language-server: $schema=../schemas/scene.schema.json
 # Figure 6 of the paper, positive: a dahlia (the paper used a chrysanthemum), its foreground
-# extracted by GrabCut from a rectangle, thresholded on the maximum of R, G and B.
-# Positive: paper is the dark image, the shadows between the petals; the lit petals are cut away.
+# extracted by GrabCut from a rectangle. Each petal is a cup whose lit rim stands against the
+# shaded inside of the next: a difference of Gaussians, darker than the petal-sized mean,
+# finds the cups. The value is the minimum of R, G and B (for an orange flower its blue: the
+# maximum, its red, is nearly flat over the petals), and the photograph is read at twice its
+# resolution so that the rims, two to four of its pixels wide, survive the closes.
+# Positive: paper is the dark image, the shaded cups; the lit rims are cut away.
 # In both designs the red paper is one connected piece.
 # Photograph: "flower.jpg" shipped with scikit-learn, by vultilion on Flickr, CC BY 2.0.
 version: 1
@@ -16,12 +20,12 @@ nodes:
     at: [-40.2, -5]
     width: 240mm
     foreground: {kind: grabcut, rect: [24%, 14%, 72%, 86%], iterations: 4}
-    blur: 1.5px
-    value: max
+    blur: 1px
+    value: min
+    upsample: 2
+    close: 1px
     layers:
-      - {kind: threshold, interval: [0, 200]}
-      - {kind: threshold, rect: [0%, 0%, 100%, 45%], interval: [0, 225]}   # the lit top of the flower
-      - {kind: dog, sigma: 2px, threshold: 2.0, width: 1px}                # petal edges (Gooch et al.)
+      - {kind: dog, sigma: 1.5px, k: 4, threshold: 3, width: 1px}   # the shaded cups
     polarity: positive
     connect: {strategy: fast, drop_specks_below: 0.3mm2}
 design: dahlia

@@ -2,7 +2,7 @@
 
     source      read a PNG/JPEG, refusing images over the pixel limit
     foreground  mask image, GrabCut (rectangle or scribbles), intelligent scissors
-    threshold   value (max of RGB or luminance), blur, multilayer_threshold (Section 3.1)
+    threshold   value (max or min of RGB, or luminance), blur, multilayer_threshold (Section 3.1)
     edges       edge layers: Canny, difference of Gaussians (Figure 4)
     connect     connect_components until one 4-connected piece (Section 3.2)
     thicken     the path's oriented box, thresholded at its lightest pixel (Figure 5)

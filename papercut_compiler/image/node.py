@@ -233,12 +233,25 @@ class Image(NodeModel):
     height: PositiveLength | None = None
     foreground: Foreground | None = None
     blur: PixelsOrLength = 0.0
-    value: Literal["max", "luminance"] = "max"
+    value: Literal["max", "luminance", "min"] = Field(
+        "max",
+        description="the value thresholded: max of R, G, B (the paper's), luminance, or min of "
+        "R, G, B (the shading of a warm-coloured subject)",
+    )
     layers: list[Layer] = Field(
         default_factory=lambda: [ThresholdLayer(kind="threshold", interval=(0, 127))], min_length=1
     )
     polarity: Literal["positive", "negative"] = "positive"
     connect: Connect = Field(default_factory=Connect)
+    upsample: int = Field(
+        1,
+        ge=1,
+        le=4,
+        description="read the photograph at this many times its resolution (bicubic) after "
+        "the foreground: a small photograph's thin features (the gaps between petals) then "
+        "survive the closes, which a blade's width makes several of its pixels wide. Lengths "
+        "in px stay the photograph's pixels",
+    )
     close: PixelsOrLength = "3px"
     smoothing: PixelsOrLength = Field("1px", description="outline smoothing (Gaussian sigma)")
     tolerance: NonNegativeLength | None = Field(
@@ -313,7 +326,9 @@ def _size_px(size: float | str, pixel_mm: float) -> float:
     return float(size) / pixel_mm
 
 
-def image_problems(node: Image, size: tuple[int, int], material=None) -> list[tuple[str, tuple]]:
+def image_problems(
+    node: Image, size: tuple[int, int], material=None, max_pixels: int | None = None
+) -> list[tuple[str, tuple]]:
     """(message, field path in the node) of what is wrong with the node in an image of `size`
     (width, height) pixels: its regions and points outside the image, and kernels (closes,
     blurs, widths, the material's bridges and holes in pixels) far larger than the image,
@@ -322,6 +337,15 @@ def image_problems(node: Image, size: tuple[int, int], material=None) -> list[tu
     out: list[tuple[str, tuple]] = []
     if min(w, h) < 2:
         return [(f"the image is only {w} x {h} pixels", ("src",))]
+    u = node.upsample
+    if max_pixels is not None and u > 1 and w * h * u * u > max_pixels:
+        out.append(
+            (
+                f"upsample: {u} x makes {w * u} x {h * u} = {w * h * u * u} pixels, "
+                f"over the limit of {max_pixels}",
+                ("upsample",),
+            )
+        )
     pixel_mm = node.width / w if node.width is not None else node.height / h
     fg = node.foreground
     if fg is not None and fg.kind == "grabcut":
@@ -398,7 +422,8 @@ def _image_check(node: Image, pctx: PrecheckContext) -> list[Diagnostic]:
         elif loc == ("src",):
             size = got
     if size is not None:
-        out.extend(pctx.error(msg, *loc) for msg, loc in image_problems(node, size, pctx.material))
+        problems = image_problems(node, size, pctx.material, pctx.limits.max_pixels)
+        out.extend(pctx.error(msg, *loc) for msg, loc in problems)
     from ..precheck import MAX_TOLERANCE, MIN_TOLERANCE
 
     t = node.tolerance

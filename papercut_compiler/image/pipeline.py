@@ -102,28 +102,58 @@ def _inside(pt: tuple[float, float], shape: tuple[int, int], *loc: object) -> tu
     return pt
 
 
-def layer(spec: Any, values: np.ndarray, original: np.ndarray, pixel_mm: float) -> Layer:
-    """One layer of the node as a Layer: its paper pixels, its region and its merge."""
+def layer(
+    spec: Any, values: np.ndarray, original: np.ndarray, pixel_mm: float, up: int = 1
+) -> Layer:
+    """One layer of the node as a Layer: its paper pixels, its region and its merge.
+
+    `up` is the node's upsample: the images are that many times the photograph's size, its
+    region is drawn on the photograph's pixels, and its px lengths are the photograph's."""
     shape = values.shape
     region = None
     if spec.rect is not None:
-        region = rect_mask(spec.rect, shape, "rect")
+        region = _repeat(rect_mask(spec.rect, _photo(shape, up), "rect"), up)
     elif spec.polygon is not None:
-        region = polygon_mask(spec.polygon, shape, "polygon")
+        region = _repeat(polygon_mask(spec.polygon, _photo(shape, up), "polygon"), up)
+
+    def px(size: float | str) -> float:
+        return pixels(size, pixel_mm * up) * up
+
     if spec.kind == "threshold":
         paper = threshold(values, *spec.interval, "interval")
-        band = None if spec.feather is None else pixels(spec.feather, pixel_mm)
+        band = None if spec.feather is None else px(spec.feather)
         weight = feather_weight(region, band) if region is not None else None
         if weight is not None:
             paper = feathered_threshold(values, *spec.interval, weight, spec.merge)
     elif spec.kind == "canny":
-        paper = canny(original, spec.low, spec.high, pixels(spec.width, pixel_mm))
+        paper = canny(original, spec.low, spec.high, px(spec.width))
     else:
-        sigma = max(pixels(spec.sigma, pixel_mm), 0.3)
-        paper = difference_of_gaussians(
-            original, sigma, spec.k, spec.threshold, pixels(spec.width, pixel_mm)
-        )
+        sigma = max(px(spec.sigma), 0.3)
+        paper = difference_of_gaussians(original, sigma, spec.k, spec.threshold, px(spec.width))
     return Layer(paper, region, spec.merge)
+
+
+def _photo(shape: tuple[int, ...], up: int) -> tuple[int, int]:
+    return shape[0] // up, shape[1] // up
+
+
+def _repeat(mask: np.ndarray, up: int) -> np.ndarray:
+    """A mask on the photograph's pixels on the upsampled ones (each pixel `up` x `up`)."""
+    return mask if up == 1 else np.repeat(np.repeat(mask, up, axis=0), up, axis=1)
+
+
+def upsampled(rgb: np.ndarray, fg: np.ndarray | None, up: int):
+    """The photograph at `up` times its size (bicubic), and its foreground, its edge blurred
+    by a pixel of the photograph so that the foreground's stairs do not become the outline's."""
+    import cv2
+
+    h, w = rgb.shape[:2]
+    big = cv2.resize(rgb, (w * up, h * up), interpolation=cv2.INTER_CUBIC)
+    if fg is None:
+        return big, None
+    soft = cv2.resize(fg.astype(np.float32), (w * up, h * up), interpolation=cv2.INTER_LINEAR)
+    soft = cv2.GaussianBlur(soft, (0, 0), float(up), borderType=cv2.BORDER_REPLICATE)
+    return big, soft >= 0.5
 
 
 def run_image(node: Any, ctx: EvalContext):
@@ -134,13 +164,24 @@ def run_image(node: Any, ctx: EvalContext):
     h, w = rgb.shape[:2]
     # the pre-check's rules (regions inside the image, kernels no larger than it), again
     # here for a caller that skipped it: the work below grows with the kernels
-    for message, loc in image_problems(node, (w, h), getattr(ctx, "material", None)):
+    material = getattr(ctx, "material", None)
+    for message, loc in image_problems(node, (w, h), material, ctx.limits.max_pixels):
         raise StepError(message, *loc)
     pixel_mm = node.width / w if node.width is not None else node.height / h
     with at("foreground"):
         fg = foreground(node.foreground, rgb, ctx, pixel_mm)
+    up = node.upsample
+    if up > 1:
+        rgb, fg = upsampled(rgb, fg, up)
+        h, w = rgb.shape[:2]
+
+    def px(size: float | str) -> float:  # px lengths are the photograph's pixels
+        return pixels(size, pixel_mm) * up
+
+    specks = area_pixels(node.connect.drop_specks_below, pixel_mm) * up * up
+    pixel_mm /= up
     with at("blur"):
-        values = value(blur(rgb, pixels(node.blur, pixel_mm)), node.value)
+        values = value(blur(rgb, px(node.blur)), node.value)
     original = value(rgb, node.value)
     if fg is not None:
         # Outside the foreground the image is white: no paper, and no path may cross it.
@@ -149,7 +190,7 @@ def run_image(node: Any, ctx: EvalContext):
     layers = []
     for i, spec in enumerate(node.layers):
         with at("layers", i):
-            layers.append(layer(spec, values, original, pixel_mm))
+            layers.append(layer(spec, values, original, pixel_mm, up))
     with at():
         paper = multilayer_threshold(layers, (h, w))
     free = fg if fg is not None else np.ones((h, w), bool)
@@ -159,18 +200,16 @@ def run_image(node: Any, ctx: EvalContext):
         level = 255 - level
     paper &= free
     with at("connect"):
-        specks = area_pixels(node.connect.drop_specks_below, pixel_mm)
         connected = connect_components(paper, level, free, node.connect.strategy, specks)
     # Fit the raster to the material: bridges and strips no thinner than the blade can leave,
     # holes and slits no narrower than it can cut (the close).
-    material = getattr(ctx, "material", None)
     width = max(getattr(material, "min_bridge", 0.0), getattr(material, "min_strip", 0.0))
     hole = getattr(material, "min_hole", 0.0)
     widened = widen_thin(connected.paper, width / pixel_mm + 1 if width > 0 else 0, free)
     with at("close"):
         blade = int(np.ceil(hole / pixel_mm)) + 2 if hole > 0 else 0
-        size = max(int(round(pixels(node.close, pixel_mm))), blade)
+        size = max(int(round(px(node.close))), blade)
         cleaned = close_twice(widened, size, free)
     tolerance = node.tolerance if node.tolerance is not None else ctx.tolerance
     place = Placement(node.at[0], node.at[1], pixel_mm, h)
-    return vectorize(cleaned, place, tolerance, pixels(node.smoothing, pixel_mm))
+    return vectorize(cleaned, place, tolerance, px(node.smoothing))

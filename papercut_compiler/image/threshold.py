@@ -1,6 +1,7 @@
 """Multilayer thresholding (Section 3.1): value, blur, per-layer intervals merged in order.
 
-A pixel's value is the maximum of its R, G, B (the paper's choice) or its luminance. Each
+A pixel's value is the maximum of its R, G, B (the paper's choice), its luminance, or the
+minimum of its R, G, B. Each
 layer marks the pixels of its region (the whole image by default) that it calls paper, and
 merges into the result with AND, OR or XOR; a layer changes the pixels of its region only.
 """
@@ -19,10 +20,14 @@ _LUMA = np.array([0.299, 0.587, 0.114], dtype=np.float32)
 
 
 def value(rgb: np.ndarray, mode: str = "max") -> np.ndarray:
-    """The value (0..255, float32) of each pixel: `max` of R, G, B, or Rec. 601 `luminance`."""
+    """The value (0..255, float32) of each pixel: `max` of R, G, B, Rec. 601 `luminance`, or
+    `min` of R, G, B. For a warm subject (an orange flower) max is its red, nearly flat over
+    it; min is its blue, where the shading between petals shows most."""
     rgb = rgb.astype(np.float32)
     if mode == "max":
         return rgb.max(axis=2)
+    if mode == "min":
+        return rgb.min(axis=2)
     if mode == "luminance":
         return rgb @ _LUMA
     raise ValueError(f"unknown value mode {mode!r}")
