@@ -484,7 +484,6 @@ def _evaluate_or_draw_pieces(loaded, graph, allow_dirs, markup, notes=None):
 
 
 def cmd_check(ns: argparse.Namespace) -> int:
-    from .errors import escape_controls
     from .pipeline import check_design, check_manufacturable, check_scene
 
     files = scene_files(ns.scenes)
@@ -500,15 +499,15 @@ def cmd_check(ns: argparse.Namespace) -> int:
     cache = _check_cache(ns)
     for path, _ in files:
         result, code = _run(check_scene, path, None, tuple(ns.allow_dir))
-        if result is not None and ns.markup and result[1].roots:
-            print(
-                f"papercut: check: --markup draws one design; {escape_controls(str(path))} is "
-                "layered (check it with --design alone: every layer is checked and named)",
-                file=sys.stderr,
+        if result is not None and ns.markup and result[1].roots:  # a page or two per layer
+            from .layers.markup import markup_layers
+
+            said, code = _run(
+                markup_layers, *result, tuple(ns.allow_dir), ns.markup, _warn_rules(ns.warn)
             )
-            worst = max(worst, EXIT_SCENE)
-            continue
-        if result is not None and ns.design and not ns.markup:  # through the node cache
+            if said:
+                print_diagnostics(said, errors_only=ns.quiet)
+        elif result is not None and ns.design and not ns.markup:  # through the node cache
             checked, code = _run(
                 check_design, *result, tuple(ns.allow_dir), None, cache, _warn_rules(ns.warn)
             )

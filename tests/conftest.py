@@ -34,6 +34,7 @@ def need_tool(name: str) -> str:
         "qpdf": "qpdf",
         "pdftoppm": "poppler-utils",
         "pdfinfo": "poppler-utils",
+        "pdftotext": "poppler-utils",
         "hp2xx": "hp2xx",
         "rsvg-convert": "librsvg2-bin",
     }

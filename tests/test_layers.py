@@ -499,12 +499,28 @@ def test_check_design_and_evaluate_see_every_layer(tmp_path):
     assert info.value.diagnostics[0].message.startswith("layer 2: union: the result falls apart")
 
 
-def test_markup_is_refused_for_a_layered_scene(tmp_path):
-    path = _stack(tmp_path)
-    result = run_cli("check", "--design", "--markup", str(tmp_path / "m.pdf"), str(path))
-    assert result.returncode == 2
-    assert "--markup draws one design" in result.stderr and not (tmp_path / "m.pdf").exists()
-    assert run_cli("check", "--design", str(path)).returncode == 0
+def test_markup_of_a_layered_scene_has_every_layers_pages(tmp_path):
+    """Each layer's markup: its sheet and list of violations, or its pieces when it falls
+    apart; every layer's errors are said, each naming its layer."""
+    pdfinfo, pdftotext = need_tool("pdfinfo"), need_tool("pdftotext")
+    good = _stack(tmp_path)
+    markup = tmp_path / "m.pdf"
+    result = run_cli("check", "--design", "--markup", str(markup), str(good))
+    assert result.returncode == 0, result.stderr
+    info = subprocess.run([pdfinfo, str(markup)], capture_output=True, text=True, check=True)
+    assert re.search(r"^Pages:\s+8$", info.stdout, re.M)  # a sheet and a list per layer
+    slit = "  slit: {kind: difference, a: front, b: {kind: rectangle, center: [60, 9], size: [20, 0.3]}}\n"
+    apart = "  apart: {kind: union, a: frame, b: disc}\n"
+    text = HEAD + NODES + slit + apart + "layers:\n  - {design: slit}\n  - {design: hills}\n  - {design: apart}\n"
+    bad = _scene(tmp_path, text, "bad.yaml")
+    result = run_cli("check", "--design", "--markup", str(markup), str(bad))
+    assert result.returncode == 1
+    assert "error: layer 1 (slit): hole 0.30 mm wide is too small to cut" in result.stderr
+    assert "error: layer 3 (apart): union: the result falls apart into 2 pieces" in result.stderr
+    words = subprocess.run([pdftotext, str(markup), "-"], capture_output=True, text=True, check=True).stdout
+    assert "hole 0.30 mm wide" in words and "layer 3 (apart): union: the result falls apart" in words
+    info = subprocess.run([pdfinfo, str(markup)], capture_output=True, text=True, check=True)
+    assert re.search(r"^Pages:\s+6$", info.stdout, re.M)  # two pages per layer, the pieces too
 
 
 def test_a_cached_parallel_build_in_another_folder_equals_a_cold_one(tmp_path):
