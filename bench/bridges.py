@@ -8,7 +8,8 @@ joined by `bridge` (vector, 1 mm bridges, the knife's clearance) and, as the bas
 image pipeline's connect (Section 3.2, the C kernel: Dijkstra paths thickened, every pixel the
 same cost) on the same design rasterised at 10 px/mm. Printed: time of each (the raster's
 rasterisation not counted; wall and CPU time, as the machine may be shared), and the paper
-each added, as ratios. Then six lines of stencil text (450 counters), bridged.
+each added, as ratios. Then the same lattice as islands each in its own hole of one sheet, and
+six lines of stencil text (450 counters), bridged.
 """
 
 from __future__ import annotations
@@ -85,8 +86,29 @@ def main() -> None:
         f"raster connect at {PX_PER_MM} px/mm ({paper.shape[1]} x {paper.shape[0]} px): "
         f"{raster_s:.3f} s ({raster_cpu:.3f} s of CPU), {result.merges} merges, {added:.1f} mm² added"
     )
-    print(f"ratios: raster / bridge time {raster_s / vector_s:.2f}; bridge / raster area {area / added:.2f}")
+    print(
+        f"ratios: raster / bridge CPU time {raster_cpu / vector_cpu:.2f} (wall {raster_s / vector_s:.2f}); "
+        f"bridge / raster area {area / added:.2f}"
+    )
+    in_holes(args.count, options)
     stencil()
+
+
+def in_holes(count: int, options: Options) -> None:
+    """The same lattice as holes in one sheet (cells shrunk by 0.6 mm), each holding an island
+    (shrunk by 2.6 mm): the sheet has a hole for every island, as letters cut as holes do."""
+    inner = shapely.box(BORDER, BORDER, SIZE - BORDER, SIZE - BORDER)
+    sites = lloyd(uniform_sites(inner, count, np.random.default_rng(7)), inner, 2)
+    cells = shapely.intersection(voronoi_cells(sites, inner), inner)
+    sheet = shapely.box(0, 0, SIZE, SIZE).difference(shapely.union_all(shapely.buffer(cells, -0.6, quad_segs=2)))
+    pieces = polygons_of(shapely.union_all([sheet, *shapely.buffer(cells, -2.6, quad_segs=2)]))
+    t, cpu = time.perf_counter(), time.process_time()
+    plan = plan_bridges(pieces, options)
+    plan.geometry()
+    print(
+        f"islands in holes: {len(pieces) - 1} islands, {len(plan.bridges)} bridges, {len(plan.stranded)} "
+        f"stranded (too small to hold one) in {time.perf_counter() - t:.3f} s ({time.process_time() - cpu:.3f} s of CPU)"
+    )
 
 
 def stencil() -> None:
