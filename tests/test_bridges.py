@@ -220,6 +220,21 @@ def test_random_islands_in_random_holes_become_one_piece(case):
     assert bridge_widths_ok(geom, WIDTH)
 
 
+@settings(derandomize=True, max_examples=25, deadline=None)
+@given(islands_in_holes())
+def test_random_islands_in_random_holes_take_stencil_bridges(case):
+    from papercut_compiler.bridge.solve import hold_for
+
+    pieces, islands = case
+    options = Options(width=WIDTH, clearance=0.6, style="stencil", hold=hold_for(0.5, 0.5))
+    plan = plan_bridges(pieces, options)
+    assert not plan.stranded
+    assert islands <= len(plan.bridges) <= 2 * islands  # a second only where one cannot hold
+    geom = plan.geometry()
+    assert len(polygons_of(geom)) == 1 and raster_pieces(geom) == 1
+    assert bridge_widths_ok(geom, WIDTH)
+
+
 def test_the_raster_oracle_counts_pieces():
     pieces = ring_with_island(50, 50, 20, 3)
     assert raster_pieces(shapely.union_all(pieces)) == 2
