@@ -58,6 +58,7 @@ def build_many(builder: _Builder, cands: list[Candidate]) -> list[Bridge | str |
     def refuse(bad: np.ndarray, why: str) -> None:
         for q in np.flatnonzero(bad & ok):
             out[q] = why
+
     index = builder.index
     w, clear = builder.o.width, builder.o.clearance
     h = w / 2
