@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 from conftest import ROOT, need_tool, run_cli
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from papercut_compiler.errors import DesignError, SceneError
 
@@ -575,3 +577,44 @@ def test_the_number_of_layers_is_bounded_before_any_work(tmp_path):
         check_scene(_scene(tmp_path, deep, "deep.yaml"))
     messages = [d.message for d in info.value.diagnostics]
     assert "the stack has 36 layers with its depth helpers' bands, over the limit of 32" in messages
+
+
+# ---- the stack's checks as properties ------------------------------------------------------
+
+_SIDE = st.integers(5, 60)
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(x0=_SIDE, y0=_SIDE, w=_SIDE, h=_SIDE, dx0=st.integers(-4, 4), dx1=st.integers(-4, 4), dy=st.integers(-4, 4))
+def test_hidden_iff_the_front_covers_it(x0, y0, w, h, dx0, dx1, dy):
+    """A back rectangle grown or shrunk from the front one by whole millimetres: hidden exactly
+    when it lies inside the front one; otherwise seen through strips at least 1 mm wide, which
+    read with min_hole 0.5 mm."""
+    from shapely.geometry import box
+
+    from papercut_compiler.layers.checks import stack_findings
+
+    front = box(x0, y0, x0 + w, y0 + h)
+    back = box(x0 - dx0, y0 - dy, x0 + w + dx1, y0 + h + dy)
+    if back.area <= 0 or not back.is_valid or back.bounds[2] <= back.bounds[0]:
+        return
+    found = stack_findings([front, back], [0.5, 0.5], 0.02)
+    hidden = front.covers(back)
+    assert [k for k, m in found if "hidden entirely" in m] == ([1] if hidden else [])
+    assert not [m for _, m in found if "narrower" in m]
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(strip=st.floats(0.05, 3.0), min_hole=st.floats(0.1, 3.0))
+def test_a_strip_seen_beside_the_front_warns_iff_narrower_than_min_hole(strip, min_hole):
+    from shapely.geometry import box
+
+    from papercut_compiler.layers.checks import stack_findings
+
+    if abs(strip - min_hole) < 0.01:  # the erosion's own flattening decides a tie
+        return
+    front = box(10, 10, 60, 60)
+    back = box(10, 10, 60 + strip, 60)
+    found = stack_findings([front, back], [min_hole, min_hole], 0.02)
+    narrow = [m for k, m in found if k == 1 and "narrower than min_hole" in m]
+    assert bool(narrow) == (strip < min_hole)
