@@ -117,3 +117,19 @@ def test_the_dahlia_shows_its_petals(dahlias):
     for poly in (pos, neg):
         flower = shapely.Polygon(poly.exterior).area
         assert max(shapely.Polygon(r).area for r in poly.interiors) < flower / 15
+
+
+def test_a_web_whose_side_meets_the_other_hole_at_a_point_is_placed():
+    """A variant of the negative dahlia (DoG threshold 1) crashed the repair: two holes whose
+    side met the other's band only at a point, which line_merge dropped. Here a triangle's tip
+    lies on the band's edge."""
+    from shapely.geometry import box
+
+    from papercut_compiler.manufacture.rules import _web_place
+
+    b, limit, d = box(0, 0, 1, 1), 0.5, 0.2
+    y = 1 + (d + 0.01 * limit)
+    a = shapely.Polygon([(0.5, y), (1.0, y + 1), (0.0, y + 1)])
+    assert shapely.intersection(a.exterior, shapely.buffer(b, d + 0.01 * limit, quad_segs=4)).geom_type == "Point"
+    at, bbox = _web_place(a, b, d, limit)
+    assert at == pytest.approx((0.5, 1.1025)) and bbox == pytest.approx((0.5, 1.0, 0.5, y))

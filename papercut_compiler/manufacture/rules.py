@@ -246,7 +246,11 @@ def _web_place(a: Polygon, b: Polygon, d: float, limit: float) -> tuple[tuple, t
     side_b = shapely.intersection(b.exterior, near_a)
     if side_a.is_empty or side_b.is_empty:
         return at, bbox
-    stretch = max(shapely.get_parts(shapely.line_merge(side_a)), key=lambda g: g.length)
+    # the side may meet the other's band only at points, which line_merge drops
+    lines = shapely.get_parts(shapely.line_merge(side_a))
+    if len(lines) == 0:
+        return at, bbox
+    stretch = max(lines, key=lambda g: g.length)
     if stretch.geom_type != "LineString" or stretch.length == 0:
         return at, bbox
     mid = stretch.interpolate(0.5, normalized=True)
