@@ -562,6 +562,18 @@ def test_a_remote_that_never_answers_times_out_once(tmp_path, monkeypatch, capsy
             conn.close()
 
 
+def test_prune_removes_the_markers_of_old_runs(tmp_path):
+    import os
+
+    old, new = tmp_path / "remote-off" / "a", tmp_path / "remote-off" / "b"
+    old.parent.mkdir()
+    old.write_bytes(b"")
+    new.write_bytes(b"")
+    os.utime(old, (1_000_000, 1_000_000))
+    NodeCache(tmp_path).prune()
+    assert not old.exists() and new.exists()
+
+
 def test_check_does_not_import_the_remote_libraries():
     code = (
         "import sys; from papercut_compiler.cli import main; "
