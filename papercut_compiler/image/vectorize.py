@@ -75,7 +75,7 @@ def _crack_table() -> tuple[np.ndarray, np.ndarray]:
 _COUNT, _DIRS = _crack_table()
 # the same as one table of offsets from the border pixel: pair * 4 + j -> (dx, dy), the frame
 # of the padding taken off
-_HALF = (0.5 * _D8[_DIRS.ravel()] - _PAD).astype(float)
+_HALF_Z = (0.5 * _D8[_DIRS.ravel()] - _PAD).astype(float).view(complex).ravel()
 
 
 @dataclass(frozen=True)
@@ -102,6 +102,17 @@ class Rings:
     xy: np.ndarray
     offsets: np.ndarray
     shell: np.ndarray
+
+
+def _z(xy: np.ndarray) -> np.ndarray:
+    """(n, 2) float points as n complex numbers x + iy, sharing memory: fancy indexing of
+    whole points is then one 16-byte item per point instead of a row, several times faster."""
+    return np.ascontiguousarray(xy, dtype=float).view(complex).ravel()
+
+
+def _xy(z: np.ndarray) -> np.ndarray:
+    """The inverse of `_z`."""
+    return z.view(float).reshape(-1, 2)
 
 
 def _ring_ids(offsets: np.ndarray) -> np.ndarray:
@@ -144,7 +155,7 @@ def trace(paper: np.ndarray) -> Rings:
     cnt = _COUNT[pair]
     src = np.repeat(idx, cnt)
     j = np.arange(len(src)) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-    xy = pix[src] + _HALF[pair[src] * 4 + j]
+    xy = _xy(_z(pix)[src] + _HALF_Z[pair[src] * 4 + j])
     per_ring = np.bincount(rid[src], minlength=len(keep))
     offsets = np.r_[0, np.cumsum(per_ring)].astype(np.int64)
     where = np.full(len(parent), -1, dtype=np.int64)
@@ -164,12 +175,13 @@ def _midpoints(rings: Rings, which: np.ndarray) -> Rings:
     twice = which[rid]
     count = np.where(twice, 2, 1)
     at = np.cumsum(count) - count
-    out = np.empty((int(count.sum()), 2))
-    out[at] = xy
+    z = _z(xy)
+    out = np.empty(int(count.sum()), dtype=complex)
+    out[at] = z
     mid = np.flatnonzero(twice)
-    out[at[mid] + 1] = 0.5 * (xy[mid] + xy[nxt[mid]])
+    out[at[mid] + 1] = 0.5 * (z[mid] + z[nxt[mid]])
     offsets = np.r_[0, np.cumsum(np.where(which, 2 * n, n))].astype(np.int64)
-    return Rings(out, offsets, rings.shell)
+    return Rings(_xy(out), offsets, rings.shell)
 
 
 def _round_small(rings: Rings) -> tuple[Rings, np.ndarray]:
@@ -194,9 +206,10 @@ def _round_small(rings: Rings) -> tuple[Rings, np.ndarray]:
         first, last = ofs[:-1][rid[idx]], ofs[1:][rid[idx]] - 1
         prev = np.where(idx == first, last, prev)
         nxt = np.where(idx == last, first, nxt)
-        new = xy.copy()
-        new[idx] = 0.25 * (xy[prev] + 2.0 * xy[idx] + xy[nxt])
-        rings = Rings(new, ofs, rings.shell)
+        z = _z(xy)
+        new = z.copy()
+        new[idx] = 0.25 * (z[prev] + 2.0 * z[idx] + z[nxt])
+        rings = Rings(_xy(new), ofs, rings.shell)
 
 
 def _smooth(rings: Rings, sigma: float, skip: np.ndarray | None = None) -> np.ndarray:
@@ -216,7 +229,7 @@ def _filter(rings: Rings, out: np.ndarray, big: np.ndarray, sigma: float) -> Non
     """The rings `big` of `rings` Gaussian-filtered into `out` (see _smooth)."""
     from scipy import ndimage
 
-    xy = rings.xy
+    z, zout = _z(rings.xy), _z(out)  # zout shares out's memory
     n = np.diff(rings.offsets)
     radius = int(4.0 * sigma + 0.5)
     x = np.arange(-radius, radius + 1)
@@ -228,14 +241,14 @@ def _filter(rings: Rings, out: np.ndarray, big: np.ndarray, sigma: float) -> Non
         nb, ob, span = n[big[lo:hi]], rings.offsets[big[lo:hi]], span_all[lo:hi]
         rid = np.repeat(np.arange(hi - lo), span)
         j = np.arange(int(span.sum())) - np.repeat(np.cumsum(span) - span, span) - radius
-        padded = xy[ob[rid] + j % nb[rid]]
-        filtered = ndimage.correlate1d(padded, w, axis=0, mode="nearest")
+        padded = _xy(z[ob[rid] + j % nb[rid]])
+        filtered = _z(ndimage.correlate1d(padded, w, axis=0, mode="nearest"))
         inner = (j >= 0) & (j < nb[rid])
         at = ob[rid[inner]] + j[inner]
-        shift = filtered[inner] - xy[at]
-        norm = np.hypot(shift[:, 0], shift[:, 1])
-        scale = np.minimum(1.0, MAX_SHIFT / np.maximum(norm, 1e-12))
-        out[at] = xy[at] + shift * scale[:, None]
+        here = z[at]
+        shift = filtered[inner] - here
+        scale = np.minimum(1.0, MAX_SHIFT / np.maximum(np.abs(shift), 1e-12))
+        zout[at] = here + shift * scale
 
 
 def _batches(batch: np.ndarray):
