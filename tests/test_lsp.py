@@ -36,11 +36,11 @@ class Session:
     """One server for the whole module (it starts in seconds), driven from an event loop in a
     thread of its own; each test opens its own documents."""
 
-    def __init__(self, cache: Path):
+    def __init__(self, cache: Path, **client_options):
         self.loop = asyncio.new_event_loop()
         self.thread = threading.Thread(target=self.loop.run_forever, daemon=True)
         self.thread.start()
-        self.client = SceneClient("--cache", str(cache))
+        self.client = SceneClient("--cache", str(cache), **client_options)
         self.run(self.client.__aenter__())
 
     def run(self, coro):

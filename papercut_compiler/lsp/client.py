@@ -28,9 +28,10 @@ async def _forward(stream: asyncio.StreamReader | None) -> None:
 class SceneClient:
     """An LSP client session with one server process."""
 
-    def __init__(self, *server_args: str, options: dict | None = None):
+    def __init__(self, *server_args: str, options: dict | None = None, related: bool = True):
         self.args = server_args
         self.options = options  # initialization options, e.g. {"preview": "on-open"}
+        self.related = related  # whether it says it shows diagnostics' related information
         self.client = LanguageClient("papercut-test-client", "1")
         self.diagnostics: dict[str, asyncio.Queue] = {}
         self.evaluated: dict[str, asyncio.Queue] = {}
@@ -70,7 +71,7 @@ class SceneClient:
                     ),
                     text_document=types.TextDocumentClientCapabilities(
                         publish_diagnostics=types.PublishDiagnosticsClientCapabilities(
-                            version_support=True, related_information=True
+                            version_support=True, related_information=self.related
                         )
                     )
                 ),

@@ -18,12 +18,6 @@ from .tokens import Span, text_of, token_at, unquoted
 
 SOURCE = "papercut"
 
-_SEVERITY = {
-    "error": types.DiagnosticSeverity.Error,
-    "warning": types.DiagnosticSeverity.Warning,
-    "note": types.DiagnosticSeverity.Information,  # what repair changed: worth seeing, not wrong
-}
-
 _SUGGESTION = re.compile(r"'([^']*)'.*\(did you mean '([^']*)'\?\)")
 _RULE = re.compile(r"\(min_(bridge|strip|hole|web) ")
 
@@ -39,21 +33,44 @@ _CODES = (  # (what the message starts with or contains, code), first match wins
     ("not one piece", "falls-apart"),
     ("the result is empty", "empty"),
     ("beyond the sheet", "off-sheet"),
-    ("point contact", "contact"),
+    ("point contact", "point_contact"),
+    ("could not be checked", "internal"),
     ("repaired:", "repaired"),
     ("internal error", "internal"),
+    ("unknown font", "font"),
+    ("cannot read the font", "font"),
+    ("SVG path data", "path-data"),
+    ("hidden entirely by the layers", "hidden-layer"),
+    ("seen only through gaps", "hidden-layer"),
 )
+
+VERDICT_CODES = frozenset({"falls-apart", "empty", "off-sheet"})
+"""The codes of what evaluation alone decides (is it one piece, on the sheet?), before any
+manufacturability rule is measured."""
 
 
 def code_of(d: Diagnostic) -> str:
-    """A short name for the kind of problem, for filtering and for quick fixes."""
+    """A short name for the kind of problem, for filtering and for quick fixes: the rule's
+    name for a manufacturability violation (bridge, strip, hole, web, point_contact)."""
     rule = _RULE.search(d.message)
     if rule:
         return rule.group(1)
     for text, code in _CODES:
         if d.message.startswith(text) or (len(text) > 8 and text in d.message):
             return code
+    if d.severity == "note":
+        return "note"  # what a node said of its work (the bridges it placed, ...)
     return "design" if d.severity != "error" else "scene"
+
+
+def severity_of(d: Diagnostic) -> types.DiagnosticSeverity:
+    """Errors are errors; a manufacturability rule the scene made a warning is a warning;
+    other warnings and the notes (what repair changed, what a node did) are hints."""
+    if d.severity == "error":
+        return types.DiagnosticSeverity.Error
+    if d.severity == "warning" and code_of(d) in ("bridge", "strip", "hole", "web"):
+        return types.DiagnosticSeverity.Warning
+    return types.DiagnosticSeverity.Hint
 
 
 def suggestion(d: Diagnostic) -> tuple[str, str] | None:
@@ -76,25 +93,65 @@ def _fix_span(lines: list[str], span: Span, wrong: str) -> Span | None:
     return Span(span.line, found[0], found[0] + len(wrong))
 
 
+_LISTED = re.compile(r"(falls apart into (\d+) pieces): .*$")
+
+
+def related(d: Diagnostic, uri: str, where: types.Range) -> list[types.DiagnosticRelatedInformation]:
+    """Each piece of a design that falls apart, as related information at the operator:
+    `piece 2 of 5: bounds 10.0,20.0-30.0,40.0 mm, area 123 mm²`. `d.pieces` holds
+    [x0, y0, x1, y1, area] lists (the worker's), largest first."""
+    count = _piece_count(d)
+    out = []
+    for i, (x0, y0, x1, y1, area) in enumerate(d.pieces):
+        text = (
+            f"piece {i + 1} of {count}: bounds {x0:.1f},{y0:.1f}–{x1:.1f},{y1:.1f} mm, "
+            f"area {area:.3g} mm²"
+        )
+        out.append(types.DiagnosticRelatedInformation(types.Location(uri, where), text))
+    if count > len(d.pieces):
+        out.append(
+            types.DiagnosticRelatedInformation(
+                types.Location(uri, where), f"and {count - len(d.pieces)} smaller pieces"
+            )
+        )
+    return out
+
+
+def _piece_count(d: Diagnostic) -> int:
+    m = re.search(r"falls apart into (\d+) pieces", d.message)
+    return max(int(m.group(1)), len(d.pieces)) if m else len(d.pieces)
+
+
 def to_lsp(
-    d: Diagnostic, lines: list[str], to_range: Callable[[Span], types.Range]
+    d: Diagnostic,
+    lines: list[str],
+    to_range: Callable[[Span], types.Range],
+    uri: str | None = None,
 ) -> types.Diagnostic:
-    """`d` as a protocol diagnostic: its range is the whole token at its position."""
+    """`d` as a protocol diagnostic: its range is the whole token at its position. Given the
+    document's `uri` (the client shows related information), a design that falls apart lists
+    its pieces as related information instead of in the message."""
     span = token_at(lines, d.position.line - 1, d.position.col - 1)
+    where = to_range(span)
     message = d.message
+    info = None
+    if uri is not None and d.pieces:
+        info = related(d, uri, where)
+        message = _LISTED.sub(lambda m: m.group(1) + " (each one below)", message)
     if d.notes:
         message += "".join(f"\nnote: {n}" for n in d.notes)
     data = None
     fix = suggestion(d)
     if fix is not None:
-        where = _fix_span(lines, span, fix[0])
-        if where is not None:
-            data = {"replace": fix[1], "line": where.line, "start": where.start, "end": where.end}
+        at = _fix_span(lines, span, fix[0])
+        if at is not None:
+            data = {"replace": fix[1], "line": at.line, "start": at.start, "end": at.end}
     return types.Diagnostic(
-        range=to_range(span),
+        range=where,
         message=message,
-        severity=_SEVERITY.get(d.severity, types.DiagnosticSeverity.Error),
+        severity=severity_of(d),
         code=code_of(d),
         source=SOURCE,
+        related_information=info,
         data=data,
     )

@@ -1,15 +1,22 @@
 """The server: the protocol's features wired to the modules that answer them.
 
-On open, change and save a document is checked at once (`check`: YAML, schema, references,
-files) from its unsaved text, and its diagnostics published; after a pause in typing
-(DEBOUNCE) the design is evaluated in the worker (`check --design`, through the node cache):
-the evaluation's diagnostics are published, then those of the whole check, each followed by a
-`papercut/evaluated` notice (`final` on the second; clients may show it, the benchmark and the
-tests wait for it). Diagnostics of the design from an earlier text stay until the new text's
-evaluation replaces them, so an invalid design does not flicker while typing (the
-evaluation's own, such as falls-apart, go with the new evaluation, before the manufacturability
-check is done); a scene error replaces them at once (a scene that does not check cannot be
-evaluated)."""
+Diagnostics come in three stages, each published as soon as it is known and each followed,
+for the design's two, by a `papercut/evaluated` notice (`stage` "verdict" or "final"; clients
+may show it, the benchmark and the tests wait for it):
+
+1. on open, change and save, the document is checked at once (`check`: YAML, schema,
+   references, files) from its unsaved text;
+2. after a pause in typing (DEBOUNCE) the design is evaluated in the worker through the node
+   cache: the verdict (one piece, on the sheet?, and what the nodes said of their work) comes
+   as soon as the evaluation ends;
+3. then the manufacturability rules (and repair), which measure the whole design again and
+   can take seconds on a large one.
+
+Every set published for a version of the text holds only what was found on that version: the
+design's diagnostics of an earlier text are dropped when the text changes, not kept until the
+new evaluation replaces them, so no diagnostic outlives its fix (its position would be the old
+text's, too). A design that falls apart lists each piece's place as related information at
+the operator when the client shows related information, else in the message."""
 
 from __future__ import annotations
 
@@ -34,7 +41,6 @@ from .tokens import Span, text_of
 
 DEBOUNCE = 0.3  # seconds without typing before the design is evaluated
 _NAME = re.compile(r"^[A-Za-z_][\w\-]*$")
-_EVALUATION_CODES = {"falls-apart", "empty", "off-sheet"}  # what evaluation alone decides
 
 
 @dataclass
@@ -44,6 +50,7 @@ class Document:
     version: int = 0
     scene: list[Diagnostic] = field(default_factory=list)  # from check
     design: list[Diagnostic] = field(default_factory=list)  # from the last evaluation
+    design_version: int = -1  # the version of the text `design` was found on
     published: list[types.Diagnostic] = field(default_factory=list)
     index: symbols.SceneIndex | None = None  # of the last text that parsed
     figures: dict[str, Any] = field(default_factory=dict)
@@ -73,8 +80,15 @@ def looks_like_scene(text: str) -> bool:
 
 
 def _from_worker(d: dict, path: str) -> Diagnostic:
+    """A worker's diagnostic; the pieces of a design that falls apart as [x0, y0, x1, y1,
+    area] lists (diagnostics.related shows them)."""
+    pieces = tuple(tuple(float(v) for v in p) for p in d.get("pieces", ()))
     return Diagnostic(
-        Position(path, int(d["line"]), int(d["col"])), d["message"], d["severity"], tuple(d["notes"])
+        Position(path, int(d["line"]), int(d["col"])),
+        d["message"],
+        d["severity"],
+        tuple(d["notes"]),
+        pieces=pieces,
     )
 
 
@@ -90,6 +104,7 @@ def build_server(
     evaluator = Evaluator(cache)
     previews = Previews(cache, allow_dirs)
     options: dict[str, Any] = {"preview": preview}  # and the client's initialization options
+    client = {"related": False}  # whether the client shows related information
     docs: dict[str, Document] = {}
 
     def doc_path(doc) -> str:
@@ -109,11 +124,15 @@ def build_server(
         doc = server.workspace.get_text_document(uri)
         state = docs[uri]
         lines = lines_of(doc)
+        design = state.design if state.design_version == state.version else []
         found = sorted(
-            {(d.position, d.message, d.severity): d for d in state.scene + state.design}.values(),
+            {(d.position, d.message, d.severity): d for d in state.scene + design}.values(),
             key=lambda d: (d.position, d.message),
         )
-        state.published = [diagnostics.to_lsp(d, lines, lambda s: to_range(doc, s)) for d in found]
+        related = uri if client["related"] else None
+        state.published = [
+            diagnostics.to_lsp(d, lines, lambda s: to_range(doc, s), related) for d in found
+        ]
         server.text_document_publish_diagnostics(
             types.PublishDiagnosticsParams(uri=uri, diagnostics=state.published, version=state.version)
         )
@@ -142,9 +161,7 @@ def build_server(
         state.scene = found
         if index is not None:
             state.index = index
-        if any(d.severity == "error" for d in found):
-            state.design = []
-        publish(uri)
+        publish(uri)  # the design's diagnostics of an older text go with it
 
     async def evaluate_later(
         uri: str, version: int, path: str, text: str, checked: asyncio.Future
@@ -164,14 +181,10 @@ def build_server(
                 if state.figures_due is not None:
                     state.figures_due.set()
                 return
-            found = [_from_worker(d, path) for d in answer["diagnostics"]]
+            state.design = [_from_worker(d, path) for d in answer["diagnostics"]]
+            state.design_version = version
             if answer["final"]:
-                state.design = found
                 state.figures_due = asyncio.Event()  # a hover now waits for them
-            else:  # evaluated, not yet checked for manufacture: what it fixed goes at once
-                state.design = found + [
-                    d for d in state.design if diagnostics.code_of(d) not in _EVALUATION_CODES
-                ]
             publish(uri)
             server.protocol.notify(
                 "papercut/evaluated",
@@ -179,6 +192,7 @@ def build_server(
                     "uri": uri,
                     "version": version,
                     "final": answer["final"],
+                    "stage": "final" if answer["final"] else "verdict",
                     "code": answer["code"],
                     "seconds": answer["seconds"],
                     "diagnostics": len(state.published),
@@ -195,6 +209,9 @@ def build_server(
     def initialize(params: types.InitializeParams) -> None:
         if isinstance(params.initialization_options, dict):
             options.update(params.initialization_options)
+        shown = params.capabilities.text_document
+        shown = shown.publish_diagnostics if shown is not None else None
+        client["related"] = bool(shown is not None and shown.related_information)
 
     async def open_preview(uri: str) -> str:
         """Start (or find) the scene's preview and ask the editor to show its page."""

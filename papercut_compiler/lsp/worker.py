@@ -20,15 +20,28 @@ import traceback
 from collections.abc import Iterator
 from typing import Any
 
+MAX_PIECES = 200
+"""Pieces of a design that falls apart sent to the server (each becomes one line of related
+information); the message counts them all."""
+
 
 def _plain(d: Any) -> dict:
-    return {
+    out = {
         "line": d.position.line,
         "col": d.position.col,
         "severity": d.severity,
         "message": d.message,
         "notes": list(d.notes),
     }
+    if d.pieces:  # shapely polygons, largest first: their places, for related information
+        out["pieces"] = [_piece(p) for p in d.pieces[:MAX_PIECES]]
+        out["piece_count"] = len(d.pieces)
+    return out
+
+
+def _piece(polygon: Any) -> list[float]:
+    """[x0, y0, x1, y1, area] of a piece, in mm and mm², rounded to a micrometre."""
+    return [round(float(v), 3) for v in (*polygon.bounds, polygon.area)]
 
 
 def _loc_name(loc: tuple) -> str:
@@ -56,8 +69,10 @@ def _load(path: str, text: str):
 
 def run(job: dict, cache: Any) -> Iterator[dict]:
     """The answers to one job: with a cache, the diagnostics of the evaluation (is it one
-    piece, on the sheet?) first, since the manufacturability check can take seconds more; then
-    the diagnostics of everything (`final`); then the figures of every node (of every node
+    piece, on the sheet? and what the nodes said of their work) first, since the
+    manufacturability check can take seconds more; then the diagnostics of everything
+    (`final`), the manufacturability stage reading the design's value and its cached verdict
+    (when it passed) from the node cache the evaluation has just filled; then the figures of every node (of every node
     evaluated before a failure, when the design fails)."""
     from ..errors import DesignError, Diagnostic, Position, SceneError
     from ..keys import node_keys
@@ -84,8 +99,10 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
             loaded, graph = check_scene(job["path"], None, allow, text=job["text"])
         if cache is not None:  # evaluated into the cache, where check_design finds the root
             keys = node_keys(graph, loaded.scene)
-            evaluate_scene(loaded, graph, allow, None, cache, keys=keys)
-            yield answer(0, [], False)
+            notes: list = []
+            evaluate_scene(loaded, graph, allow, None, cache, keys=keys, notes=notes)
+            said = [Diagnostic(loaded.positions.lookup(loc), text, "note") for loc, text, _ in notes]
+            yield answer(0, said, False)  # the verdict: one piece, on the sheet
         checked = check_design(loaded, graph, allow, None, cache)
         yield answer(0, checked.diagnostics, True)
     except (DesignError, SceneError) as exc:
