@@ -46,6 +46,18 @@ def point_commands(dev, offsets, group: int, table) -> bytes:
     return ints_text(dev.ravel(), prefix, [*table, b","])
 
 
+def _take(xy: np.ndarray, idx) -> np.ndarray:
+    """xy[idx] for (n, 2) float points, gathered as complex numbers (one 16-byte item per point,
+    several times faster than rows); the same values."""
+    z = np.ascontiguousarray(xy, dtype=float).view(complex).ravel()
+    return z[idx].view(float).reshape(-1, 2)
+
+
+def _put(out: np.ndarray, idx, xy: np.ndarray) -> None:
+    """out[idx] = xy for (n, 2) float points (out C-contiguous), scattered as complex."""
+    out.view(complex).ravel()[idx] = np.ascontiguousarray(xy, dtype=float).view(complex).ravel()
+
+
 def knife_paths(cuts, s) -> tuple[np.ndarray, np.ndarray]:
     """`devices.knife.knife_passes` of every cut, concatenated in order (mm, and the paths'
     offsets), computed for all cuts at once: the same points bit for bit (tests/test_knife_batch.py),
@@ -63,7 +75,7 @@ def knife_paths(cuts, s) -> tuple[np.ndarray, np.ndarray]:
     j = np.arange(int(offsets[-1])) - offsets[rid]
     cut, k = rid // passes, rid % passes
     back = (k % 2 == 1) if s.reverse_passes else np.zeros(len(rid), dtype=bool)
-    pts = base[bofs[cut] + np.where(back, nb[cut] - 1 - j, j)]
+    pts = _take(base, bofs[cut] + np.where(back, nb[cut] - 1 - j, j))
     return _offset_loops(pts, offsets, s.blade_offset)
 
 
@@ -78,7 +90,7 @@ def _walks(cuts, overcut: float) -> tuple[np.ndarray, np.ndarray]:
     src = np.r_[0, np.cumsum(m)[:-1]].astype(np.int64)
     pid = np.repeat(np.arange(len(cuts)), n)
     j = np.arange(int(ofs[-1])) - ofs[pid]
-    ring = np.concatenate(points)[src[pid] + np.where(j < m[pid], j, 0)]
+    ring = _take(np.concatenate(points), src[pid] + np.where(j < m[pid], j, 0))
     if overcut <= 0 or not closed.any():
         return ring, ofs
     seg = np.zeros_like(ring)
@@ -122,7 +134,7 @@ def _walks(cuts, overcut: float) -> tuple[np.ndarray, np.ndarray]:
     counts = n + np.bincount(ep, minlength=len(cuts))
     new_ofs = np.r_[0, np.cumsum(counts)].astype(np.int64)
     out = np.empty((int(new_ofs[-1]), 2))
-    out[new_ofs[pid] + j] = ring
+    _put(out, new_ofs[pid] + j, ring)
     sort = np.lexsort((es, ep))
     ep, pts = ep[sort], pts[sort]
     rank = np.arange(len(ep)) - np.searchsorted(ep, ep)  # among the path's extra points
@@ -142,7 +154,7 @@ def _offset_loops(pts: np.ndarray, offsets: np.ndarray, r: float):
     if len(pts) > 1:
         keep[1:] = np.any(np.abs(pts[1:] - pts[:-1]) > 1e-9, axis=1)
     keep[offsets[:-1][n > 0]] = True
-    pts, pid = pts[keep], pid[keep]
+    pts, pid = _take(pts, keep), pid[keep]
     n = np.bincount(pid, minlength=npath)
     start = np.r_[0, np.cumsum(n)[:-1]].astype(np.int64)
     if r <= 0 or not len(pts):
@@ -151,7 +163,7 @@ def _offset_loops(pts: np.ndarray, offsets: np.ndarray, r: float):
     last = np.zeros(len(pts), dtype=bool)
     last[(start + n - 1)[n > 0]] = True
     sj = np.flatnonzero(~last)
-    seg = pts[sj + 1] - pts[sj]
+    seg = _take(pts, sj + 1) - _take(pts, sj)
     d = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
     angle = np.arctan2(d[:, 1], d[:, 0])
     spid = pid[sj]
@@ -183,7 +195,7 @@ def _offset_loops(pts: np.ndarray, offsets: np.ndarray, r: float):
     k = np.arange(owner.size) - seg_first[owner]
     at = out_ofs[spid[owner]] + 1 + (seg_first[owner] - path_block0[spid[owner]]) + k
     ends = pts[sj + 1] + r * d
-    out[at] = ends[owner]
+    _put(out, at, _take(ends, owner))
     arc = k > 0
     i, kk = owner[arc], k[arc]
     a0 = angle[i]
