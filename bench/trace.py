@@ -116,8 +116,10 @@ def ours(mask: np.ndarray, tolerance: float, smoothing: float):
     t, c = time.perf_counter(), time.process_time()
     shape = vectorize(mask, place, tolerance, smoothing)
     t_trace, c_trace = time.perf_counter() - t, time.process_time() - c
-    parts = shapely.get_parts(shape)
-    coords = [shapely.get_coordinates(r)[:-1] for r in shapely.get_rings(parts)]
+    rings = shapely.get_rings(shapely.get_parts(shape))
+    xy, which = shapely.get_coordinates(rings, return_index=True)
+    cut = np.flatnonzero(np.diff(which)) + 1
+    coords = [c[:-1] for c in np.split(xy, cut)]  # each ring without its closing point
     fitted = fit_paths(coords, [True] * len(coords), 2 * tolerance)
     t_fit, c_fit = time.perf_counter() - t, time.process_time() - c
     return (t_trace, t_fit, c_trace, c_fit), shape, rings_px(shape, place), fitted, place
