@@ -169,3 +169,25 @@ def test_dots_and_pinholes_of_a_few_pixels_come_out_round():
         assert turn.max() < CORNER_ANGLE
         f = fit_paths([ring], [True], 0.05)
         assert f.cubic.all() and f.segments <= 4
+
+
+def test_a_mask_of_specks_is_not_rounded_beyond_twice_its_outline():
+    """Rounding the small rings could make a noise mask's outline four times as long; then
+    they stay as they are (and still exact)."""
+    paper = np.zeros((40, 40), dtype=bool)
+    paper[::2, ::2] = True  # lone pixels only
+    place = Placement(0.0, 0.0, 1.0, paper.shape[0])
+    shape = vectorize(paper, place, tolerance=0.05, smoothing=1.0)
+    assert shapely.get_num_coordinates(shape) == 400 * 5  # lozenges, closed
+    assert (inside(rings_px(shape, place), paper.shape) == paper).all()
+    # the same specks beside an outline longer than they would grow are rounded
+    some = np.zeros((40, 400), dtype=bool)
+    some[::2, :40:2] = True
+    some[2:38, 60:398] = True
+    some[2:34, 61:398:2] = False  # a comb: a long outline
+    place = Placement(0.0, 0.0, 1.0, some.shape[0])
+    rounded = vectorize(some, place, tolerance=0.05, smoothing=1.0)
+    assert (inside(rings_px(rounded, place), some.shape) == some).all()
+    parts = shapely.get_parts(rounded)
+    dots = parts[shapely.bounds(parts)[:, 2] < 40]
+    assert len(dots) == 400 and (shapely.get_num_coordinates(dots) == 17).all()

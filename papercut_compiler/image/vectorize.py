@@ -191,8 +191,15 @@ def _round_small(rings: Rings) -> tuple[Rings, np.ndarray]:
     their 45- and 90-degree turns become turns the curve fit rounds, as a punched dot is
     round. A round moves a vertex by a quarter of the turn it makes, 0.125 px at a lozenge's
     corner, 0.19 px in all for a lone pixel: within MAX_SHIFT of the raw outline. Returns the
-    rings and which were subdivided (the Gaussian and the simplification leave them)."""
-    small = np.diff(rings.offsets) < SMALL_RING
+    rings and which were subdivided (the Gaussian and the simplification leave them). Not
+    done where the small rings would more than double the vertices (a mask of specks)."""
+    n = np.diff(rings.offsets)
+    small = n < SMALL_RING
+    # a mask of nothing but specks (noise) would grow up to four times: then it keeps its
+    # rings as they are, so that the trace stays within twice the raw outline's vertices
+    extra = np.where(n < SMALL_RING // 2, 3 * n, n)[small].sum()
+    if extra > len(rings.xy):
+        return rings, np.zeros(len(n), dtype=bool)
     while True:
         n = np.diff(rings.offsets)
         grow = small & (n < SMALL_RING)
