@@ -253,6 +253,9 @@ def test_read_mode_from_the_environment_leaves_the_bucket_empty(s3, tmp_path, mo
     assert result.returncode == 0, result.stderr[-3000:]
     assert s3.keys() == [] and list((tmp_path / "local").rglob("*.wkb"))
     assert not _warnings(_said(result)) and SECRET not in _said(result)
+    checked = run_cli("check", "--design", scenes[0], "--cache-mode", "read", env=env)  # as build's
+    assert checked.returncode == 0 and checked.stdout.endswith(": ok\n"), _said(checked)
+    assert s3.keys() == [] and not _warnings(_said(checked)) and SECRET not in _said(checked)
 
 
 def test_runners_racing_on_the_same_keys_leave_only_whole_entries(s3, tmp_path, small_cold):
