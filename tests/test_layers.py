@@ -476,7 +476,7 @@ def test_the_stack_previews_are_written_from_the_checked_layers(tmp_path):
     loaded, graph = check_scene(path)
     stack = stack_of(loaded, _checked(path))
     assert [layer.name for layer in stack.layers] == [
-        "front", "spacer1", "hills", "spacer3", "moon", "spacer5", "back"
+        "front", "spacer1", "hills", "spacer2", "moon", "spacer3", "back"
     ]
     assert [round(layer.z, 6) for layer in stack.layers] == [0, 0.3, 3.3, 3.6, 6.6, 6.9, 11.9]
     assert stack.layers[0].color == "#1b1b1b" and stack.light == "back"

@@ -225,13 +225,13 @@ def stack_of(loaded, result: CheckedLayers):
     t = scene.stack.paper_thickness
     out = []
     z = 0.0
-    spacers = iter(result.spacers)
+    spacers = iter(enumerate(result.spacers, 1))
     for view, region in zip(result.views, result.regions, strict=True):
         out.append(StackLayer(view.name or view.stem, region.polygon, view.color, z, t, view.opacity))
         z += t
         if result.spacers and view.index < len(result.views) - 1 and view.gap > 0:
-            gap, spacer = next(spacers)
-            out.append(StackLayer(f"spacer{len(out)}", spacer.polygon, SPACER_COLOR, z, gap, 1.0))
+            k, (gap, spacer) = next(spacers)  # NAME.spacerK.* is cut from the same paper
+            out.append(StackLayer(f"spacer{k}", spacer.polygon, SPACER_COLOR, z, gap, 1.0))
         z += view.gap
     return Stack(tuple(out), scene.sheet.width, scene.sheet.height, scene.stack.light)
 
