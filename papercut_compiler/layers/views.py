@@ -56,10 +56,6 @@ class LayerPositions:
         return getattr(self.base, name)
 
 
-def is_layered(scene: Any) -> bool:
-    return bool(getattr(scene, "layers", None))
-
-
 def shape_problems(scene: Any, positions: Any) -> list[Diagnostic]:
     """A scene has a `design` or `layers`, not both, nor neither; the stack's outputs belong to
     layered scenes."""
