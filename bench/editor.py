@@ -1,13 +1,14 @@
 """The editor loop, measured: `papercut lsp` driven over stdio as an editor drives it.
 
 Opens scenes/operators.yaml, lets the first evaluation warm the node cache, then edits a
-number several times and times each edit from the change sent to the fresh diagnostics of the
-design (the `papercut/evaluated` notices that follow their publication; the 300 ms pause the
-server waits for typing to stop is included): first those of the evaluation (is it one piece,
-on the sheet?), then those of the whole check, manufacturability included, which measures the
-whole design again after any edit. The same for a one-node edit in scenes/rosette.yaml.
-Targets: under 0.5 s and under 2 s. Also: how long completion takes to answer while an
-evaluation runs.
+number several times, a pause between edits, and times each edit from the change sent to each
+of the three sets of diagnostics the server publishes for it: the check's (YAML, schema,
+references, files: at once), the verdict's (evaluated: is it one piece, on the sheet? the
+`papercut/evaluated` notice of stage "verdict" that follows its publication), and the whole
+check's, manufacturability included, which measures the whole design again after any edit
+(the notice of stage "final"). The same for a one-node edit in scenes/rosette.yaml. Targets
+for fresh diagnostics of the design: under 0.5 s and under 2 s. Also: how long completion
+takes to answer while an evaluation runs.
 
     python bench/editor.py [--edits N] [--cache DIR]
 """
@@ -32,10 +33,10 @@ from papercut_compiler.lsp.client import SceneClient  # noqa: E402
 
 async def timed_edits(
     c: SceneClient, scene: Path, old: str, news: list[str]
-) -> list[tuple[float, float]]:
+) -> list[tuple[float, float, float]]:
     """Open `scene`, wait for its first evaluation (warming the cache), then replace `old` by
-    each of `news` in turn: the seconds from each change to its fresh diagnostics of the
-    evaluation, and to those of the whole check (manufacturability included)."""
+    each of `news` in turn: the seconds from each change to its check's diagnostics, to the
+    verdict's, and to those of the whole check (manufacturability included)."""
     text = scene.read_text(encoding="utf-8")
     assert old in text, old
     start = time.perf_counter()
@@ -46,15 +47,19 @@ async def timed_edits(
     for new in news:
         t0 = time.perf_counter()
         version = c.change(uri, text.replace(old, new, 1))
-        first = await c.evaluated_for(uri, version, timeout=600, final=False)
+        await c.diagnostics_for(uri, version, timeout=600)
         t1 = time.perf_counter()
-        final = first if first.final else await c.evaluated_for(uri, version, timeout=600)
+        first = await c.evaluated_for(uri, version, timeout=600, final=False)
         t2 = time.perf_counter()
-        times.append((t1 - t0, t2 - t0))
+        final = first if first.final else await c.evaluated_for(uri, version, timeout=600)
+        t3 = time.perf_counter()
+        times.append((t1 - t0, t2 - t0, t3 - t0))
         print(
-            f"  {old!r} -> {new!r}: evaluated {t1 - t0:.3f} s, checked {t2 - t0:.3f} s "
-            f"(worker {first.seconds:.3f} s and {final.seconds:.3f} s, code {final.code})"
+            f"  {old!r} -> {new!r}: first diagnostics {t1 - t0:.3f} s, verdict {t2 - t0:.3f} s, "
+            f"full check {t3 - t0:.3f} s (worker {first.seconds:.3f} s and {final.seconds:.3f} s, "
+            f"code {final.code})"
         )
+        await asyncio.sleep(0.5)  # a pause, as between two edits of a person
     c.change(uri, text)
     return times
 
@@ -65,7 +70,7 @@ async def responsiveness(c: SceneClient, scene: Path, old: str, new: str) -> flo
     uri = c.open(scene)
     await c.evaluated_for(uri, 1, timeout=600)
     version = c.change(uri, text.replace(old, new, 1))
-    await asyncio.sleep(0.35)  # past the pause: the evaluation runs now
+    await asyncio.sleep(0.35)  # the evaluation runs now
     lines = text.splitlines()
     line = next(i for i, t in enumerate(lines) if "design:" in t)
     t0 = time.perf_counter()
@@ -80,8 +85,13 @@ async def responsiveness(c: SceneClient, scene: Path, old: str, new: str) -> flo
     return dt
 
 
-def report(name: str, times: list[tuple[float, float]], target: float) -> None:
-    for label, col in (("evaluated (one piece, on the sheet)", 0), ("checked (manufacture too)", 1)):
+def report(name: str, times: list[tuple[float, float, float]], target: float) -> None:
+    stages = (
+        ("first diagnostics (check)", 0),
+        ("verdict (one piece, on the sheet)", 1),
+        ("full check (manufacture too)", 2),
+    )
+    for label, col in stages:
         t = [row[col] for row in times]
         med = statistics.median(t)
         verdict = "ok" if med < target else "OVER"

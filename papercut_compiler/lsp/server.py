@@ -6,8 +6,10 @@ may show it, the benchmark and the tests wait for it):
 
 1. on open, change and save, the document is checked at once (`check`: YAML, schema,
    references, files) from its unsaved text;
-2. after a pause in typing (DEBOUNCE) the design is evaluated in the worker through the node
-   cache: the verdict (one piece, on the sheet?, and what the nodes said of their work) comes
+2. the design is evaluated in the worker through the node cache, at once for the first change
+   after a pause (an edit of a number, a save) when the worker is idle, else after a pause in
+   typing (DEBOUNCE), so that a burst of keystrokes costs one evaluation more, not one each,
+   and a stale evaluation is dropped or stopped (evaluation.py): the verdict (one piece, on the sheet?, and what the nodes said of their work) comes
    as soon as the evaluation ends;
 3. then the manufacturability rules (and repair), which measure the whole design again and
    can take seconds on a large one.
@@ -24,6 +26,7 @@ import asyncio
 import contextlib
 import os
 import re
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -56,6 +59,7 @@ class Document:
     figures: dict[str, Any] = field(default_factory=dict)
     figures_due: asyncio.Event | None = None  # set once the last check's figures have come
     pending: asyncio.Task | None = None
+    changed: float = float("-inf")  # when the text last changed (time.monotonic)
 
 
 def _check(path: str, text: str, allow_dirs: tuple[str, ...]):
@@ -151,9 +155,12 @@ def build_server(
             publish(uri)
             return
         checked = asyncio.ensure_future(asyncio.to_thread(_check, doc_path(doc), text, allow_dirs))
-        # the pause runs while the text is checked
+        now = time.monotonic()
+        paused = now - state.changed >= DEBOUNCE and evaluator.running is None
+        state.changed = now
+        # the pause, if any, runs while the text is checked
         state.pending = asyncio.ensure_future(
-            evaluate_later(uri, version, doc_path(doc), text, checked)
+            evaluate_later(uri, version, doc_path(doc), text, checked, 0 if paused else DEBOUNCE)
         )
         found, index = await checked
         if state.version != version:
@@ -164,9 +171,9 @@ def build_server(
         publish(uri)  # the design's diagnostics of an older text go with it
 
     async def evaluate_later(
-        uri: str, version: int, path: str, text: str, checked: asyncio.Future
+        uri: str, version: int, path: str, text: str, checked: asyncio.Future, pause: float
     ) -> None:
-        await asyncio.sleep(DEBOUNCE)
+        await asyncio.sleep(pause)
         found, _ = await checked
         state = docs.get(uri)
         if state is None or state.version != version or any(d.severity == "error" for d in found):
