@@ -221,3 +221,43 @@ def test_a_fixed_rule_goes_with_the_text_that_fixes_it(server, tmp_path):
             assert "bridge" not in {d.code for d in p.diagnostics}
 
     server.run(go())
+
+
+BAD = """\
+version: 1
+name: bad
+sheet: {width: 100mm, height: 100mm, margin: 5mm}
+nodes:
+  t1: {kind: text, text: HI, font: Arial}
+  t2: {kind: tiling, type: IH41, params: [0.2, 0.3, 0.4, 0.5, 0.6]}
+  m1: {kind: motifs, motif: crescent, size: 10mm, spacing: 5mm, stroke: "M 10 10 Q"}
+  p1: {kind: path, d: "M 0 0 L 10 10 Z"}
+  i1: {kind: image, file: nope.png}
+  c1: {kind: circle, radius: -3}
+  u: {kind: union, a: t1, b: t2}
+design: {kind: group, of: [u, m1, p1, i1, c1]}
+"""
+
+
+def test_scene_errors_have_their_kind_as_code(server, tmp_path):
+    scene = tmp_path / "bad.yaml"
+    scene.write_text(BAD)
+    c = server.client
+
+    async def go():
+        uri = c.open(scene)
+        found = await c.diagnostics_for(uri, 1)
+        by_line = {}
+        for d in found:
+            assert d.severity == SEV.Error and d.source == "papercut"
+            by_line.setdefault(d.range.start.line, set()).add(d.code)
+        assert by_line == {
+            4: {"font"},
+            5: {"tiling-params"},
+            6: {"path-data"},
+            7: {"path-data"},
+            8: {"missing-key", "unknown-key"},
+            9: {"value"},
+        }, [(d.range.start.line, d.code, d.message) for d in found]
+
+    server.run(go())

@@ -39,7 +39,11 @@ _CODES = (  # (what the message starts with or contains, code), first match wins
     ("internal error", "internal"),
     ("unknown font", "font"),
     ("cannot read the font", "font"),
-    ("SVG path data", "path-data"),
+    ("path data", "path-data"),
+    ("tiling-vertex parameters", "tiling-params"),
+    ("does not exist", "file"),
+    (" needs '", "missing-key"),
+    ("input should", "value"),
     ("hidden entirely by the layers", "hidden-layer"),
     ("seen only through gaps", "hidden-layer"),
 )
@@ -56,7 +60,7 @@ def code_of(d: Diagnostic) -> str:
     if rule:
         return rule.group(1)
     for text, code in _CODES:
-        if d.message.startswith(text) or (len(text) > 8 and text in d.message):
+        if d.message.startswith(text) or (len(text) >= 8 and text in d.message):
             return code
     if d.severity == "note":
         return "note"  # what a node said of its work (the bridges it placed, ...)
