@@ -347,6 +347,9 @@ def cmd_build(ns: argparse.Namespace) -> int:
     if not files:
         print("papercut: no scene files found", file=sys.stderr)
         return EXIT_SCENE
+    if ns.timings and not ns.shard:
+        print("papercut: build: --timings needs --shard (it balances the shards)", file=sys.stderr)
+        return EXIT_SCENE
     if ns.shard:
         try:
             i, n = (int(v) for v in ns.shard.split("/"))

@@ -173,6 +173,17 @@ def test_the_split_is_within_four_thirds_of_the_best(times, count):
     assert max(loads(assigned, [float(t) for t in times], count)) <= 4 / 3 * best + 1e-9
 
 
+def test_timings_need_shard_and_the_split_is_said(small):
+    result = run_cli("build", "scenes", "-o", "x", "--timings", "h.json", cwd=small)
+    assert result.returncode == 2 and "--timings needs --shard" in result.stderr
+    (small / "h.json").write_bytes(timings_text({"scenes/s0.yaml": 5.0, "scenes/s2.yaml": 1.0}))
+    said = run_cli("build", "scenes", "-o", "x", "--shard", "1/2", "--timings", "h.json", "--no-cache", "-j", "1", cwd=small)
+    assert said.returncode == 0, said.stderr
+    # the unknown s1 and s3 cost the median, 3 s: s0 (5 s) then s2 (1 s) in shard 1, 6 s each
+    assert said.stdout.splitlines()[0] == "shard 1/2: 2 of 4 scenes, balanced by the CPU times of 2 of 4 scenes in h.json"
+    assert sorted(p.name for p in (small / "x").glob("*.pdf")) == ["s0.pdf", "s2.pdf"]
+
+
 def test_a_malformed_history_is_no_history(tmp_path):
     path = tmp_path / TIMINGS
     assert read_timings(path) == {}
