@@ -73,7 +73,7 @@ class StackSettings(NodeModel):
         "cross-shaped marks; none.",
     )
     registration_size: PositiveLength = Field(
-        3.0, description="The registration holes' diameter, or the marks' span (mm)."
+        3.0, le=50, description="The registration holes' diameter, or the marks' span (mm)."
     )
     spacers: bool = Field(
         False, description="Also write spacer frames: the sheet with the front layer's window."
