@@ -126,21 +126,23 @@ def _formats(values: list[str] | None) -> tuple[str, ...] | None:
     if not values:
         return None
     from .errors import did_you_mean, quote
+    from .layers.model import STACK_OUTPUTS
     from .registry import EMITTERS
 
+    known = (*EMITTERS, *STACK_OUTPUTS)  # the stack's previews: written by layered scenes
     out = []
     for value in values:
         key = value.strip().lower().lstrip(".")
         name = FORMAT_ALIASES.get(key, key)
-        if name in EMITTERS:
+        if name in known:
             out.append(name)
             continue
         if name == "json":
             hint = " (the .json report is always written)"
         else:
-            hint = did_you_mean(name, EMITTERS)
+            hint = did_you_mean(name, known)
         print(
-            f"papercut: --format: unknown format {quote(value)}{hint}; one of: {', '.join(EMITTERS)}",
+            f"papercut: --format: unknown format {quote(value)}{hint}; one of: {', '.join(known)}",
             file=sys.stderr,
         )
         raise SystemExit(EXIT_SCENE)

@@ -482,6 +482,10 @@ def test_the_stack_previews_are_written_from_the_checked_layers(tmp_path):
     assert stack.layers[0].color == "#1b1b1b" and stack.light == "back"
     assert build.files["stack.glb"] == model3d.write_glb(stack)
     assert build.files["stack.lightbox.png"] == lightbox.render_lightbox(stack, 100.0)
+    # asked for a png, a layered scene's preview is its light box (each layer has its own png)
+    png = compile_scene(path, formats=["png"]).files
+    assert png["stack.png"] == build.files["stack.lightbox.png"]
+    assert {f"stack.layer{k}.png" for k in range(1, 5)} <= set(png)
 
 
 def test_check_design_and_evaluate_see_every_layer(tmp_path):
@@ -618,3 +622,14 @@ def test_a_strip_seen_beside_the_front_warns_iff_narrower_than_min_hole(strip, m
     found = stack_findings([front, back], [min_hole, min_hole], 0.02)
     narrow = [m for k, m in found if k == 1 and "narrower than min_hole" in m]
     assert bool(narrow) == (strip < min_hole)
+
+
+def test_format_picks_the_stacks_previews_too(tmp_path):
+    path = _stack(tmp_path)
+    result = run_cli("build", str(path), "-o", str(tmp_path / "out"), "--no-cache", "--format", "lightbox")
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "manifest.json", "stack.json", "stack.lightbox.png"
+    ]
+    result = run_cli("build", str(path), "-o", str(tmp_path / "o2"), "--format", "lightbx")
+    assert result.returncode == 2 and "did you mean 'lightbox'?" in result.stderr

@@ -297,10 +297,14 @@ def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cac
     if "pdf" in formats:
         files[stem + ".pdf"] = combined_pdf(scene.name, pages, sheet)
     wanted = [f for f in formats if f in STACK_SUFFIXES]
-    if wanted:
+    if wanted or "png" in formats:
         stack = stack_of(loaded, result)
         for fmt in wanted:
             files[stem + STACK_SUFFIXES[fmt]] = _stack_output(fmt, stack, scene.stack.preview_dpi)
+        if "png" in formats:  # the scene's preview: the stack in its light box
+            files[stem + ".png"] = files.get(stem + ".lightbox.png") or _stack_output(
+                "lightbox", stack, scene.stack.preview_dpi
+            )
     design = result.design()
     inputs = {loaded.path.name: sha256(loaded.path.read_bytes()), **design.inputs}
     front = pages[0][2]
