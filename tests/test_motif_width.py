@@ -130,6 +130,32 @@ def test_tight_strokes_leave_nothing_narrower_than_min_width(arcs, motif, size, 
     assert found == [], [v.message for v in found]
 
 
+@settings(derandomize=True, max_examples=15, deadline=None)
+@given(
+    arcs=ARCS,
+    motif=st.sampled_from(["crescent", "sawtooth", "water", "fire", "cloud", "petal", "willow_leaf"]),
+    size=st.floats(3.0, 14.0),
+    spacing=st.floats(1.5, 6.0),
+    width=st.sampled_from([0.5, 0.8, 1.2]),
+)
+def test_tight_strokes_of_paper_motifs_keep_min_width(arcs, motif, size, spacing, width):
+    """The same as paper: each piece the copies make has no strip, neck or gap under the width."""
+    r1, r2 = arcs
+    stroke = f"M {100 - r1} 100 A {r1} {r1} 0 1 1 {100 + r1} 100 A {r2} {r2} 0 1 0 {100 + r1 + 2 * r2} 100"
+    node = leaf.Motifs.model_validate(
+        {"kind": "motifs", "as": "paper", "stroke": stroke, "motif": motif, "size": size,
+         "spacing": spacing, "min_width": width}
+    )
+    try:
+        pieces = leaf.motifs(node, EvalContext(SHEET, TOL, Path("."), PositionMap("t.yaml")))
+    except SceneError as exc:
+        assert "narrower everywhere than min_width" in str(exc)
+        return
+    for piece in shapely.get_parts(pieces.geometry):
+        found = check_manufacturable(as_region(piece, TOL), _material(width), SHEET, tolerance=TOL)
+        assert found == [], [v.message for v in found]
+
+
 def test_a_width_that_leaves_no_motif_says_so():
     with pytest.raises(SceneError, match="each is narrower everywhere than min_width 3 mm"):
         _holes(stroke="M 0 0 L 50 0", motif="willow_leaf", size=4, spacing=6, min_width=3)

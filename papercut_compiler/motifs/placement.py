@@ -223,6 +223,12 @@ def keep_width(geom: BaseGeometry, width: float, tolerance: float) -> BaseGeomet
     for _ in range(2):
         out = _open_joined(_close_joined(out, r, near, quad), r, near, quad)
     out = _fill_new_islands(out, geom)
+    # what is left of a copy the width nearly removed, a speck hardly wider than the disc
+    parts = np.asarray(shapely.get_parts(out), dtype=object)
+    if len(parts):
+        thin = shapely.is_empty(shapely.buffer(parts, -SPECK * r, quad_segs=2))
+        small = shapely.area(parts) < SPECK_DISCS * math.pi * r * r
+        out = shapely.MultiPolygon(list(parts[~(thin & small)]))
     # The overlays leave runs of vertices microns apart, where GEOS's buffer (as the
     # manufacturability check erodes) can split off a speck; they move nothing visible.
     return out.simplify(tolerance / 8)
@@ -288,6 +294,13 @@ def _joined(eroded: BaseGeometry, r: float, near: float) -> BaseGeometry:
     ]
     return shapely.union_all([eroded, *bars])
 
+
+SPECK = 1.2
+SPECK_DISCS = 3.0
+"""A part of keep_width's result with no disc SPECK times its own inside, and smaller than
+SPECK_DISCS of them, is dropped: the remnant of a copy that the rule nearly removed, a speck
+hardly wider than the width, which the manufacturability check measures as thinner than it
+(its disc is a polygon). A crescent's horn the width wide but longer is kept."""
 
 MARGIN = 1.04
 """keep_width's disc is this much wider than `blunt`'s, so that the manufacturability check,
