@@ -132,7 +132,7 @@ def test_scene_errors_come_from_the_unsaved_text_with_their_tokens(server, tmp_p
         v = c.change(uri, text)  # the file on disk stays right: only the buffer is wrong
         found = await c.diagnostics_for(uri, v)
         by_code = {d.code: d for d in found}
-        assert set(by_code) >= {"unknown-key", "scene"}, [d.message for d in found]
+        assert set(by_code) >= {"unknown-key", "missing-key"}, [d.message for d in found]
         key = by_code["unknown-key"]
         assert key.range.start == pos(text, "radus") and key.range.end == pos(text, "radus", 5)
         assert "did you mean 'radius'" in key.message

@@ -6,12 +6,15 @@ the text holds a diagnostic of an earlier one."""
 
 from __future__ import annotations
 
+import asyncio
 import re
 
 import pytest
 from conftest import TEST_SCENES
 from lsprotocol import types
 from test_lsp import Session
+
+from papercut_compiler.lsp.server import DEBOUNCE
 
 SEV = types.DiagnosticSeverity
 
@@ -259,5 +262,36 @@ def test_scene_errors_have_their_kind_as_code(server, tmp_path):
             8: {"missing-key", "unknown-key"},
             9: {"value"},
         }, [(d.range.start.line, d.code, d.message) for d in found]
+
+    server.run(go())
+
+
+def test_a_save_checks_again_without_dropping_the_rules_of_the_same_text(server, tmp_path):
+    """Saving an unchanged text evaluates it again (the files it names may have changed), and
+    what its rules found stays published meanwhile; a save while its evaluation runs starts no
+    second one."""
+    path, _ = _thin_neck(tmp_path)
+    c = server.client
+
+    def save(uri: str) -> None:
+        c.client.text_document_did_save(
+            types.DidSaveTextDocumentParams(text_document=types.TextDocumentIdentifier(uri=uri))
+        )
+
+    async def go():
+        uri = c.open(path)
+        save(uri)  # at once, as editors do after a change: the open's evaluation goes on
+        await c.evaluated_for(uri, 1)
+        queue = c._queue(c.evaluated, uri)
+        await asyncio.sleep(DEBOUNCE + 2)  # time for a second evaluation to say it ended
+        assert queue.empty()  # the first save started no evaluation of its own
+        _drain(c, uri)
+        save(uri)
+        notice = await c.evaluated_for(uri, 1)
+        sets = _drain(c, uri)
+        assert len(sets) >= 3  # the check's, the verdict's, the rules'
+        for p in sets:
+            assert {"bridge", "hole"} <= {d.code for d in p.diagnostics}, p
+        assert notice.stage == "final"
 
     server.run(go())

@@ -102,14 +102,15 @@ _LISTED = re.compile(r"(falls apart into (\d+) pieces): .*$")
 
 def related(d: Diagnostic, uri: str, where: types.Range) -> list[types.DiagnosticRelatedInformation]:
     """Each piece of a design that falls apart, as related information at the operator:
-    `piece 2 of 5: bounds 10.0,20.0-30.0,40.0 mm, area 123 mm²`. `d.pieces` holds
+    `piece 2 of 5: bounds 10.0,20.0–30.0,40.0 mm, area 123 mm²`. `d.pieces` holds
     [x0, y0, x1, y1, area] lists (the worker's), largest first."""
     count = _piece_count(d)
     out = []
     for i, (x0, y0, x1, y1, area) in enumerate(d.pieces):
+        size = f"{area:.0f}" if area >= 100 else f"{area:.3g}"
         text = (
             f"piece {i + 1} of {count}: bounds {x0:.1f},{y0:.1f}–{x1:.1f},{y1:.1f} mm, "
-            f"area {area:.3g} mm²"
+            f"area {size} mm²"
         )
         out.append(types.DiagnosticRelatedInformation(types.Location(uri, where), text))
     if count > len(d.pieces):

@@ -44,6 +44,7 @@ from .tokens import Span, text_of
 
 DEBOUNCE = 0.3  # seconds without typing before the design is evaluated
 _NAME = re.compile(r"^[A-Za-z_][\w\-]*$")
+_OF_THE_VERDICT = diagnostics.VERDICT_CODES | {"note"}  # what an evaluation says again
 
 
 @dataclass
@@ -60,6 +61,7 @@ class Document:
     figures_due: asyncio.Event | None = None  # set once the last check's figures have come
     pending: asyncio.Task | None = None
     changed: float = float("-inf")  # when the text last changed (time.monotonic)
+    evaluating: int | None = None  # the version whose evaluation is due or running
 
 
 def _check(path: str, text: str, allow_dirs: tuple[str, ...]):
@@ -141,14 +143,19 @@ def build_server(
             types.PublishDiagnosticsParams(uri=uri, diagnostics=state.published, version=state.version)
         )
 
-    async def refresh(uri: str) -> None:
+    async def refresh(uri: str, saved: bool = False) -> None:
+        """Check the document's text now and evaluate it soon. `saved`: the editor saved it;
+        the files it names may have changed, but an evaluation of the same text already due
+        or running is kept (it reads them as they are now), not stopped and run again."""
         doc = server.workspace.get_text_document(uri)
-        state = docs.setdefault(uri, Document())
         version = doc.version or 0
+        same = saved and uri in docs and docs[uri].version == version
+        state = docs.setdefault(uri, Document())
         state.version = version
-        evaluator.cancel(uri)
-        if state.pending is not None:
-            state.pending.cancel()
+        if not same:
+            evaluator.cancel(uri)
+            if state.pending is not None:
+                state.pending.cancel()
         text = doc.source
         if not looks_like_scene(text):  # another YAML file: nothing to say about it
             state.scene, state.design, state.index = [], [], None
@@ -158,10 +165,12 @@ def build_server(
         now = time.monotonic()
         paused = now - state.changed >= DEBOUNCE and evaluator.running is None
         state.changed = now
-        # the pause, if any, runs while the text is checked
-        state.pending = asyncio.ensure_future(
-            evaluate_later(uri, version, doc_path(doc), text, checked, 0 if paused else DEBOUNCE)
-        )
+        if not (same and state.evaluating == version):
+            state.evaluating = version
+            # the pause, if any, runs while the text is checked
+            state.pending = asyncio.ensure_future(
+                evaluate_later(uri, version, doc_path(doc), text, checked, 0 if paused else DEBOUNCE)
+            )
         found, index = await checked
         if state.version != version:
             return  # a newer text is being checked
@@ -173,7 +182,19 @@ def build_server(
     async def evaluate_later(
         uri: str, version: int, path: str, text: str, checked: asyncio.Future, pause: float
     ) -> None:
-        await asyncio.sleep(pause)
+        state = docs.get(uri)
+        if state is None:
+            return  # closed already
+        try:
+            await asyncio.sleep(pause)
+            await evaluate(uri, version, path, text, checked)
+        finally:
+            if state.evaluating == version:
+                state.evaluating = None
+
+    async def evaluate(
+        uri: str, version: int, path: str, text: str, checked: asyncio.Future
+    ) -> None:
         found, _ = await checked
         state = docs.get(uri)
         if state is None or state.version != version or any(d.severity == "error" for d in found):
@@ -188,8 +209,14 @@ def build_server(
                 if state.figures_due is not None:
                     state.figures_due.set()
                 return
-            state.design = [_from_worker(d, path) for d in answer["diagnostics"]]
-            state.design_version = version
+            found = [_from_worker(d, path) for d in answer["diagnostics"]]
+            if not answer["final"] and state.design_version == version:
+                # the same text evaluated again (a save: its files may have changed): what
+                # its rules found stays until they have been measured again
+                found += [
+                    d for d in state.design if diagnostics.code_of(d) not in _OF_THE_VERDICT
+                ]
+            state.design, state.design_version = found, version
             if answer["final"]:
                 state.figures_due = asyncio.Event()  # a hover now waits for them
             publish(uri)
@@ -274,7 +301,7 @@ def build_server(
 
     @server.feature(types.TEXT_DOCUMENT_DID_SAVE)
     async def did_save(params: types.DidSaveTextDocumentParams) -> None:
-        await refresh(params.text_document.uri)  # files it names may have changed on disk
+        await refresh(params.text_document.uri, saved=True)  # its files may have changed
 
     @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
     def did_close(params: types.DidCloseTextDocumentParams) -> None:
