@@ -148,7 +148,7 @@ def papercut(tmp: Path, env: dict, *args: str) -> tuple[float, subprocess.Comple
     t = time.perf_counter()
     result = subprocess.run([sys.executable, "-m", "papercut_compiler", *args], cwd=tmp, env=full, capture_output=True, text=True)
     elapsed = time.perf_counter() - t
-    if result.returncode not in (0, 1):
+    if result.returncode not in (0, 1, 2):  # a variant that fails is its scene's error, dropped
         sys.exit(f"papercut {' '.join(args)} failed ({result.returncode}):\n{result.stderr[-3000:]}")
     return elapsed, result
 
