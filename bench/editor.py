@@ -6,7 +6,8 @@ of the three sets of diagnostics the server publishes for it: the check's (YAML,
 references, files: at once), the verdict's (evaluated: is it one piece, on the sheet? the
 `papercut/evaluated` notice of stage "verdict" that follows its publication), and the whole
 check's, manufacturability included, which measures the whole design again after any edit
-(the notice of stage "final"). The same for a one-node edit in scenes/rosette.yaml. Targets
+(the notice of stage "final"); then the text as opened with a comment added, a design whose
+manufacturability check the cache holds. The same for a one-node edit in scenes/rosette.yaml. Targets
 for fresh diagnostics of the design: under 0.5 s and under 2 s. Also: how long completion
 takes to answer while an evaluation runs.
 
@@ -60,7 +61,13 @@ async def timed_edits(
             f"code {final.code})"
         )
         await asyncio.sleep(0.5)  # a pause, as between two edits of a person
-    c.change(uri, text)
+    t0 = time.perf_counter()
+    version = c.change(uri, text + "# the design as it was opened\n")
+    final = await c.evaluated_for(uri, version, timeout=600)
+    print(
+        f"  back to the opened design, with a comment: full check {time.perf_counter() - t0:.3f} s "
+        f"(worker {final.seconds:.3f} s: the design's manufacturability check is cached)"
+    )
     return times
 
 
