@@ -9,8 +9,8 @@ may show it, the benchmark and the tests wait for it):
 2. the design is evaluated in the worker through the node cache, at once for the first change
    after a pause (an edit of a number, a save) when the worker is idle, else after a pause in
    typing (DEBOUNCE), so that a burst of keystrokes costs one evaluation more, not one each,
-   and a stale evaluation is dropped or stopped (evaluation.py): the verdict (one piece, on the sheet?, and what the nodes said of their work) comes
-   as soon as the evaluation ends;
+   and a stale evaluation is dropped or stopped (evaluation.py): the verdict (one piece, on
+   the sheet?, and what the nodes said of their work) comes as soon as the evaluation ends;
 3. then the manufacturability rules (and repair), which measure the whole design again and
    can take seconds on a large one.
 
