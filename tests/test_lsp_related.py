@@ -295,3 +295,38 @@ def test_a_save_checks_again_without_dropping_the_rules_of_the_same_text(server,
         assert notice.stage == "final"
 
     server.run(go())
+
+
+def test_a_design_left_as_it_was_reuses_its_check(server, tmp_path):
+    """The thin neck fails its rules, so the node cache keeps no verdict of them; the worker
+    reuses its recent outcome when nothing it depends on changed (a comment at the end), and
+    measures again when a position moved (a comment on top: every line one lower) or the
+    design changed."""
+    path, text = _thin_neck(tmp_path)
+    c = server.client
+
+    def found(ds) -> list:
+        return sorted((d.code, d.range.start.line, d.message) for d in ds)
+
+    async def go():
+        uri = c.open(path)
+        first = await c.evaluated_for(uri, 1)
+        before = found(await c.latest(uri))
+        assert {"bridge", "hole"} <= {code for code, _, _ in before}
+        v = c.change(uri, text + "# a comment\n")
+        notice = await c.evaluated_for(uri, v)
+        assert notice.reused and notice.code == first.code == 1
+        assert found(await c.latest(uri)) == before
+        v = c.change(uri, "# a comment\n" + text)
+        notice = await c.evaluated_for(uri, v)
+        assert not notice.reused
+        assert found(await c.latest(uri)) == [(k, line + 1, m) for k, line, m in before]
+        v = c.change(uri, text.replace("size: [30, 0.3]", "size: [30, 0.35]"))
+        notice = await c.evaluated_for(uri, v)
+        assert not notice.reused
+        assert "0.35" in " ".join(m for k, _, m in found(await c.latest(uri)) if k == "bridge")
+        v = c.change(uri, text)  # an undo: the first outcome again, from the worker's memory
+        notice = await c.evaluated_for(uri, v)
+        assert notice.reused and found(await c.latest(uri)) == before
+
+    server.run(go())

@@ -17,6 +17,7 @@ import json
 import sys
 import time
 import traceback
+from collections import OrderedDict
 from collections.abc import Iterator
 from typing import Any
 
@@ -72,8 +73,9 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
     piece, on the sheet? and what the nodes said of their work) first, since the
     manufacturability check can take seconds more; then the diagnostics of everything
     (`final`), the manufacturability stage reading the design's value and its cached verdict
-    (when it passed) from the node cache the evaluation has just filled; then the figures of every node (of every node
-    evaluated before a failure, when the design fails)."""
+    (when it passed) from the node cache the evaluation has just filled, or the outcome of a
+    recent check that was decided by the same things (`_decided_by`); then the figures of
+    every node (of every node evaluated before a failure, when the design fails)."""
     from ..errors import DesignError, Diagnostic, Position, SceneError
     from ..keys import node_keys
     from ..pipeline import check_design, check_scene, evaluate_scene
@@ -82,16 +84,17 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
     start = time.perf_counter()
     allow = tuple(job.get("allow_dirs", ()))
 
-    def answer(code: int, diagnostics: list, final: bool) -> dict:
+    def answer(code: int, diagnostics: list, final: bool, reused: bool = False) -> dict:
         return {
             "id": job["id"],
             "code": code,
             "final": final,
             "diagnostics": [_plain(d) for d in diagnostics],
             "seconds": round(time.perf_counter() - start, 4),
+            "reused": reused,  # the outcome of a recent full check decided by the same things
         }
 
-    checked = keys = None
+    checked = keys = seen = None
     try:
         if job.get("checked"):  # the server's check passed on this very text
             loaded, graph = _load(job["path"], job["text"])
@@ -100,12 +103,20 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
         if cache is not None:  # evaluated into the cache, where check_design finds the root
             keys = node_keys(graph, loaded.scene)
             notes: list = []
-            evaluate_scene(loaded, graph, allow, None, cache, keys=keys, notes=notes)
+            _, _, reads = evaluate_scene(loaded, graph, allow, None, cache, keys=keys, notes=notes)
             said = [Diagnostic(loaded.positions.lookup(loc), text, "note") for loc, text, _ in notes]
             yield answer(0, said, False)  # the verdict: one piece, on the sheet
-        checked = check_design(loaded, graph, allow, None, cache)
-        yield answer(0, checked.diagnostics, True)
+            seen = _decided_by(loaded, graph, keys, reads)
+        outcome = RECENT.get(seen) if seen is not None else None
+        if isinstance(outcome, DesignError):
+            yield answer(outcome.exit_code, outcome.diagnostics, True, reused=True)
+        else:
+            checked = outcome or check_design(loaded, graph, allow, None, cache)
+            RECENT.put(seen, checked)
+            yield answer(0, checked.diagnostics, True, reused=outcome is not None)
     except (DesignError, SceneError) as exc:
+        if isinstance(exc, DesignError):
+            RECENT.put(seen, exc)
         yield answer(exc.exit_code, exc.diagnostics, True)
     except Exception as exc:  # a bug: say so where the user looks, and log the traceback
         traceback.print_exc()
@@ -135,6 +146,55 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
         except Exception:
             traceback.print_exc()
     yield {"id": job["id"], "figures": found}
+
+
+class Recent:
+    """The outcomes of the worker's last few full checks (a CheckedDesign, or the DesignError
+    it raised), by what decided them. The node cache keeps the manufacturability check of a
+    design that passed with nothing to say; this keeps the others too (violations, warnings,
+    repairs), for as long as the worker lives, so that an edit that leaves the design as it
+    was (an undo, a comment, a save) does not measure it again."""
+
+    def __init__(self, size: int = 8):
+        self.size = size
+        self.found: OrderedDict[str, Any] = OrderedDict()
+
+    def get(self, key: str) -> Any:
+        if key in self.found:
+            self.found.move_to_end(key)
+        return self.found.get(key)
+
+    def put(self, key: str | None, outcome: Any) -> None:
+        if key is None:
+            return
+        self.found[key] = outcome
+        self.found.move_to_end(key)
+        while len(self.found) > self.size:
+            self.found.popitem(last=False)
+
+
+RECENT = Recent()
+
+
+def _decided_by(loaded: Any, graph: Any, keys: dict, reads: dict) -> str | None:
+    """A digest of everything the full check's outcome depends on: every node's key (its
+    subtree), the files read and their hashes, the scene's settings (sheet, material, machine,
+    tolerance, ...), and where each node and the design are written, since the diagnostics
+    carry those positions. None for a layered scene (checked layer by layer)."""
+    from ..keys import digest
+
+    if graph.roots:
+        return None
+    at = [("design",), *sorted(keys, key=repr)]
+    return digest(
+        {
+            "path": str(loaded.path),
+            "keys": [[list(loc), keys[loc]] for loc in sorted(keys, key=repr)],
+            "positions": [[list(loc), str(loaded.positions.lookup(loc))] for loc in at],
+            "reads": sorted(dict(reads).items()),
+            "scene": loaded.scene.model_dump(mode="json", exclude={"nodes", "design"}),
+        }
+    )
 
 
 _WARM_SCENE = """\
