@@ -13,6 +13,7 @@ Everything it prints otherwise goes to standard error, which editors show as the
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -112,7 +113,8 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
             yield answer(outcome.exit_code, outcome.diagnostics, True, reused=True)
         else:
             checked = outcome or check_design(loaded, graph, allow, None, cache)
-            RECENT.put(seen, checked)
+            if seen is not None and outcome is None:  # the node values are in the cache
+                RECENT.put(seen, dataclasses.replace(checked, values={}))
             yield answer(0, checked.diagnostics, True, reused=outcome is not None)
     except (DesignError, SceneError) as exc:
         if isinstance(exc, DesignError):
