@@ -22,6 +22,14 @@ from ..regions import DUST_FLOOR, GRID, is_dust, overlay, overlay_all, polygonal
 QUAD_SEGS = 8
 """Segments per quarter circle in offsets: chord error r·(1 − cos 5.6°), under 0.5% of r."""
 
+RINGS = 512
+"""Shapes with up to this many rings are buffered by GEOS at once (fast enough, and the
+measurements every example scene was checked against); larger ones ring by ring."""
+
+LOCAL = 256
+"""Zones with up to this many vertices are intersected with a part as they are; larger ones
+(the main paper's) are clipped to the part's box first."""
+
 BACKEND = "shapely"
 """shapely's buffer measured faster than manifold3d's offset here (bench/manufacture.py)."""
 
@@ -60,7 +68,177 @@ def offset(geom: BaseGeometry, delta: float, backend: str = BACKEND) -> BaseGeom
     """`geom` grown by delta (shrunk when negative), with round joins."""
     if backend == "manifold":
         return _offset_manifold(geom, delta)
-    return shapely.buffer(geom, delta, quad_segs=QUAD_SEGS)
+    return buffer_rings(geom, delta, QUAD_SEGS)
+
+
+def buffer_rings(geom: BaseGeometry, delta: float, quad_segs: int) -> BaseGeometry:
+    """`shapely.buffer(geom, delta)` of a polygonal geometry, worked out ring by ring.
+
+    GEOS's buffer of a shape with thousands of separate rings (a lattice's holes) is
+    quadratic in them: it finds each ring's depth against every other ring and assigns each
+    hole of its result to a shell by a linear search. Offsets distribute over rings instead:
+    a polygon grown by d is its outline grown by d less each of its holes shrunk by d (a disc
+    of the complement lies in one of its parts), and shrunk by d it is its outline shrunk by
+    d less each hole grown by d; a collection grown is the union of its polygons grown, and
+    shrunk it is its polygons shrunk (they share no area). Each of those is a small buffer,
+    and the unions and differences are overlays, which index their edges.
+    """
+    if _rings(geom) <= RINGS:
+        return shapely.buffer(geom, delta, quad_segs=quad_segs)
+    polys = polygons_of(geom)
+    # The parts are made afresh: they keep the shape's precision grid (regions.GRID), on
+    # which GEOS then buffers and overlays them, as it does the whole shape.
+    grid = float(shapely.get_precision(polys[0]))
+
+    def on_grid(geoms):
+        return shapely.set_precision(geoms, grid, mode="pointwise") if grid > 0 else geoms
+
+    outlines = shapely.buffer(
+        on_grid(shapely.polygons(shapely.get_exterior_ring(np.asarray(polys, dtype=object)))),
+        delta,
+        quad_segs=quad_segs,
+    )
+    done = []
+    for poly, outline in zip(polys, outlines, strict=True):
+        if outline.is_empty or not poly.interiors:
+            done.append(outline)
+            continue
+        holes = shapely.buffer(
+            on_grid(shapely.polygons(np.asarray(poly.interiors, dtype=object))),
+            -delta,
+            quad_segs=quad_segs,
+        )
+        holes = [h for h in holes if not h.is_empty]
+        if holes:
+            cut = union_local(holes) if delta < 0 else _collect(polygons_of_all(holes))
+            outline = _minus(outline, on_grid(cut))
+        done.append(outline)
+    done = [g for g in done if not g.is_empty]
+    if not done:
+        return Polygon()
+    if delta < 0:
+        return on_grid(_collect(polygons_of_all(done)))
+    return on_grid(union_local(done) if len(done) > 1 else done[0])
+
+
+def _components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Labels 0.. of the connected parts of the graph on n nodes with edges a[k]-b[k],
+    numbered in the order of their smallest node."""
+    parent = list(range(n))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i, j in zip(a.tolist(), b.tolist(), strict=True):
+        ri, rj = root(i), root(j)
+        if ri != rj:
+            parent[max(ri, rj)] = min(ri, rj)
+    roots = np.array([root(i) for i in range(n)])
+    _, label = np.unique(roots, return_inverse=True)
+    return label.reshape(-1)
+
+
+def _count_polygons(geom: BaseGeometry) -> int:
+    """len(polygons_of(geom)), without sorting them."""
+    if geom.geom_type == "Polygon":
+        return int(geom.area > 0)
+    if geom.geom_type == "MultiPolygon":
+        return int(np.count_nonzero(shapely.area(shapely.get_parts(geom)) > 0))
+    return len(polygons_of(geom))
+
+
+def _rings(geom: BaseGeometry) -> int:
+    """How many rings the polygons of a geometry have, about (nested collections count one)."""
+    parts = shapely.get_parts(geom)
+    return len(parts) + int(np.sum(shapely.get_num_interior_rings(parts)))
+
+
+def _minus(outline: BaseGeometry, cut: BaseGeometry) -> BaseGeometry:
+    """`outline` less `cut` (polygons that share no points with each other), where the cut
+    polygons that lie strictly inside a polygon of `outline`, without holes of their own,
+    become its holes as they are: an overlay would only copy them, after sorting thousands
+    of rings into shells. The others are taken away by an overlay."""
+    cuts = shapely.get_parts(cut)
+    shells = np.asarray(polygons_of(outline), dtype=object)
+    if len(cuts) == 0 or len(shells) == 0:
+        return outline
+    shapely.prepare(shells)
+    owner, k = shapely.STRtree(cuts).query(shells, predicate="contains_properly")
+    plain = shapely.get_num_interior_rings(cuts[k]) == 0
+    owner, k = owner[plain], k[plain]
+    inside = np.zeros(len(cuts), dtype=bool)
+    inside[k] = True
+    rest = cuts[~inside]
+    out = []
+    for i, shell in enumerate(shells):
+        mine = cuts[k[owner == i]]
+        if len(mine):
+            rings = [*shell.interiors, *shapely.get_exterior_ring(mine)]
+            shell = Polygon(shell.exterior, rings)
+        out.append(shell)
+    result = _collect(out)
+    if len(rest):
+        result = polygonal(_plain("difference", result, _collect(list(rest))))
+    return result
+
+
+def _collect(polys: list[Polygon]) -> BaseGeometry:
+    """Polygons that share no area as one geometry."""
+    return shapely.multipolygons(np.asarray(polys, dtype=object)) if polys else Polygon()
+
+
+def _sorted_polygons(geom: BaseGeometry) -> list[Polygon]:
+    """regions.polygons_of (largest first, ties by position), sorted by numpy for a
+    collection of many polygons."""
+    if geom.geom_type != "MultiPolygon":
+        return polygons_of(geom)
+    parts = shapely.get_parts(geom)
+    area = shapely.area(parts)
+    parts, area = parts[area > 0], area[area > 0]
+    x0, y0, x1, y1 = shapely.bounds(parts).T
+    return list(parts[np.lexsort((y1, x1, y0, x0, -np.round(area, 9)))])
+
+
+def polygons_of_all(geoms: list[BaseGeometry]) -> list[Polygon]:
+    """The polygons with area of every geometry in `geoms`, in no particular order."""
+    out: list[Polygon] = []
+    for g in geoms:
+        if g.geom_type == "Polygon":
+            if g.area > 0:
+                out.append(g)
+        else:
+            out.extend(polygons_of(g))
+    return out
+
+
+def union_local(geoms: list[BaseGeometry]) -> BaseGeometry:
+    """The union of polygonal `geoms`, each group of overlapping ones united on its own.
+
+    One union of tens of thousands of small polygons took GEOS time quadratic in them (its
+    cascade merges ever larger collections); the groups that touch are found in an R-tree,
+    and the unions of different groups share no area, so they are put together as they are.
+    Up to RINGS polygons, one union (what every example scene was checked against).
+    """
+    arr = np.asarray(geoms, dtype=object)
+    n = len(arr)
+    if n == 0:
+        return Polygon()
+    if n <= RINGS:
+        return polygonal(_plain_union(list(arr)))
+    a, b = shapely.STRtree(arr).query(arr, predicate="intersects")
+    label = _components(n, a[a < b], b[a < b])
+    count = int(label.max()) + 1
+    order = np.argsort(label, kind="stable")
+    starts = np.searchsorted(label[order], np.arange(count + 1))
+    out: list[Polygon] = []
+    for k in range(count):
+        group = arr[order[starts[k] : starts[k + 1]]]
+        merged = group[0] if len(group) == 1 else _plain_union(list(group))
+        out.append(merged)
+    return _collect(polygons_of_all(out))
 
 
 def opening(geom: BaseGeometry, r: float, backend: str = BACKEND) -> BaseGeometry:
@@ -115,18 +293,40 @@ class Segments:
         self.tree = shapely.STRtree(self.lines)
         self.zones = None
         if band is not None:
-            self.zones = shapely.buffer(np.asarray(geoms, dtype=object), band, quad_segs=QUAD_SEGS)
+            self.zones = np.asarray(geoms, dtype=object)
+            simple = (shapely.get_type_id(self.zones) == 3) & (
+                shapely.get_num_interior_rings(self.zones) == 0
+            )
+            self.zones[simple] = shapely.buffer(self.zones[simple], band, quad_segs=QUAD_SEGS)
+            for k in np.flatnonzero(~simple):
+                self.zones[k] = buffer_rings(self.zones[k], band, QUAD_SEGS)
             self.zone_tree = shapely.STRtree(self.zones)
 
-    def zone(self, part: BaseGeometry) -> BaseGeometry:
-        """Where `part` lies within the band of the owners' paper: the same as within the band
-        of their edges, for a part outside the paper's erosion (every thin part is: it lies
-        outside the opening, or in a waist, which reaches less than the band into a piece)."""
-        x0, y0, x1, y1 = part.bounds
-        near = self.zone_tree.query(part)
-        # clipped to the part's box first: the zone of the main paper is the whole design
-        clipped = [shapely.clip_by_rect(self.zones[k], x0, y0, x1, y1) for k in np.sort(near)]
-        return _plain("intersection", part, _plain_union(clipped)) if clipped else Polygon()
+    def contacts(self, parts: np.ndarray) -> np.ndarray:
+        """For each part, the number of separate places where it lies within the band of the
+        owners' paper (the same as within the band of their edges, for a part outside the
+        paper's erosion; every thin part is: it lies outside the opening, or in a waist,
+        which reaches less than the band into a piece)."""
+        which, k = self.zone_tree.query(parts)
+        shapely.prepare(self.zones)
+        meets = shapely.intersects(self.zones[k], parts[which])
+        which, k = which[meets], k[meets]
+        pieces: list[list[BaseGeometry]] = [[] for _ in range(len(parts))]
+        small = shapely.get_num_coordinates(self.zones[k]) <= LOCAL
+        near = shapely.intersection(parts[which[small]], self.zones[k[small]])
+        for i, g in zip(which[small].tolist(), near, strict=True):
+            pieces[i].append(g)
+        for i, j in zip(which[~small].tolist(), k[~small].tolist(), strict=True):
+            # clipped to the part's box first: the zone of the main paper is the whole design
+            x0, y0, x1, y1 = parts[i].bounds
+            clipped = shapely.clip_by_rect(self.zones[j], x0, y0, x1, y1)
+            pieces[i].append(_plain("intersection", parts[i], clipped))
+        out = np.zeros(len(parts), dtype=int)
+        for i, found in enumerate(pieces):
+            found = [g for g in found if not g.is_empty]
+            if found:
+                out[i] = _count_polygons(found[0] if len(found) == 1 else _plain_union(found))
+        return out
 
     def near(self, geom: BaseGeometry, distance: float) -> np.ndarray:
         """Indices of the edges within `distance` of `geom`."""
@@ -161,20 +361,25 @@ def thin_parts(
     eroded = offset(geom, -r, backend)
     # a speck of the erosion a grid step across is the buffer's artefact where the shape is
     # just 2r wide, not a place a disc travels: as a piece it made a "bridge" to the rest
-    pieces = [p for p in polygons_of(eroded) if not is_dust(p, DUST_FLOOR)]
+    pieces = [p for p in _sorted_polygons(eroded) if not is_dust(p, DUST_FLOOR)]
     # The opened boundary lies on the original one wherever the shape is wide; without this
     # margin their float difference leaves hairline slivers along every edge.
     eps = max(20 * GRID, 0.02 * r)
     grown = offset(eroded, r + eps, backend) if pieces else Polygon()
-    removed = _plain_union([polygonal(_plain("difference", geom, grown)), *_waists(pieces, r)])
+    slivers = polygons_of(_plain("difference", geom, grown))
+    removed = union_local([*slivers, *polygons_of_all(_waists(pieces, r))])
     # A waist and the slivers beside it touch at points: close them into one part.
-    removed = shapely.buffer(shapely.buffer(removed, eps / 2, quad_segs=2), -eps / 2, quad_segs=2)
+    removed = _closing(removed, eps / 2)
     # parts nowhere wider than dust are artefacts of the overlay, not paper (regions.settle)
-    parts = [p for p in polygons_of(removed) if p.area > 4 * eps * eps and not is_dust(p, DUST_FLOOR)]
+    parts = [
+        p
+        for p in _sorted_polygons(removed)
+        if p.area > 4 * eps * eps and not is_dust(p, DUST_FLOOR)
+    ]
     if not parts:
         return []
     edges = Segments(pieces, r + 3 * eps) if pieces else None
-    found = [_classify(part, edges, eps, r, contacts) for part in parts]
+    found = _classify(parts, edges, eps, r, contacts)
     found = [t for t in found if keep is None or keep(t)]
     if not found:
         return []
@@ -183,6 +388,12 @@ def thin_parts(
     result = [_measure_width(t, sides, geom, r) for t in found]
     result.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return result
+
+
+def _closing(geom: BaseGeometry, d: float) -> BaseGeometry:
+    """`geom` grown by d and shrunk by d again (coarse round joins): parts closer than 2d
+    become one."""
+    return buffer_rings(buffer_rings(geom, d, 2), -d, 2)
 
 
 def _waists(pieces: list[Polygon], r: float) -> list[BaseGeometry]:
@@ -206,20 +417,41 @@ def _waists(pieces: list[Polygon], r: float) -> list[BaseGeometry]:
 
 
 def _classify(
-    part: Polygon, edges: Segments | None, eps: float, r: float, count: bool = True
-) -> ThinPart:
-    """Where `part` meets the opened shape: how many places, which pieces, how far it reaches."""
-    near = edges.near(part, r + 3 * eps) if edges is not None else np.empty(0, dtype=int)
-    if len(near) == 0:
-        return ThinPart(part, 0, frozenset(), math.inf, math.nan, (math.nan, math.nan))
-    ids = frozenset(int(i) for i in edges.labels[near])
-    if not count:
-        return ThinPart(part, 1, ids, math.nan, math.nan, (math.nan, math.nan))
-    contacts = max(1, len(polygons_of(edges.zone(part))))
-    vertices = shapely.points(shapely.get_coordinates(part))
-    _, dist = edges.tree.query_nearest(vertices, return_distance=True, all_matches=False)
-    reach = max(0.0, float(np.max(dist)) - r)
-    return ThinPart(part, contacts, ids, reach, math.nan, (math.nan, math.nan))
+    parts: list[Polygon], edges: Segments | None, eps: float, r: float, count: bool = True
+) -> list[ThinPart]:
+    """Where each part meets the opened shape: how many places, which pieces, how far it
+    reaches. The R-tree queries are made for all parts at once."""
+    none = (math.nan, math.nan)
+    if edges is None:
+        return [ThinPart(p, 0, frozenset(), math.inf, math.nan, none) for p in parts]
+    arr = np.asarray(parts, dtype=object)
+    which, edge = edges.tree.query(arr, predicate="dwithin", distance=r + 3 * eps)
+    ids: list[set[int]] = [set() for _ in parts]
+    for i, label in zip(which.tolist(), edges.labels[edge].tolist(), strict=True):
+        ids[i].add(label)
+    reach = np.full(len(parts), -np.inf)
+    if count and len(which):
+        met = np.unique(which)
+        coords, owner = shapely.get_coordinates(arr[met], return_index=True)
+        (k, _), dist = edges.tree.query_nearest(
+            shapely.points(coords), return_distance=True, all_matches=False
+        )
+        np.maximum.at(reach, met[owner[k]], dist)
+    met = np.flatnonzero([bool(i) for i in ids])
+    places = np.zeros(len(parts), dtype=int)
+    if count and len(met):
+        places[met] = edges.contacts(arr[met])
+    out = []
+    for i, part in enumerate(parts):
+        if not ids[i]:
+            out.append(ThinPart(part, 0, frozenset(), math.inf, math.nan, none))
+        elif not count:
+            out.append(ThinPart(part, 1, frozenset(ids[i]), math.nan, math.nan, none))
+        else:
+            contacts = max(1, int(places[i]))
+            far = max(0.0, float(reach[i]) - r)
+            out.append(ThinPart(part, contacts, frozenset(ids[i]), far, math.nan, none))
+    return out
 
 
 def _measure_width(t: ThinPart, sides: Segments, paper: BaseGeometry, r: float) -> ThinPart:
