@@ -1,0 +1,107 @@
+"""Every manufacturability finding over the example and test scenes, to compare two versions.
+
+For each scene under scenes/ and tests/scenes/ (and tests/fuzz_corpus/) that evaluates, the
+manufacturability stage is run as the scene says and with repair forced on, and every
+violation (rule, kind, severity, width, place, box, message, node) and every repair (text,
+place, node) is written as one JSON line, with the CPU seconds the stage took.
+
+    PYTHONPATH=/path/to/old python bench/violations.py old.jsonl
+    PYTHONPATH=/path/to/new python bench/violations.py new.jsonl
+    python bench/violations.py --diff old.jsonl new.jsonl     # empty when nothing changed
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+FOLDERS = ("scenes", "tests/scenes", "tests/fuzz_corpus")
+
+
+def findings(out: Path) -> None:
+    from papercut_compiler.context import Sheet
+    from papercut_compiler.errors import DesignError, SceneError
+    from papercut_compiler.manufacture.settings import effective_material
+    from papercut_compiler.manufacture.stage import manufacturability
+    from papercut_compiler.pipeline import check_scene, evaluate_scene
+
+    rows, total = [], 0.0
+    for folder in FOLDERS:
+        for path in sorted((ROOT / folder).rglob("*.yaml")):
+            name = str(path.relative_to(ROOT))
+            try:
+                loaded, graph = check_scene(path)
+                region, values, _ = evaluate_scene(loaded, graph, everything=True)
+            except (DesignError, SceneError):
+                continue
+            scene = loaded.scene
+            sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
+            for mode in ("scene", "repair"):
+                material = effective_material(scene)
+                if mode == "repair":
+                    material = material.model_copy(update={"repair": True})
+                t = time.process_time()
+                m = manufacturability(
+                    region, material, sheet, values, loaded.positions, scene.tolerance
+                )
+                dt = time.process_time() - t
+                total += dt
+                rows.append(
+                    {
+                        "scene": name,
+                        "mode": mode,
+                        "violations": [v.to_json() for v in m.violations],
+                        "changes": [
+                            [c.text, [round(x, 4) for x in c.location], c.node and list(c.node)]
+                            for c in m.changes
+                        ],
+                    }
+                )
+                print(
+                    f"{name:48s} {mode:7s} {dt:6.2f} s CPU {len(m.violations):4d} violations "
+                    f"{len(m.changes):4d} repairs",
+                    flush=True,
+                )
+    out.write_text("".join(json.dumps(r, sort_keys=True) + "\n" for r in rows), encoding="utf-8")
+    print(f"the stage over {len(rows)} runs: {total:.2f} s CPU")
+
+
+def diff(a: Path, b: Path) -> int:
+    def load(p: Path) -> dict:
+        return {(r["scene"], r["mode"]): r for r in map(json.loads, p.open(encoding="utf-8"))}
+
+    old, new = load(a), load(b)
+    count = 0
+    for key in sorted(set(old) | set(new)):
+        if key not in old or key not in new:
+            print("only in one:", key)
+            count += 1
+            continue
+        for field in ("violations", "changes"):
+            was = {json.dumps(x, sort_keys=True) for x in old[key][field]}
+            now = {json.dumps(x, sort_keys=True) for x in new[key][field]}
+            for x in sorted(was - now):
+                print(f"{key[0]} ({key[1]}) - {x}")
+            for x in sorted(now - was):
+                print(f"{key[0]} ({key[1]}) + {x}")
+            count += len(was ^ now)
+    print(f"{len(old)} runs compared, {count} differences")
+    return 1 if count else 0
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("files", nargs="+", type=Path, help="OUT.jsonl, or two files with --diff")
+    p.add_argument("--diff", action="store_true", help="compare two files written before")
+    ns = p.parse_args()
+    if ns.diff:
+        sys.exit(diff(*ns.files))
+    findings(ns.files[0])
+
+
+if __name__ == "__main__":
+    main()
