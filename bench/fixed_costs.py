@@ -2,6 +2,7 @@
 stages, each emitter. One fresh process per scene (imports are part of a cold build), no cache.
 
     python bench/fixed_costs.py [SCENE ...]      # default: scenes/portrait.yaml (512 px)
+    python bench/fixed_costs.py --all            # every example scene, then which took 2 s or more
 
 Times are wall clock and CPU (this machine is shared: CPU is the steadier figure). A stage's
 time includes the steps below it (indented); "other" is what the listed parts leave.
@@ -77,7 +78,7 @@ print(json.dumps({"rows": rows, "spans": [(l, *spans[l]) for l in order if l in 
 """
 
 
-def run(scene: str) -> None:
+def run(scene: str) -> tuple[float, float, str]:
     out = subprocess.run(
         [sys.executable, "-c", CHILD, scene], capture_output=True, text=True, cwd=ROOT, check=True
     )
@@ -98,11 +99,24 @@ def run(scene: str) -> None:
         if not label.startswith("  ") and label != "curve fit (PDF, SVG)":
             listed += w
     print(f"    {'other':42s} {(build - listed) * 1000:6.0f}ms")
+    top = max((row for row in data["spans"] if not row[0].startswith("  ")), key=lambda r: r[2])
+    steps = [row for row in data["spans"] if row[0].startswith("  ")]
+    step = max(steps, key=lambda r: r[2])[0].strip() if steps else ""
+    return wall, cpu, f"{top[0]} {top[2]:.2f} s CPU" + (f" (most: {step})" if step else "")
 
 
 def main() -> None:
-    for scene in sys.argv[1:] or ["scenes/portrait.yaml"]:
-        run(scene)
+    args = sys.argv[1:]
+    scenes = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "scenes").glob("*.yaml"))
+    chosen = scenes if args == ["--all"] else args or ["scenes/portrait.yaml"]
+    results = [(scene, *run(scene)) for scene in chosen]
+    if len(results) > 1:
+        print(
+            "\ncold builds of 2 s CPU or more (the target is under 2 s), and their largest stage:"
+        )
+        for scene, wall, cpu, top in sorted(results, key=lambda r: -r[2]):
+            if cpu >= 2.0:
+                print(f"  {scene:36s} {cpu:6.2f} s CPU {wall:6.2f} s wall  {top}")
 
 
 if __name__ == "__main__":
