@@ -20,7 +20,26 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from tests.fuzz.campaign import Workspace, build_case, check_one, run_campaign, save_result  # noqa: E402
+from tests.fuzz.layered import make_layered_case  # noqa: E402
 from tests.fuzz.mutate import make_case  # noqa: E402
+
+MAKERS = {"all": make_case, "layered": make_layered_case}
+
+
+def run_options(summary, seed: int, n: int, ws: Workspace, keep, log) -> None:
+    """The command-line cases of `seed`, one at a time, into `summary`."""
+    from tests.fuzz.campaign import _children_cpu
+    from tests.fuzz.options import make_option_case, plain_build_wall, run_option_case
+
+    t0, cpu0 = time.monotonic(), _children_cpu()
+    plain = plain_build_wall(ws)
+    for i in range(n):
+        result = run_option_case(ws, make_option_case(seed, i), plain)
+        summary.results.append(result)
+        keep(result)
+        if log and result.failed:
+            log(f"options {i}: {result.args[:120]}: exit {result.code} {[p.signature() for p in result.problems]}")
+    summary.options_seconds, summary.options_cpu = time.monotonic() - t0, _children_cpu() - cpu0
 
 
 def main() -> int:
@@ -37,8 +56,11 @@ def main() -> int:
     p.add_argument("--corpus-out", type=Path, default=Path("fuzz-triage"))
     p.add_argument("--package", type=Path, help="run the papercut_compiler below this folder (default: this tree's)")
     p.add_argument("--stop-after", type=float, metavar="SECONDS", help="start no case after this long (the report counts the cases run)")
+    p.add_argument("--option-cases", type=int, default=0, help="hostile command lines (tests/fuzz/options.py): --cache URLs, --shard, catalogue folders")
+    p.add_argument("--mode", choices=sorted(MAKERS), default="all", help="all: the example scenes; layered: layered and bridged scenes (tests/fuzz/layered.py)")
     p.add_argument("-v", "--verbose", action="store_true")
     ns = p.parse_args()
+    make = MAKERS[ns.mode]
     with tempfile.TemporaryDirectory(prefix="papercut-fuzz-") as tmp:
         work = ns.work or Path(tmp)
         if ns.triage is not None:
@@ -54,7 +76,7 @@ def main() -> int:
         if ns.only is not None:
             ws = Workspace(work, package_root=ns.package)
             ws.measure_startup()
-            for result in (check_one(ws, make_case(ns.seed, ns.only)), build_case(ws, make_case(ns.seed, ns.only, build=True))):
+            for result in (check_one(ws, make(ns.seed, ns.only)), build_case(ws, make(ns.seed, ns.only, build=True))):
                 print(f"{result.case.name} ({result.case.base}; {result.case.mutations}): exit {result.code}")
                 print(f"  problems: {[p.signature() for p in result.problems]}")
                 print("  " + result.output.replace("\n", "\n  ")[-3000:])
@@ -65,7 +87,9 @@ def main() -> int:
             if ns.save and result.failed:
                 save_result(result, ns.save)
 
-        summary = run_campaign(ns.seed, ns.check_cases, ns.build_cases, Workspace(work, package_root=ns.package), ns.jobs, ns.batch, log, keep, ns.stop_after)
+        summary = run_campaign(ns.seed, ns.check_cases, ns.build_cases, Workspace(work, package_root=ns.package), ns.jobs, ns.batch, log, keep, ns.stop_after, make)
+        if ns.option_cases:
+            run_options(summary, ns.seed, ns.option_cases, Workspace(work / "options", package_root=ns.package), keep, log)
         print(summary.report())
         total = len(summary.results)
         print(f"total: {total} cases in {time.monotonic() - t0:.0f} s at -j {ns.jobs}")

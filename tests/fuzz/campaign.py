@@ -263,6 +263,8 @@ class Summary:
     build_startup: float = 0.0
     check_cpu: float = 0.0  # CPU seconds of all the phase's CLI processes
     build_cpu: float = 0.0
+    options_seconds: float = 0.0  # the command-line cases (options.py), timed by wall clock
+    options_cpu: float = 0.0
 
     def of(self, command: str) -> list[Result]:
         return [r for r in self.results if r.command == command]
@@ -279,7 +281,11 @@ class Summary:
 
     def report(self) -> str:
         out = []
-        phases = (("check", self.check_seconds, self.check_cpu), ("build", self.build_seconds, self.build_cpu))
+        phases = (
+            ("check", self.check_seconds, self.check_cpu),
+            ("build", self.build_seconds, self.build_cpu),
+            ("options", self.options_seconds, self.options_cpu),
+        )
         for command, seconds, cpu in phases:
             rs = self.of(command)
             if not rs:
@@ -292,7 +298,7 @@ class Summary:
                 + ", ".join(f"{k}: {v}" for k, v in sorted(codes.items()))
             )
             refusals = [r for r in rs if r.code == 2]
-            if refusals:
+            if refusals and command != "options":
                 slow = max(refusals, key=lambda r: r.seconds)
                 big = max(refusals, key=lambda r: r.rss_mb)
                 med = statistics.median(r.seconds for r in refusals)
@@ -351,9 +357,11 @@ def run_campaign(
     log: Callable[[str], None] | None = None,
     on_result: Callable[[Result], None] | None = None,
     stop_after: float | None = None,
+    make: Callable[..., Case] = make_case,
 ) -> Summary:
-    """Generate and judge `check_cases` check cases and `build_cases` build cases of `seed`;
-    with `stop_after` seconds, cases not started by then are left out of the summary."""
+    """Generate and judge `check_cases` check cases and `build_cases` build cases of `seed`
+    (made by `make`: mutate.make_case, or layered.make_layered_case); with `stop_after`
+    seconds, cases not started by then are left out of the summary."""
     deadline = time.monotonic() + stop_after if stop_after else float("inf")
     if ws.timed and not ws.check_startup:
         ws.measure_startup()
@@ -364,12 +372,12 @@ def run_campaign(
     def checks(indices: list[int]) -> list[Result]:
         if time.monotonic() > deadline:
             return []
-        return check_batch(ws, [make_case(seed, i) for i in indices])
+        return check_batch(ws, [make(seed, i) for i in indices])
 
     def build(i: int) -> Result | None:
         if time.monotonic() > deadline:
             return None
-        return build_case(ws, make_case(seed, i, build=True))
+        return build_case(ws, make(seed, i, build=True))
 
     with ThreadPoolExecutor(jobs) as pool:
         for n, results in enumerate(pool.map(checks, _chunks(list(range(check_cases)), batch))):
