@@ -152,6 +152,9 @@ def test_urls_name_a_folder_a_bucket_or_a_mirror(tmp_path):
         ("http://cache.example.org/p", "loopback"),
         ("ftp://cache.example.org/p", "ftp://"),
         ("s3://UPPER_case/p", "bucket"),
+        ("https://cache.example.org:99999/p", "cannot be read"),  # the fuzzer's: a warning at run time
+        ("https://cache.example.org:x/p", "cannot be read"),
+        ("https://cache example.org/p", "cannot be read"),
     ]:
         with pytest.raises(CacheUrlError) as exc:
             parse_cache(bad, "L")

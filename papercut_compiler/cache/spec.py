@@ -43,6 +43,9 @@ def parse_cache(
     try:
         parts = urlsplit(url)
         host = parts.hostname
+        parts.port  # noqa: B018 (raises ValueError for a port that is not 0..65535)
+        if host is not None and (not host.isprintable() or any(c.isspace() for c in host)):
+            raise ValueError(host)
     except ValueError:
         raise CacheUrlError("--cache: the URL cannot be read (a folder, s3://bucket/prefix or https://host/path)") from None
     if "@" in parts.netloc:

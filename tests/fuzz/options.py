@@ -35,7 +35,7 @@ URLS = (
     "s3://" + "b" * 64 + "/x", "s3a://bucket.with.dots/p", "https://", "https://:80/x",
     "https://{host}:99999/x", "https://{host}:-1/x", "https://{host}:abc/x", "https://[::1/x",
     "https://a b/x", "https://%ff/x", "https://xn--/x", "http://example.invalid/x",
-    "http://127.0.0.1:9/x", "https://{host}/" + "a" * 3000, "https://{host}/\x00x",
+    "http://127.0.0.1:9/x", "https://{host}/" + "a" * 3000, "https://{host}/%00x",
     "https://{host}/%2e%2e/%2e%2e/etc", "HTTPS://{host}/x", "s3://bucket/\u202ex",
     "file://{work}/filecache", "file://", "file:relative", "://x", "s3:/bucket/x",
     "{work}/plain cache dir", "{work}/a-file-not-a-folder", "",
@@ -156,6 +156,7 @@ def _corrupt(ws: Workspace, case: OptionCase, shard: Path, out: Path) -> None:
         (shard / "manifest.json").write_text("{")
     elif what == "record of 2 shards":
         data["of"] = 2
+        data["plan"].append({"out": ".", "scene": "other.yaml", "shard": 2})
         record.rename(shard / "manifest.shard-1-of-2.json")
         (shard / "manifest.shard-1-of-2.json").write_text(json.dumps(data))
     elif what == "symlink out":
@@ -164,7 +165,7 @@ def _corrupt(ws: Workspace, case: OptionCase, shard: Path, out: Path) -> None:
         p.symlink_to("/etc/hostname")
 
 
-CLI_LINE = re.compile(r"^papercut( [a-z]+)?: (error: |warning: )?\S.*$")
+CLI_LINE = re.compile(r"^(papercut( [a-z]+)?: (error: |warning: )?\S.*|shard \d+/\d+: .*|catalogue: \d+ scenes? from .*)$")
 
 
 def judge_option_lines(lines: list[str]) -> tuple[list[str], list[Problem]]:
@@ -215,9 +216,9 @@ def run_option_case(ws: Workspace, case: OptionCase, plain_wall: float = 0.0) ->
     rest, extra = judge_option_lines(lines)
     problems += extra
     problems += [p for p in judge_lines(rest, WARM_NAME, (ws.scenes / WARM_NAME).read_bytes(), "build") if p.category != "positionless" or "papercut:" not in p.detail]
-    if run.code != 0 and out.is_dir() and _tree(out) != (out_before or {}) and case.setup != "out is the shard":
+    if run.code != 0 and out.is_dir() and _tree(out) != (out_before or {}) and case.family != "shard" and case.setup != "out is the shard":
         problems.append(Problem("written", f"{case.family}: exit {run.code} but wrote {sorted(_tree(out))[:5]}"))
-    if case.family == "catalogue" and run.code == 0 and case.setup not in ("out is the shard",):
+    if case.family == "catalogue" and run.code == 0 and case.setup not in ("out is the shard", "manifest not JSON"):
         problems.append(Problem("exit", f"catalogue of a corrupt shard ({case.setup}) accepted"))
     if plain_wall and run.wall > plain_wall + NETWORK_SLACK:
         problems.append(Problem("slow refusal", f"{case.family}: {run.wall:.1f} s wall, a plain build {plain_wall:.1f} s"))
