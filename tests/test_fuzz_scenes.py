@@ -20,13 +20,18 @@ from pathlib import Path
 
 import pytest
 from fuzz.campaign import Workspace, build_case, check_one, run_campaign
+from fuzz.layered import make_layered_case
 from fuzz.mutate import Case, make_case
+from fuzz.options import make_option_case, run_option_case
 from fuzz.oracle import judge_lines
 
 CORPUS = Path(__file__).resolve().parent / "fuzz_corpus"
 SLICE_SEED = 20261218
 SLICE_CHECKS = 300
 SLICE_BUILDS = 30
+LAYERED_CHECKS = 120
+LAYERED_BUILDS = 3
+OPTION_CASES = 6
 
 
 def corpus_meta(path: Path) -> dict[str, list[str]]:
@@ -98,12 +103,45 @@ def test_fuzz_slice(workspace: Workspace):
     assert not new, f"{len(new)} cases fail in new ways (rerun: python bench/fuzz.py --seed {SLICE_SEED} --only INDEX):\n" + "\n".join(lines)
 
 
+def _new_failures(summary) -> list[str]:
+    known = open_signatures()
+    new = [r for r in summary.failures if any(p.signature() not in known for p in r.problems)]
+    return [
+        f"{r.case.name} (seed {r.case.seed}, index {r.case.index}, {r.command}, {r.case.base}, "
+        f"{r.case.mutations}): exit {r.code}, {[p.signature() for p in r.problems]}"
+        for r in new[:20]
+    ]
+
+
+def test_layered_slice(workspace: Workspace):
+    """120 generated layered and bridged check cases and 3 build cases of the slice's seed
+    (tests/fuzz/layered.py): no problem outside the open ones."""
+    summary = run_campaign(SLICE_SEED, LAYERED_CHECKS, LAYERED_BUILDS, workspace, jobs=2, make=make_layered_case)
+    assert len(summary.of("check")) == LAYERED_CHECKS and len(summary.of("build")) == LAYERED_BUILDS
+    new = _new_failures(summary)
+    assert not new, f"{len(new)} cases fail (rerun: python bench/fuzz.py --mode layered --seed {SLICE_SEED} --only INDEX):\n" + "\n".join(new)
+
+
+def test_option_slice(workspace: Workspace):
+    """Six hostile command lines of the slice's seed (tests/fuzz/options.py: --cache URLs,
+    --shard, catalogues of corrupt shard folders): exit 0, 1 or 2 with one-line messages."""
+    results = [run_option_case(workspace, make_option_case(SLICE_SEED, i)) for i in range(OPTION_CASES)]
+    assert {make_option_case(SLICE_SEED, i).family for i in range(OPTION_CASES)} >= {"cache", "catalogue"}
+    bad = [f"{r.args}: exit {r.code} {[p.signature() for p in r.problems]}\n{r.output[-800:]}" for r in results if r.failed]
+    assert not bad, "\n".join(bad)
+
+
 def test_cases_are_reproducible():
     """A case is a function of (seed, index): the same bytes twice, others for other pairs."""
     first = [make_case(7, i).data for i in range(40)] + [make_case(7, i, build=True).data for i in range(10)]
     again = [make_case(7, i).data for i in range(40)] + [make_case(7, i, build=True).data for i in range(10)]
     assert first == again
     assert len(set(first)) > 40
+    layered = [make_layered_case(7, i).data for i in range(30)]
+    assert layered == [make_layered_case(7, i).data for i in range(30)]
+    assert len(set(layered)) > 25
+    assert sum(b"layers:" in d for d in layered) > 10
+    assert [make_option_case(7, i).args for i in range(20)] == [make_option_case(7, i).args for i in range(20)]
 
 
 def test_oracle_accepts_the_cli_shape_and_nothing_else():

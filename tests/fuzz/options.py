@@ -83,7 +83,7 @@ def make_option_case(seed: int, index: int) -> OptionCase:
         return OptionCase(seed, index, family, args, notes=[f"--cache {url!r}"])
     if family == "shard":
         shard = rng.choice(SHARDS)
-        args = ["build", WARM_NAME, "refused.yaml", "-o", "{out}", "--no-cache", "--shard", shard]
+        args = ["build", WARM_NAME, "-o", "{out}", "--no-cache", "--shard", shard]
         if rng.random() < 0.3:
             args += ["--timings", rng.choice(("{work}/timings.json", "{work}/missing.json", "{work}", "/dev/null"))]
         return OptionCase(seed, index, family, args, "timings" if "--timings" in args else "", [f"--shard {shard!r}"])
