@@ -94,7 +94,7 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     from .errors import PapercutError
     from .pipeline import compile_scene, write_outputs
 
-    _import_geometry()  # once per process, so that the first scene's time is its own
+    _warm_imports()  # once per process, so that the first scene's time is its own
     cache = open_cache(options.cache_dir, options.cache_max, options.cache_remote) if options.cache_dir else None
     start = time.process_time()
     try:
@@ -128,7 +128,7 @@ a worker builds is not charged the process's imports (the image libraries, cv2 a
 are left to the photographs that need them)."""
 
 
-def _import_geometry() -> None:
+def _warm_imports() -> None:
     """Import _WARM (a no-op once done: every build imports these anyway)."""
     import importlib
 
