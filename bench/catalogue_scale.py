@@ -142,12 +142,22 @@ class S3:
         self.server.stop()
 
 
+LAST_CPU = [0.0]
+"""The CPU seconds of the last `papercut` run, its worker processes included (on a shared
+machine the wall time also counts the others' work)."""
+
+
 def papercut(tmp: Path, env: dict, *args: str) -> tuple[float, subprocess.CompletedProcess]:
     """Run the CLI from `tmp` (scene names relative to it, as CI runs from its checkout)."""
+    import resource
+
     full = {**os.environ, **env, "PYTHONPATH": str(ROOT)}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
     result = subprocess.run([sys.executable, "-m", "papercut_compiler", *args], cwd=tmp, env=full, capture_output=True, text=True)
     elapsed = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    LAST_CPU[0] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     if result.returncode not in (0, 1, 2):  # a variant that fails is its scene's error, dropped
         sys.exit(f"papercut {' '.join(args)} failed ({result.returncode}):\n{result.stderr[-3000:]}")
     return elapsed, result
@@ -211,17 +221,24 @@ def main() -> None:
         for name in failed:  # removed, so that the later builds have the same scenes
             (tmp / name).unlink()
         names = sorted(set(names) - set(failed))
-        cpu = sum(seconds.values())
-        print(f"  cold build                           {cold:8.1f} s wall   {cpu:8.1f} s CPU in scenes   ({len(failed)} variants failed and are dropped)")
+        cpu, cold_cpu = sum(seconds.values()), LAST_CPU[0]
+        print(
+            f"  cold build                        {cold:7.1f} s wall {cold_cpu:7.1f} s CPU "
+            f"({cpu:.1f} s of it in the scenes; {len(failed)} variants failed and are dropped)"
+        )
 
         mode = ("--cache-mode", "read") if server is not None else ()
         warm, _ = papercut(tmp, env, "build", "scenes", "-o", "warm", "--shard", "1/1", "--cache", shared, "--cache-local", str(tmp / "local-warm"), *mode, *j)
         same = files_of(tmp / "warm", ("manifest.shard",)) == files_of(tmp / "cold", ("manifest.shard",))
         wrecord = json.loads((tmp / "warm" / "manifest.shard-1-of-1.json").read_text())
-        wcpu = sum(v.get("seconds", 0) for v in wrecord["built"].values())
+        wcpu, warm_cpu = sum(v.get("seconds", 0) for v in wrecord["built"].values()), LAST_CPU[0]
         print(
-            f"  warm build, fresh folder, from the shared cache {warm:8.1f} s wall   {wcpu:8.1f} s CPU   "
-            f"({cold / warm:.1f}x faster than cold; target 10x; outputs {'identical' if same else 'DIFFER'})"
+            f"  warm build from the shared cache  {warm:7.1f} s wall {warm_cpu:7.1f} s CPU "
+            f"({wcpu:.1f} s in the scenes), fresh folders; outputs {'identical' if same else 'DIFFER'}"
+        )
+        print(
+            f"    warm against cold: {cold / warm:.1f}x in wall time, {cold_cpu / warm_cpu:.1f}x in CPU, "
+            f"{cpu / max(wcpu, 0.01):.1f}x in the scenes (target 10x)"
         )
 
         measured, source = seconds, "the cold build's own times (planned and weighed on one run)"
