@@ -262,6 +262,18 @@ def _open_cache(ns: argparse.Namespace, size: int | None = None):
     return open_cache(setup[0], size or DEFAULT_MAX_BYTES, setup[1])
 
 
+def _mute_output() -> None:
+    """Point stdout and stderr at the null device once their reader has gone (a closed pipe),
+    so that the build still finishes and updates its manifest instead of dying mid-way."""
+    null = os.open(os.devnull, os.O_WRONLY)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            os.dup2(null, stream.fileno())
+        except (OSError, ValueError):
+            pass
+    os.close(null)
+
+
 class _Progress:
     """One updating line on a terminal; a plain line per scene elsewhere (CI logs). Under
     `quiet` only errors and the scenes that failed or are stale are printed."""
@@ -273,9 +285,15 @@ class _Progress:
         self.tally = _Tally()
 
     def __call__(self, r, done: int, total: int) -> None:
+        self.tally.add(r)
+        try:
+            self._show(r, done, total)
+        except BrokenPipeError:  # `papercut build ... | head`: the build goes on unheard
+            _mute_output()
+
+    def _show(self, r, done: int, total: int) -> None:
         from .errors import escape_controls
 
-        self.tally.add(r)
         shown = [d for d in r.diagnostics if d.severity == "error"] if self.quiet else r.diagnostics
         if shown or r.traceback:
             if self.tty:
@@ -391,7 +409,10 @@ def cmd_build(ns: argparse.Namespace) -> int:
     if not ns.check:
         _write_catalogue_and_site(ns, results, options.out)
     if not ns.quiet or progress.tally.troubled:
-        print(progress.tally.line())
+        try:
+            print(progress.tally.line(), flush=True)
+        except BrokenPipeError:
+            _mute_output()
     return max([r.code for r in results] + [EXIT_OK])
 
 
@@ -761,7 +782,10 @@ def main(argv: list[str] | None = None) -> int:
         parser().print_help()
         return EXIT_SCENE
     code = ns.func(ns)
-    sys.stdout.flush()
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _mute_output()
     return code
 
 

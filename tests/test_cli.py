@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 import textwrap
 
 import pytest
@@ -60,6 +62,23 @@ def test_failed_rebuild_removes_the_last_good_outputs(tmp_path):
     assert entry["failed"] == 2 and entry["outputs"] == {}
     check = run_cli("build", "--check", str(scene), "-o", str(out))
     assert check.returncode == 1 and "its last build failed with exit 2" in check.stdout
+
+
+def test_a_closed_pipe_still_lets_a_failed_rebuild_remove_its_outputs(tmp_path):
+    # `papercut build ... | head`: printing to a reader that has gone must not stop the build
+    # before its manifest is written (it left the last good cut files and exited 1)
+    scene = _scene(tmp_path, GOOD)
+    out = tmp_path / "out"
+    assert run_cli("build", str(scene), "-o", str(out)).returncode == 0
+    scene.write_text(GOOD.replace("radius: 30", "radius: 30, radus: 2"))
+    cmd = [sys.executable, "-m", "papercut_compiler", "build", str(scene), "-o", str(out)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # before the child can write: its first write meets a closed pipe
+    proc.stderr.close()
+    assert proc.wait(timeout=600) == 2
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.json"]
+    entry = json.loads((out / "manifest.json").read_text())["scenes"]["../scene.yaml"]
+    assert entry["failed"] == 2
 
 
 def test_check_is_fast_path_and_writes_nothing(tmp_path):
