@@ -63,10 +63,22 @@ def repair_changes(
     region: Region, material: Material, sheet: Sheet, tolerance: float | None = None
 ) -> tuple[Region, list[Change]]:
     """`repair`, with each change as a Change (its text and the place it mended)."""
+    fixed, changes, _ = repair_checked(region, material, sheet, tolerance)
+    return fixed, changes
+
+
+def repair_checked(
+    region: Region, material: Material, sheet: Sheet, tolerance: float | None = None
+) -> tuple[Region, list[Change], list[Violation] | None]:
+    """`repair_changes`, and what the rules find on the repaired design when the last round
+    measured it as it is returned (None when a change followed the last check), so that the
+    caller need not measure the same design again."""
     polygon = region.polygon
     changes: list[Change] = []
+    last: list[Violation] | None = None
     for _ in range(ROUNDS):
         found = check_manufacturable(Region(polygon), material, sheet, tolerance=tolerance)
+        last = found
         if not found:
             break
         add: list[BaseGeometry] = []
@@ -87,9 +99,11 @@ def repair_changes(
         paper, dropped = _drop(_main_piece(paper, material), drops)
         changes.extend(dropped)
         polygon = as_region(paper, tolerance).polygon
+        last = None
     # two findings at one place (the same text, its place included) are one change
     seen: set[str] = set()
-    return Region(polygon), [c for c in changes if not (c.text in seen or seen.add(c.text))]
+    unique = [c for c in changes if not (c.text in seen or seen.add(c.text))]
+    return Region(polygon), unique, last
 
 
 Fix = tuple[BaseGeometry, bool, str] | None

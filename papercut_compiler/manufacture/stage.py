@@ -16,7 +16,7 @@ from ..context import Sheet
 from ..errors import Diagnostic, Position
 from ..regions import Region
 from .provenance import attribute
-from .repair import Change, repair_changes
+from .repair import Change, repair_checked
 from .rules import check_manufacturable
 from .settings import Material
 from .violation import Violation, has_errors
@@ -74,9 +74,12 @@ def manufacturability(
     which a cut is an artefact (regions.dust_width).
     """
     changes: list[Change] = []
+    found = None
     if material.repair:
-        region, changes = repair_changes(region, material, sheet, tolerance)
-    found = check_manufacturable(region, material, sheet, tolerance=tolerance)
+        # the last round of repair measured the design it returns, unless it changed it after
+        region, changes, found = repair_checked(region, material, sheet, tolerance)
+    if found is None:
+        found = check_manufacturable(region, material, sheet, tolerance=tolerance)
     m = Manufacturability(region, found, changes)
     if (found or changes) and node_values:
         m = m.attributed(node_values, positions)
