@@ -27,6 +27,11 @@ class Limits:
 
     max_vertices: int = 5_000_000
     max_pixels: int = 64_000_000
+    # an image's pieces and holes after thresholding (the example photographs have under 200;
+    # a mask of noise has one every few pixels), and its holes once cleaned: counted in one
+    # pass before the connection and the tracing, whose time grows with them
+    max_image_components: int = 20_000
+    max_image_holes: int = 10_000
     max_depth: int = 64
     max_nodes: int = 10_000
     max_yaml_nodes: int = 50_000  # the largest example scene has 716; composing 50,000 takes ~0.3 s

@@ -50,6 +50,8 @@ SITES: dict[str, str] = {
     + "anchors has min_length 3",
     "image/pipeline.py | str(exc)": UNREACHABLE + "re-raises a step's error at its field",
     "image/pipeline.py | the foreground is empty": GEOMETRY + "the foreground's pixels",
+    "image/pipeline.py | {of} has {count} {what}, over the limit": GEOMETRY + "the thresholded and cleaned pixels",
+    "image/pipeline.py | {what}'s outline is {edges} pixel edges,": GEOMETRY + "the thresholded and cleaned pixels",
     "image/pipeline.py | the point [{pt[0]:g}, {pt[1]:g}] px is o": "point_outside",
     "image/pipeline.py | message": "kernel_too_large",
     "image/source.py | '{path.name}' has {w} x {h} = {w * h} pi": "too_many_pixels",

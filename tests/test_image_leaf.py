@@ -202,3 +202,58 @@ def test_the_same_scene_gives_the_same_geometry(ctx):
     )
     first = build(ctx, **fields).polygon.wkb
     assert build(ctx, **fields).polygon.wkb == first
+
+
+def test_a_picture_too_busy_to_trace_is_refused_before_the_work(tmp_path):
+    """Noise (an edge at every pixel) is refused at the connect step by its outline's size,
+    counted in one pass, before the connection or the tracing that would grow with it."""
+    import cv2
+
+    noise = (np.random.default_rng(3).random((300, 300)) < 0.5).astype(np.uint8) * 255
+    cv2.imwrite(str(tmp_path / "noise.png"), noise)
+    small = EvalContext(Sheet(200, 200, 10), 0.05, tmp_path, Positions(), limits=Limits(max_vertices=20_000))
+    node = leaf.Image.model_validate(
+        {"kind": "image", "src": "noise.png", "at": [10, 20], "width": 100,
+         "layers": [{"kind": "threshold", "interval": [0, 128]}]}
+    )
+    with pytest.raises(SceneError, match=r"outline is \d+ pixel edges, over the limit of 20000") as err:
+        leaf.image(node, small.at(("nodes", "pic")))
+    assert err.value.diagnostics[0].position.path == "nodes/pic/connect"
+
+
+def test_nesting_depth_by_pointer_jumping_counts_every_ancestor():
+    from papercut_compiler.image.vectorize import nesting_depth
+
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        n = int(rng.integers(1, 200))
+        order = rng.permutation(n)
+        parent = np.full(n, -1)
+        for k in range(1, n):
+            if rng.random() < 0.9:
+                parent[order[k]] = order[rng.integers(0, k)]
+        want = np.zeros(n, dtype=np.int64)
+        for i in range(n):  # walk up by hand
+            d, j = 0, parent[i]
+            while j >= 0:
+                d, j = d + 1, parent[j]
+            want[i] = d
+        assert (nesting_depth(parent) == want).all()
+    chain = np.arange(-1, 9_999)  # one contour inside the next, 10,000 deep
+    assert nesting_depth(chain)[-1] == 9_999
+
+
+def test_too_many_pieces_or_holes_are_refused_at_their_step(tmp_path):
+    shutil.copy(IMAGES / "camera.png", tmp_path / "camera.png")
+    fields = {"kind": "image", "src": "camera.png", "at": [10, 20], "width": 100,
+              "layers": [{"kind": "threshold", "interval": [0, 100]}]}
+    node = leaf.Image.model_validate(fields)
+    for limits, where, match in (
+        (Limits(max_image_components=20), "connect", r"thresholded paper has \d+ pieces and holes, over the limit of 20: .*blur"),
+        (Limits(max_image_holes=3), "close", r"cleaned paper has \d+ holes, over the limit of 3: .*raise `close`"),
+    ):
+        small = EvalContext(Sheet(200, 200, 10), 0.05, tmp_path, Positions(), limits=limits)
+        with pytest.raises(SceneError, match=match) as err:
+            leaf.image(node, small.at(("nodes", "pic")))
+        assert err.value.diagnostics[0].position.path == f"nodes/pic/{where}"
+    assert isinstance(leaf.image(node, EvalContext(Sheet(200, 200, 10), 0.05, tmp_path, Positions()).at(("nodes", "pic"))), Region)

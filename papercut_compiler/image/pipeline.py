@@ -30,7 +30,7 @@ from .threshold import (
     threshold,
     value,
 )
-from .vectorize import Placement, vectorize
+from .vectorize import Placement, boundary_edges, vectorize
 
 if TYPE_CHECKING:
     from ..context import EvalContext
@@ -199,7 +199,10 @@ def run_image(node: Any, ctx: EvalContext):
         paper = ~paper
         level = 255 - level
     paper &= free
+    limits = ctx.limits
     with at("connect"):
+        outline_within(paper, limits.max_vertices, "the thresholded paper", BEFORE)
+        parts_within(paper, limits.max_image_components, "pieces and holes", "the thresholded paper", BEFORE)
         connected = connect_components(paper, level, free, node.connect.strategy, specks)
     # Fit the raster to the material: bridges and strips no thinner than the blade can leave,
     # holes and slits no narrower than it can cut (the close).
@@ -212,4 +215,40 @@ def run_image(node: Any, ctx: EvalContext):
         cleaned = close_twice(widened, size, free)
     tolerance = node.tolerance if node.tolerance is not None else ctx.tolerance
     place = Placement(node.at[0], node.at[1], pixel_mm, h)
+    with at("close"):
+        outline_within(cleaned, limits.max_vertices, "the cleaned paper", AFTER)
+        parts_within(cleaned, limits.max_image_holes, "holes", "the cleaned paper", AFTER)
     return vectorize(cleaned, place, tolerance, px(node.smoothing))
+
+
+BEFORE = "blur the photograph (`blur`), widen the layers' intervals, or use fewer pixels"
+AFTER = "raise `close` or the material's min_hole, or use fewer pixels"
+
+
+def parts_within(paper: np.ndarray, limit: int, what: str, of: str, advice: str) -> None:
+    """StepError if `paper` has more than `limit` holes (`what` "holes"), or pieces and holes
+    together, counted by OpenCV's labelling in one pass. 4-connected: half-and-half noise
+    percolates 8-connected (one piece of paper and one hole), not 4-connected."""
+    import cv2
+
+    mask = np.ascontiguousarray(paper, dtype=np.uint8)
+    count = cv2.connectedComponents(1 - mask, connectivity=4)[0] - 1
+    if what != "holes":
+        count += cv2.connectedComponents(mask, connectivity=4)[0] - 1
+    if count > limit:
+        raise StepError(
+            f"{of} has {count} {what}, over the limit of {limit}: the picture is too busy to cut "
+            f"at this size; {advice}"
+        )
+
+
+def outline_within(paper: np.ndarray, limit: int, what: str, advice: str) -> None:
+    """StepError if the outline of `paper` (its pixel edges between paper and hole) is over
+    `limit`: found in one pass over the pixels, before the connection or the tracing whose
+    time and memory it bounds (a mask of noise has an edge a pixel)."""
+    edges = boundary_edges(paper)
+    if edges > limit:
+        raise StepError(
+            f"{what}'s outline is {edges} pixel edges, over the limit of {limit}: the picture is "
+            f"too busy to cut at this size; {advice}"
+        )

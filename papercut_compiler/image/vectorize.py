@@ -119,6 +119,33 @@ def _ring_ids(offsets: np.ndarray) -> np.ndarray:
     return np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
 
 
+def nesting_depth(parent: np.ndarray) -> np.ndarray:
+    """How many ancestors each contour has (`parent` -1 at a root), by pointer jumping: each
+    round adds the depth already known of a contour's farthest known ancestor and jumps to
+    that ancestor's, so it takes log2 of the deepest nesting rounds, not the nesting itself (a
+    noisy mask nests thousands deep, and a round per level was quadratic)."""
+    has = parent >= 0
+    depth = has.astype(np.int64)  # edges counted so far, to `up`
+    up = parent.copy()
+    while (up >= 0).any():
+        live = up >= 0
+        at = np.maximum(up, 0)
+        depth = np.where(live, depth + depth[at] * live, depth)
+        up = np.where(live, up[at], -1)
+    return depth
+
+
+def boundary_edges(paper: np.ndarray) -> int:
+    """The pixel edges between paper and hole (the frame included): what the raw outline's
+    vertex count is, found in one pass before any tracing."""
+    p = np.asarray(paper, dtype=bool)
+    if not p.size:
+        return 0
+    inner = np.count_nonzero(p[:, 1:] != p[:, :-1]) + np.count_nonzero(p[1:] != p[:-1])
+    frame = np.count_nonzero(p[0]) + np.count_nonzero(p[-1]) + np.count_nonzero(p[:, 0]) + np.count_nonzero(p[:, -1])
+    return int(inner + frame)
+
+
 def trace(paper: np.ndarray) -> Rings:
     """The marching-squares rings of a boolean mask (see the module docstring), the frame of
     the holes dropped; each hole ring's `shell` is the outline it lies in."""
@@ -132,11 +159,7 @@ def trace(paper: np.ndarray) -> Rings:
     if not contours:
         return empty
     parent = hierarchy[0][:, 3].astype(np.int64)
-    depth = np.zeros(len(parent), dtype=np.int64)
-    up = parent.copy()
-    while (up >= 0).any():
-        depth += up >= 0
-        up = np.where(up >= 0, parent[np.maximum(up, 0)], -1)
+    depth = nesting_depth(parent)
     # depth 0: the frame around the image; odd: outlines of paper; even: holes in the parent
     keep = np.flatnonzero(depth > 0)
     if not len(keep):
