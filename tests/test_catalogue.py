@@ -183,14 +183,14 @@ def test_watch_rebuilds_on_save_and_keeps_a_preview(tmp_path):
     cmd = [sys.executable, "-m", "papercut_compiler", "watch", str(scene), "-o", str(out)]
     cmd += ["--max-builds", "3", "--interval", "0.1", "--no-cache"]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 90
-    while not (out / "s.png").exists() and time.time() < deadline:
-        time.sleep(0.1)
+    seen = [proc.stdout.readline()]  # the first build's line: its preview is written
     first = (out / "s.png").read_bytes()
     scene.write_text(TWO_BRANCHES.replace("radius: 30", "radius: 30, radus: 1"))  # a broken save
-    time.sleep(3)
+    while seen[-1] and ": failed" not in seen[-1]:  # the watch has seen it (no fixed sleep:
+        seen.append(proc.stdout.readline())  # a loaded machine took longer than one)
     scene.write_text(TWO_BRANCHES.replace("radius: 30", "radius: 25"))  # fixed
-    stdout, stderr = proc.communicate(timeout=120)
+    rest, stderr = proc.communicate(timeout=120)
+    stdout = "".join(seen) + rest
     assert proc.returncode == 0
     assert stdout.count(": built") == 2 and stdout.count(": failed") == 1
     assert "s.yaml:5:54: error: unknown key 'radus' in circle (did you mean 'radius'?)" in stderr

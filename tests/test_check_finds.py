@@ -406,7 +406,8 @@ def test_the_strict_reader_reads_the_points_svgelements_reads(d):
             continue
         controls = [getattr(s, k) for k in ("control", "control1", "control2") if hasattr(s, k)]
         theirs.extend((float(q[0]), float(q[1])) for q in (*controls, s.end))
-    assert ours == pytest.approx(theirs, abs=1e-9), d
+    flat = [float(c) for p in ours for c in p]  # pytest 9.2's approx takes no nested sequences
+    assert len(ours) == len(theirs) and flat == pytest.approx([c for p in theirs for c in p], abs=1e-9), d
 
 
 def test_the_issues_examples_are_all_reported_by_check_and_build_at_once(tmp_path):
