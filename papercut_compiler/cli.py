@@ -689,7 +689,7 @@ def parser() -> argparse.ArgumentParser:
     b = sub.add_parser("build", help="compile scenes to PDF, HPGL, SVG and a report")
     b.add_argument("scenes", nargs="+", help="scene files, folders or globs")
     b.add_argument("-o", "--out", default="build", help="output folder (default: build)")
-    b.add_argument("--format", action="append", help="write only this format (repeatable): pdf, hpgl, svg, gpgl, dxf, png")
+    b.add_argument("--format", action="append", help="write only this format (repeatable): pdf, hpgl, svg, gpgl, dxf, png; and for a layered scene lightbox, glb, 3mf")
     b.add_argument(
         "--allow-dir",
         action="append",

@@ -290,3 +290,13 @@ def test_send_input_mistakes_exit_2_not_as_a_bug(tmp_path):
     result = run_cli("send", str(tmp_path / "missing.plt"), "--port", "loop://")
     assert result.returncode == 2 and "papercut send: error:" in result.stderr
     _no_traceback(result)
+
+
+def test_build_help_names_every_format_that_format_takes():
+    from papercut_compiler.layers.model import STACK_OUTPUTS
+    from papercut_compiler.registry import EMITTERS
+
+    text = " ".join(run_cli("build", "--help").stdout.split())
+    listed = text.split("--format FORMAT", 2)[2].split("--allow-dir")[0]
+    missing = [name for name in (*EMITTERS, *STACK_OUTPUTS) if name not in listed]
+    assert not missing, listed
