@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import NoReturn
 
 EXIT_OK, EXIT_INVALID, EXIT_SCENE, EXIT_BUG = 0, 1, 2, 3
+EXIT_PIPE = 141  # what a shell shows for a tool its output's reader left (128 + SIGPIPE)
 MAX_SHOWN = 50  # diagnostics printed for one scene; a design that breaks badly can have thousands
 
 
@@ -781,10 +782,14 @@ def main(argv: list[str] | None = None) -> int:
     if "func" not in ns:
         parser().print_help()
         return EXIT_SCENE
-    code = ns.func(ns)
+    try:
+        code = ns.func(ns)
+    except BrokenPipeError:  # `papercut schema | head`: the reader went away mid-output
+        _mute_output()
+        return EXIT_PIPE
     try:
         sys.stdout.flush()
-    except BrokenPipeError:
+    except BrokenPipeError:  # the work is done; only its last words went unheard
         _mute_output()
     return code
 

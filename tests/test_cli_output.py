@@ -96,3 +96,19 @@ def test_node_keys_take_each_node_from_one_dump_of_the_scene():
             operands = KINDS[node.kind].operands
             own = node.model_dump(mode="json", by_alias=True, exclude=set(operands))
             assert {k: v for k, v in _at(dumped, loc).items() if k not in operands} == own, loc
+
+
+def test_a_reader_that_goes_away_is_no_traceback():
+    """`papercut schema | head -c 0`: the pipe has no reader; the command stops
+    quietly with the shell's code for it, 141, and no traceback."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "papercut_compiler", "schema"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )
+    proc.stdout.close()  # the reader goes away before the schema is written
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141
+    assert "Traceback" not in err and "BrokenPipeError" not in err
