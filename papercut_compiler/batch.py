@@ -83,6 +83,24 @@ def _settings(options: BuildOptions) -> dict:
     }
 
 
+def _refuse_reserved_names(scene: str, sub: str, files: dict) -> None:
+    """SceneError if a design's output would overwrite the build's own records at the top of
+    the output folder (`manifest.json`, its timings and shard records): a scene file named
+    `manifest.yaml` there."""
+    import re
+
+    from .errors import Diagnostic, Position, SceneError
+
+    if sub not in ("", "."):
+        return
+    clash = sorted(n for n in files if re.fullmatch(r"manifest(\..*)?\.json", n))
+    if clash:
+        raise SceneError([Diagnostic(Position(scene, 1, 1), (
+            f"this scene's output '{clash[0]}' is the name of the build's own manifest in the "
+            "output folder; rename the scene file (its outputs are named after it)"
+        ))])
+
+
 def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     """Compile and write one scene (in a worker process when building in parallel). Any
     exception but an interrupt is this scene's verdict, not the batch's."""
@@ -99,6 +117,7 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     start = time.process_time()
     try:
         build = compile_scene(scene, options.allow_dirs, None, options.formats, cache, options.warn)
+        _refuse_reserved_names(scene, sub, build.files)
         written = write_outputs(options.out / sub, build.files)
     except PapercutError as exc:
         failed = SceneResult(scene, sub, "failed", exc.exit_code, list(exc.diagnostics))

@@ -183,3 +183,21 @@ def test_a_failed_scene_leaves_an_output_someone_changed(tmp_path):
     (scenes / "a.yaml").write_text(SCENE.format(name="a").replace("radius: 25", "radius: 25, radus: 1"))
     assert main(["build", str(scenes), "-o", str(out), "--no-cache", "-q"]) == 2
     assert sorted(p.name for p in out.iterdir()) == ["a.svg", "manifest.json"]
+
+
+def test_a_scene_named_like_the_manifest_is_refused_not_overwritten(tmp_path):
+    """`manifest.yaml` at the top of a build would write `manifest.json`, the build's own
+    record: it is a scene error (exit 2) at the scene, and the manifest stays the build's."""
+    import shutil
+
+    from conftest import ROOT, run_cli
+
+    shutil.copy(ROOT / "scenes" / "xor.yaml", tmp_path / "manifest.yaml")
+    shutil.copy(ROOT / "scenes" / "xor.yaml", tmp_path / "xor.yaml")
+    out = tmp_path / "out"
+    result = run_cli("build", str(tmp_path), "-o", str(out), "--no-cache")
+    assert result.returncode == 2
+    assert "manifest.yaml:1:1: error: this scene's output 'manifest.json' is the name of the build's own manifest" in result.stderr
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert set(manifest) == {"format", "scenes"}  # the build's record, not a design's report
+    assert [Path(k).name for k in manifest["scenes"]] == ["xor.yaml"] and (out / "xor.pdf").exists()
