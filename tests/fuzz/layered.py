@@ -376,6 +376,9 @@ def lm_bridge(rng: random.Random, data: Any) -> tuple[Any, str]:
 LAYERED_MILD: tuple[Callable, ...] = (lm_spacing, lm_spacing, lm_bridge, lm_bridge, v_rotate, m_scale, m_material)
 
 
+BUILD_HOSTILE: tuple[Callable, ...] = (l_registration, l_registration, l_outputs, l_outputs, l_spacer, l_depth, b_field, b_field, b_stencil, l_material)
+
+
 def _expand_layers(text: str) -> str:
     import re
 
@@ -394,7 +397,10 @@ def make_layered_case(seed: int, index: int, build: bool = False) -> Case:
     text, parsed = _base(ROOT / base)
     data = copy.deepcopy(parsed)
     done: list[str] = []
-    table = LAYERED_MILD if build else LAYERED_MUTATIONS
+    # builds: mostly mild changes (evaluation, outputs and the cache are exercised), and some
+    # hostile ones that only evaluation can refuse (registration that cannot fit, a huge
+    # sheet's glb, a depth node's bands)
+    table = LAYERED_MILD if build and rng.random() < 0.6 else (BUILD_HOSTILE if build else LAYERED_MUTATIONS)
     for _ in range(rng.choice((1, 1, 2, 2, 3))):
         fn = rng.choice(table)
         try:
