@@ -90,7 +90,7 @@ def make_option_case(seed: int, index: int) -> OptionCase:
     corruption = rng.choice(CORRUPTIONS)
     args = ["catalogue", "{shard}", "-o", "{out}"]
     if corruption == "same shard twice":
-        args = ["catalogue", "{shard}", "{shard}", "-o", "{out}"]
+        args = ["catalogue", "{shard}", "{shard}-copy", "-o", "{out}"]
     elif corruption == "out is the shard":
         args = ["catalogue", "{shard}", "-o", "{shard}"]
     if rng.random() < 0.2:
@@ -121,6 +121,8 @@ def _corrupt(ws: Workspace, case: OptionCase, shard: Path, out: Path) -> None:
     shutil.copytree(_good_shard(ws), shard, dirs_exist_ok=True)
     record = shard / "manifest.shard-1-of-1.json"
     data = json.loads(record.read_text())
+    if what == "same shard twice":  # a copy in a second folder (the same folder twice is one)
+        shutil.copytree(shard, shard.with_name(shard.name + "-copy"))
     if what == "no record":
         record.unlink()
     elif what == "record not JSON":
