@@ -206,6 +206,19 @@ def test_registration_without_paper_at_the_corners_is_refused_at_the_layer(tmp_p
     assert (d.position.line, d.position.col) == (text.splitlines().index("stack: {registration: holes}") + 1, 23)
 
 
+def test_registration_by_default_without_paper_at_the_corners_is_refused_at_the_layer(tmp_path):
+    # no `stack:` written: the message is at the layer's design, not at the scene's first line
+    text = HEAD + NODES + "layers:\n  - {design: front}\n  - {design: disc, name: sun}\n"
+    path = _scene(tmp_path, text)
+    from papercut_compiler.pipeline import compile_scene
+
+    with pytest.raises(SceneError) as info:
+        compile_scene(path)
+    (d,) = info.value.diagnostics
+    assert d.message.startswith("layer 2 (sun): no room for the registration holes")
+    assert (d.position.line, d.position.col) == (text.splitlines().index("  - {design: disc, name: sun}") + 1, 14)
+
+
 # ---- messages name the layer ---------------------------------------------------------------
 
 

@@ -158,12 +158,13 @@ def _register(loaded, result: CheckedLayers) -> None:
             scene.tolerance,
         )
     except NoRoom as exc:
+        written = ("stack", "registration") in loaded.positions.values  # else at the layer
         problems = []
         for k, c, centers in exc.args[0]:
             at = ", ".join(f"({x:.1f}, {y:.1f})" for x, y in centers)
             problems.append(
                 Diagnostic(
-                    where,
+                    where if written else loaded.positions.lookup(("layers", k, "design")),
                     f"{result.views[k].label}: no room for the registration {stack.registration} "
                     f"near the corners of the sheet's usable area: this layer has no paper "
                     f"{c:g} mm clear of its cuts around {at} mm (give every layer paper at the "
