@@ -26,6 +26,7 @@ from fuzz.options import make_option_case, run_option_case
 from fuzz.oracle import judge_lines
 
 CORPUS = Path(__file__).resolve().parent / "fuzz_corpus"
+ROOT_BASES = Path(__file__).resolve().parent / "fuzz" / "bases"
 SLICE_SEED = 20261218
 SLICE_CHECKS = 300
 SLICE_BUILDS = 30
@@ -166,3 +167,12 @@ def test_oracle_accepts_the_cli_shape_and_nothing_else():
     assert [p.signature() for p in judge_lines(trace, "s.yaml", data, "check")] == [
         "internal: OverflowError in units.py:parse_length"
     ]
+
+
+def test_a_bridge_narrower_than_the_floor_is_a_scene_error(workspace: Workspace):
+    """A bridge of 1e-9 mm (a layered-fuzz case) was answered after seconds of CPU as a design
+    that cannot be bridged; it is a positioned scene error at `width` before any geometry."""
+    data = (ROOT_BASES / "bridge_islands.yaml").read_bytes().replace(b"width: 1.2mm", b"width: 1e-9")
+    result = check_one(workspace, Case(0, 0, "bridge_islands.yaml", data, [], False, "bridge_width_floor.yaml"))
+    assert result.code == 2 and not result.problems, result.output
+    assert "width: input should be greater than or equal to 0.01" in result.output

@@ -9,18 +9,22 @@ island joined to the paper around it, so it can still be cut into any shape.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import TYPE_CHECKING, ClassVar, Literal
+from typing import TYPE_CHECKING, Annotated, ClassVar, Literal
 
 from pydantic import Field
 
 from ..registry import node_kind
-from ..schema.base import Angle, NodeModel, PositiveLength
+from ..schema.base import Angle, Length, NodeModel
 
 if TYPE_CHECKING:
     from ..context import EvalContext
     from ..regions import Value
 
 Style = Literal["shortest", "stencil"]
+
+MIN_WIDTH = 0.01
+"""The narrowest bridge a scene may ask for (mm): nothing cuts a narrower one, and the solver's
+geometry does not hold one (a bridge of 1e-9 mm took seconds to be called impossible)."""
 
 MAX_ISLANDS = 5000
 """Islands one node joins at most (each costs milliseconds): more is refused before any work."""
@@ -33,10 +37,10 @@ class Bridge(NodeModel):
 
     kind: Literal["bridge"]
     of: Operand  # noqa: F821
-    width: PositiveLength | None = Field(
+    width: Annotated[Length, Field(ge=MIN_WIDTH)] | None = Field(
         None,
         description="Bridge width (default: 1.5 times the material's min_bridge or min_web, "
-        "whichever is larger, so the bridges pass the checks with room to spare).",
+        "whichever is larger, so the bridges pass the checks with room to spare; at least 0.01 mm).",
     )
     style: Style = Field(
         "shortest",
