@@ -132,9 +132,9 @@ class _Composer:
     """yaml.compose's work, as a loop over the parser's events: the nesting depth and the node
     count are checked at each node, and a recursive alias is refused."""
 
-    def __init__(self, text: str, path: str, max_nodes: int, max_depth: int):
+    def __init__(self, text: str, path: str, max_nodes: int, max_depth: int, loader=None):
         # libyaml's parser when PyYAML has it: same events and marks, ten times faster
-        self.loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)(text)
+        self.loader = (loader or getattr(yaml, "CSafeLoader", yaml.SafeLoader))(text)
         self.path = path
         self.max_nodes = max_nodes
         self.max_depth = max_depth
@@ -458,7 +458,15 @@ def read_yaml(
     gc.disable()
     try:
         try:
-            node = _Composer(text, path, max_nodes, max_depth).compose()
+            try:
+                node = _Composer(text, path, max_nodes, max_depth).compose()
+            except yaml.YAMLError as exc:
+                if "maximum nesting depth" not in str(getattr(exc, "problem", "")):
+                    raise
+                # the libyaml of PyYAML 6.0.5 scans a flow ahead and stops at its own bound
+                # (1,000 levels) before the events reach ours: Python's parser finds the
+                # first node past our limit and says so there
+                node = _Composer(text, path, max_nodes, max_depth, yaml.SafeLoader).compose()
         except yaml.YAMLError as exc:
             raise _yaml_error(exc, text, path) from None
         if node is None:
