@@ -106,9 +106,14 @@ def run(scene: str) -> tuple[float, float, str]:
 
 
 def main() -> None:
-    args = sys.argv[1:]
+    import argparse
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("scenes", nargs="*", help="scene files (default: scenes/portrait.yaml)")
+    p.add_argument("--all", action="store_true", help="every example scene, then those of 2 s or more")
+    ns = p.parse_args()
     scenes = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "scenes").glob("*.yaml"))
-    chosen = scenes if args == ["--all"] else args or ["scenes/portrait.yaml"]
+    chosen = scenes if ns.all else ns.scenes or ["scenes/portrait.yaml"]
     results = [(scene, *run(scene)) for scene in chosen]
     if len(results) > 1:
         print(
