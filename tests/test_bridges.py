@@ -366,6 +366,64 @@ def test_symmetric_bridges_keep_a_rosette_symmetric():
     assert raster_pieces(plan.geometry()) == 1
 
 
+def test_symmetric_bridges_on_a_round_design():
+    """Regression: a round island in a round hole has every rotation; the finder took order 48
+    and mirrors, whose 96 bridges around a 15 mm island crowd each other out, so the island was
+    stranded (without `symmetric` it is bridged). A round design takes two opposite bridges."""
+    from shapely import affinity
+
+    sheet = Point(50, 50).buffer(40, quad_segs=32)
+    paper = shapely.union_all([sheet.difference(Point(50, 50).buffer(20, quad_segs=32)), Point(50, 50).buffer(15, quad_segs=32)])
+    plan = plan_bridges(polygons_of(paper), Options(width=1.5, clearance=0.6, symmetric=True))
+    assert plan.symmetry == "round, cyclic 2"
+    assert not plan.stranded and len(plan.bridges) == 2
+    bridges = shapely.union_all([b.polygon for b in plan.bridges])
+    turned = affinity.rotate(bridges, 180, origin=(50, 50))
+    assert turned.symmetric_difference(bridges).area < 1e-3 * bridges.area
+    assert raster_pieces(plan.geometry()) == 1
+    three = plan_bridges(polygons_of(paper), Options(width=1.5, clearance=0.6, symmetric=True, count=3))
+    assert three.symmetry == "round, cyclic 3" and not three.stranded and len(three.bridges) == 3
+
+
+def test_symmetric_falls_back_to_a_subgroup_whose_bridges_stay_clear():
+    """A 48-gon island in a 48-gon hole (dihedral 48, not round): 48 bridges 1.2 mm wide around
+    the 12 mm island come within the 0.6 mm clearance of each other, so the planner keeps the
+    largest subgroup whose bridges fit, and the bridges still have its symmetry."""
+    from shapely import affinity
+
+    def gon(r: float):
+        return Point(50, 50).buffer(r, quad_segs=12)  # 48 sides
+
+    paper = shapely.union_all([gon(40).difference(gon(14)), gon(12)])
+    plan = plan_bridges(polygons_of(paper), Options(width=WIDTH, clearance=0.6, symmetric=True))
+    assert plan.symmetry == "dihedral 24"
+    assert not plan.stranded and len(plan.bridges) % 24 == 0
+    bridges = shapely.union_all([b.polygon for b in plan.bridges])
+    turned = affinity.rotate(bridges, 15, origin=(50, 50))
+    assert turned.symmetric_difference(bridges).area < 1e-3 * bridges.area
+    assert raster_pieces(plan.geometry()) == 1
+
+
+def test_symmetric_round_scene_is_bridged(tmp_path):
+    path = write(
+        tmp_path,
+        """\
+        version: 1
+        name: round
+        sheet: {width: 100mm, height: 100mm, margin: 5mm}
+        nodes:
+          disc: {kind: circle, radius: 40}
+          hole: {kind: circle, radius: 20, as: holes}
+          cut: {kind: intersect, a: disc, b: hole}
+          loose: {kind: union, a: cut, b: {kind: circle, radius: 15}}
+        design: {kind: bridge, of: loose, symmetric: true, width: 1.5mm}
+        """,
+    )
+    r = run_cli("build", str(path), "-o", str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    assert "symmetry (round, cyclic 2)" in r.stderr and r.stderr.count("note: bridge 1.50 mm wide") == 2
+
+
 def test_symmetric_on_an_asymmetric_design_finds_none():
     pieces = ring_with_island(50, 50, 20, 3) + [box(1, 1, 5, 5)]
     plan = plan_bridges(pieces, Options(width=WIDTH, clearance=0.6, symmetric=True))

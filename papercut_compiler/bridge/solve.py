@@ -332,20 +332,41 @@ class _Builder:
             return got
         self.place(got)
         ends = np.array([c.a, c.b], float)
-        seen = [ends]
-        for m in maps:
-            image = apply(m, ends)
-            if any(np.allclose(image, e, atol=1e-6) or np.allclose(image[::-1], e, atol=1e-6) for e in seen):
-                continue
-            seen.append(image)
-            i, j = self.index.owners(image)
-            (ax, ay), (bx, by) = image
+        seen = _distinct(np.stack([ends, *(apply(m, ends) for m in maps)]))
+        # the nearest images are built first: they are the ones that collide with this bridge,
+        # so an orbit that fails is refused after a build or two instead of dozens; the orbit
+        # is then placed in its maps' order, as if built in that order
+        middle = ends.mean(axis=0)
+        near = sorted(range(1, len(seen)), key=lambda k: float(np.linalg.norm(seen[k].mean(axis=0) - middle)))
+        built: dict[int, Bridge] = {}
+        for k in near:
+            i, j = self.index.owners(seen[k])
+            (ax, ay), (bx, by) = seen[k]
             other = self.build(Candidate(c.length, int(i), int(j), (float(ax), float(ay)), (float(bx), float(by))))
             if isinstance(other, str):
                 self.forget(start)
                 return other
             self.place(other)
+            built[k] = other
+        self.forget(start + 1)
+        for k in sorted(built):
+            self.place(built[k])
         return self.placed[start:]
+
+
+def _distinct(images: np.ndarray) -> list[np.ndarray]:
+    """The segments (k x 2 x 2) that are not an earlier one kept, either way round (within
+    np.allclose's tolerance, atol 1e-6), in their order."""
+    m = len(images)
+    flat = images.reshape(m, 4)
+    back = images[:, ::-1].reshape(m, 4)
+    room = 1e-6 + 1e-5 * np.abs(flat)  # np.allclose(x, e): |x - e| <= atol + rtol |e|
+    same = np.all(np.abs(flat[:, None, :] - flat[None, :, :]) <= room[None, :, :], axis=2)
+    same |= np.all(np.abs(back[:, None, :] - flat[None, :, :]) <= room[None, :, :], axis=2)
+    kept = np.zeros(m, bool)
+    for k in range(m):
+        kept[k] = not np.any(same[k, :k] & kept[:k])
+    return [images[k] for k in np.flatnonzero(kept)]
 
 
 def _directions(options: Options) -> list[np.ndarray] | None:
@@ -360,14 +381,37 @@ def _directions(options: Options) -> list[np.ndarray] | None:
 
 
 def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
-    """Bridges that join `pieces` (largest first; piece 0 is the paper the rest hangs from)."""
+    """Bridges that join `pieces` (largest first; piece 0 is the paper the rest hangs from).
+
+    With `symmetric`, the design's symmetry group is tried first and then its subgroups,
+    largest first (symmetry.py), until one bridges every island: a group whose repeated
+    bridges collide gives way to a smaller one (only while some bridge was refused for its
+    clearance: other refusals do not depend on the group). When none does, the plan of the
+    first says why."""
+    if len(pieces) < 2:
+        return Plan(list(pieces))
+    index = PaperIndex(list(pieces))
+    if not options.symmetric:
+        return _plan(index, options, [], "none")
+    from .symmetry import symmetry_groups
+
+    first: Plan | None = None
+    for maps, name in symmetry_groups(index, 2.5 * options.tolerance, options.count):
+        plan = _plan(index, options, maps, name)
+        if not plan.stranded:
+            return plan
+        first = first or plan
+        if "clearance" not in plan.refused:
+            break  # no bridge met another: a smaller group would fail the same way
+    return first if first is not None else _plan(index, options, [], "none")
+
+
+def _plan(index: PaperIndex, options: Options, maps: list, symmetry: str) -> Plan:
+    """One attempt of plan_bridges, each bridge repeated by `maps`."""
     import shapely
 
-    plan = Plan(list(pieces))
-    n = len(pieces)
-    if n < 2:
-        return plan
-    index = PaperIndex(plan.pieces)
+    plan = Plan(list(index.pieces), symmetry=symmetry)
+    n = len(plan.pieces)
     builder = _Builder(index, options)
     sets = _Sets(n)
     arr = np.array(plan.pieces, dtype=object)
@@ -380,11 +424,6 @@ def plan_bridges(pieces: list[Polygon], options: Options) -> Plan:
     directions = _directions(options)
     failures: dict[int, dict[str, int]] = {}
     reasons: dict[str, int] = {}
-    maps: list = []
-    if options.symmetric:
-        from .symmetry import find_symmetry
-
-        maps, plan.symmetry = find_symmetry(index, 2.5 * options.tolerance)
 
     def fail(c: Candidate, why: str) -> None:
         for k in (c.i, c.j):
