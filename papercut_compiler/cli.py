@@ -320,7 +320,8 @@ class _Progress:
 
 
 class _Tally:
-    """What a build did, for its one closing line: scenes by outcome, diagnostics by severity."""
+    """What a build did, for its one closing line: scenes by outcome, diagnostics by severity
+    (with the run's own warnings, such as the remote cache's, added by cmd_build)."""
 
     ORDER = ("built", "up to date", "stale", "failed")
 
@@ -409,6 +410,10 @@ def cmd_build(ns: argparse.Namespace) -> int:
         write_shard_record(everything, i, n, history, results, options)
     if not ns.check:
         _write_catalogue_and_site(ns, results, options.out)
+    if cache is not None and cache[1] is not None:
+        from .cache.remote import warnings_said
+
+        progress.tally.said["warning"] = progress.tally.said.get("warning", 0) + warnings_said(cache[1], cache[0])
     if not ns.quiet or progress.tally.troubled:
         try:
             print(progress.tally.line(), flush=True)

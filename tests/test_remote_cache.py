@@ -516,6 +516,28 @@ def test_a_remote_that_was_never_there_is_said_once_by_all_workers(s3, tmp_path,
     assert SECRET not in _said(result)
 
 
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_the_summary_line_counts_the_remote_warning(tmp_path, monkeypatch, small_cold, jobs):
+    """The remote's one warning line is counted in the build's summary line, whichever
+    process printed it (regression: the summary said 0 warnings under the warning)."""
+    monkeypatch.setenv("AWS_ENDPOINT_URL", f"http://127.0.0.1:{_free_port()}")  # nothing listens
+    monkeypatch.setenv("AWS_ACCESS_KEY_ID", "pc-test-key-id")
+    monkeypatch.setenv("AWS_SECRET_ACCESS_KEY", SECRET)
+    monkeypatch.setenv("AWS_DEFAULT_REGION", "us-east-1")
+    monkeypatch.setenv("AWS_EC2_METADATA_DISABLED", "true")
+    root = tmp_path / "closed"
+    result = run_cli(
+        "build", *_copy_scenes(root, SMALL), "-o", str(root / "out"), "-j", jobs,
+        "--cache", "s3://closed/ci", "--cache-local", str(root / "local"), "--cache-timeout", "1",
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert _tree(root / "out") == small_cold
+    warned = _warnings(_said(result))
+    assert len(warned) == 1 and "cannot connect" in warned[0], _said(result)
+    summary = [line for line in result.stdout.splitlines() if line.startswith("papercut: ") and " built;" in line]
+    assert summary == [f"papercut: {len(SMALL)} built; 0 errors, 1 warning, 0 notes"], result.stdout
+
+
 def test_a_bucket_that_does_not_exist_is_said_once_not_taken_for_misses(s3, tmp_path, capsys):
     want = compile_scene(SCENES / "xor.yaml", cache=NodeCache(tmp_path / "plain")).files
     capsys.readouterr()

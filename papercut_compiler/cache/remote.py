@@ -75,8 +75,7 @@ class RemoteStore:
         self.spec = spec
         self.off = ""  # why the remote is off for this run ("" while it is on)
         self.read_only = not spec.writes
-        token = hashlib.sha256(f"{spec.url}\n{spec.run}".encode()).hexdigest()[:32]
-        self.marker = Path(local_root) / "remote-off" / token if spec.run else None
+        self.marker = _marker(spec, local_root)
         self._fs: Any = None
         self._said: set[str] = set()
         self.requests = 0
@@ -187,8 +186,35 @@ class RemoteStore:
             except FileExistsError:
                 return  # another worker of this build said it
             except OSError:
-                pass
+                _unmarked[0] += 1
+        else:
+            _unmarked[0] += 1
         _warn(text)
+
+
+_unmarked = [0]
+"""Warnings this process printed without a marker file (no run token, or an unwritable local
+folder): `warnings_said` counts them with the markers."""
+
+
+def _marker(spec: RemoteSpec, local_root: Path) -> Path | None:
+    """The marker file of a run's remote (its warnings' other kinds add a suffix), or None
+    without a run token."""
+    if not spec.run:
+        return None
+    token = hashlib.sha256(f"{spec.url}\n{spec.run}".encode()).hexdigest()[:32]
+    return Path(local_root) / "remote-off" / token
+
+
+def warnings_said(spec: RemoteSpec, local_root: Path) -> int:
+    """How many warning lines the remote printed in the run `spec.run`, by this process and
+    by every worker of the run: each kind is said once and leaves its marker file, so the
+    build's summary line can count lines printed in other processes."""
+    mark = _marker(spec, local_root)
+    found = 0
+    if mark is not None and mark.parent.is_dir():
+        found = sum(1 for p in mark.parent.iterdir() if p.name == mark.name or p.name.startswith(f"{mark.name}."))
+    return found + _unmarked[0]
 
 
 def _denied(exc: BaseException) -> bool:
