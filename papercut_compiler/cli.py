@@ -473,14 +473,17 @@ def _merge(ns: argparse.Namespace, out: Path) -> int:
     from .errors import escape_controls
     from .merge import MergeRefused, merge_shards, shard_folders
 
+    folders = shard_folders(ns.shards)  # a folder named twice (A A, A ./A) is merged once
     try:
-        results = merge_shards(shard_folders(ns.shards), out)
+        results = merge_shards(folders, out)
     except MergeRefused as exc:
         for line in exc.problems:
             print(escape_controls(f"papercut: catalogue: {line}"), file=sys.stderr)
         return EXIT_SCENE
     if not ns.quiet:
-        print(escape_controls(f"catalogue: {len(results)} scenes from {len(ns.shards)} shard folders -> {out}"))
+        scenes = f"{len(results)} scene{'s' if len(results) != 1 else ''}"
+        shards = f"{len(folders)} shard folder{'s' if len(folders) != 1 else ''}"
+        print(escape_controls(f"catalogue: {scenes} from {shards} -> {out}"))
     _write_catalogue_and_site(ns, results, out)
     return EXIT_OK
 

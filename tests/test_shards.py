@@ -239,6 +239,14 @@ def test_the_small_shards_merge(small):
     assert sorted(p.name for p in (small / "out").glob("*.pdf")) == ["s0.pdf", "s1.pdf", "s2.pdf", "s3.pdf"]
 
 
+def test_a_folder_named_twice_is_merged_and_counted_once(small):
+    """Regression: `catalogue A A A` said "3 shard folders" for one folder."""
+    result = run_cli("catalogue", "sh/shard-1", "sh/shard-2", "sh/shard-3", "sh/shard-1", "./sh/shard-2/", "-o", "out", cwd=small)
+    _ok(result)
+    assert result.stdout.splitlines() == ["catalogue: 4 scenes from 3 shard folders -> out"]
+    assert sorted(p.name for p in (small / "out").glob("*.pdf")) == ["s0.pdf", "s1.pdf", "s2.pdf", "s3.pdf"]
+
+
 def test_a_missing_shard_is_refused_naming_its_scenes(small):
     err = _refused(small, "sh/shard-1", "sh/shard-3")
     assert "scenes/s1.yaml" in err and "shard 2 of 3 is not given" in err
