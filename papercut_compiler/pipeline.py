@@ -192,6 +192,8 @@ def evaluate_scene(
     if cache is not None and keys is None:
         keys = node_keys(graph, scene, limits)
     values = evaluate(graph, ctx, cache, keys, everything)
+    if hasattr(cache, "share"):  # a remote cache gets the entries a warm build did not look up
+        cache.share(keys.values())
     if notes is not None:
         notes.extend(ctx.notes)
     root = values[graph.root]

@@ -261,6 +261,76 @@ def test_read_mode_from_the_environment_leaves_the_bucket_empty(s3, tmp_path, mo
     assert s3.keys() == [] and not _warnings(_said(checked)) and SECRET not in _said(checked)
 
 
+def _entries(local: Path) -> dict[str, bytes]:
+    """The entries of a local cache folder, by their path under a bucket's prefix."""
+    return {p.relative_to(local).as_posix(): p.read_bytes() for p in sorted(local.glob("v*/*/*.wkb"))}
+
+
+def test_a_folder_filled_without_the_bucket_is_published_by_its_hits(s3, tmp_path, small_cold):
+    """Issue #15: runner A builds with its local folder only, then with the bucket (all local
+    hits): the bucket gets every entry, and runner B, its folder empty, computes nothing."""
+    url = f"s3://{s3.bucket}/ci"
+    a = tmp_path / "a"
+    scenes = _copy_scenes(a, SMALL)
+    alone = run_cli("build", *scenes, "-o", str(a / "out0"), "-q", "--cache", str(a / "local"))
+    assert alone.returncode == 0, alone.stderr[-3000:]
+    entries = _entries(a / "local")
+    assert entries and s3.keys() == []
+
+    # read mode neither checks nor uploads a hit
+    read = run_cli("build", *scenes, "-o", str(a / "out1"), "-q", "--cache", url, "--cache-local", str(a / "local"), "--cache-mode", "read")
+    assert read.returncode == 0 and not _warnings(_said(read)), _said(read)
+    assert s3.keys() == []
+
+    joined = run_cli("build", *scenes, "-o", str(a / "out2"), "-q", "-j", "2", "--cache", url, "--cache-local", str(a / "local"))
+    assert joined.returncode == 0 and not _warnings(_said(joined)), _said(joined)
+    assert SECRET not in _said(joined)
+    assert s3.keys() == sorted(f"ci/{k}" for k in entries)
+    for k, data in entries.items():  # the very bytes of the local folder
+        assert s3.client.get_object(Bucket=s3.bucket, Key=f"ci/{k}")["Body"].read() == data
+    assert _tree(a / "out0") == _tree(a / "out2") == small_cold
+    assert _entries(a / "local") == entries
+
+    # once the bucket has them, a hit costs one check per key per run and uploads nothing
+    store = TieredCache(a / "local", remote=_spec(s3)).store
+    asked = []
+    for _ in range(2):
+        for scene in scenes:
+            cache = TieredCache(a / "local", remote=_spec(s3))
+            compile_scene(scene, cache=cache)
+            assert cache.computed == [] and cache.published == 0 and cache.fetched == 0
+        asked.append(store.requests)
+    assert 0 < asked[0] <= len(entries) and asked[1] == asked[0]  # the second round asks nothing
+    assert s3.keys() == sorted(f"ci/{k}" for k in entries)
+
+    # runner B, its folder empty, is served entirely from the bucket
+    made = {(Path(name).name, data) for name, data in small_cold.items()}
+    b_scenes = _copy_scenes(tmp_path / "b", SMALL)
+    for scene in b_scenes:
+        cache = TieredCache(tmp_path / "b" / "local", remote=_spec(s3))
+        build = compile_scene(scene, cache=cache)
+        assert cache.computed == [] and cache.misses == 0, scene
+        assert cache.fetched == cache.hits > 0 and cache.published == 0
+        assert set(build.files.items()) <= made, scene
+    assert _entries(tmp_path / "b" / "local").items() <= entries.items()  # what it needed, as A had it
+
+
+def test_publishing_hits_to_a_remote_that_is_down_is_one_warning(s3, tmp_path, small_cold):
+    root = tmp_path / "a"
+    scenes = _copy_scenes(root, SMALL)
+    assert run_cli("build", *scenes, "-o", str(root / "out0"), "-q", "--cache", str(root / "local")).returncode == 0
+    s3.stop()
+    result = run_cli(
+        "build", *scenes, "-o", str(root / "out"), "-q", "-j", "2",
+        "--cache", f"s3://{s3.bucket}/ci", "--cache-local", str(root / "local"), "--cache-timeout", "2",
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert _tree(root / "out") == small_cold
+    warned = _warnings(_said(result))
+    assert len(warned) == 1 and "cannot connect" in warned[0], _said(result)
+    assert SECRET not in _said(result)
+
+
 def test_runners_racing_on_the_same_keys_leave_only_whole_entries(s3, tmp_path, small_cold):
     """Two builds of the same scenes at once, both local folders empty: both compute and
     upload every node, each object ends whole under its own key, and the outputs agree."""

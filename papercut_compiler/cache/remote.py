@@ -9,6 +9,18 @@ fails those checks (a torn or truncated upload, a corrupt or misplaced object) i
 it is dropped, deleted from the remote when the mode allows writing, and the node is computed.
 A computed value is written to the local folder and then uploaded under the same key.
 
+A local hit is published too, when the mode allows writing and the remote has not got it: a
+folder filled by builds without the remote (a laptop that then joins the bucket) gives its
+entries to the other runners instead of keeping them. Each such key costs one existence check
+(a HEAD) per run, remembered with the keys fetched or uploaded in the run, and, only when it
+is absent, the same single PUT of the bytes just read and checked from the local folder. A
+check that is refused (403: credentials that may write but not read, or not list the bucket,
+which then answers 403 for a missing key) counts as absent, so such a runner uploads its hits
+again on each run. Read mode never checks nor uploads. A warm build looks up only the nodes
+it needs (the root, when it is cached), so after a scene is built `share` offers the local
+entries of all its nodes the same way: the operands' entries reach the remote too, for the
+runner whose scene differs from this one in a single leaf.
+
 Publishing relies on S3's atomic single PUT: an entry is uploaded whole in one PutObject
 request (entries are far below s3fs's 100 MB multipart threshold), and S3 and its compatible
 stores make an object visible only once its whole body has arrived, checked against the
@@ -36,12 +48,13 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .entry import FORMAT, decode, encode
-from .local import NodeCache, fresh
+from .entry import FORMAT, decode, encode, header
+from .local import NodeCache, fresh, usable
 
 MODES = ("read", "write", "readwrite")
 
@@ -78,6 +91,7 @@ class RemoteStore:
         self.marker = _marker(spec, local_root)
         self._fs: Any = None
         self._said: set[str] = set()
+        self._known: set[str] = set()  # keys the remote holds or was checked for, this run
         self.requests = 0
 
     def _path(self, key: str) -> str:
@@ -124,7 +138,7 @@ class RemoteStore:
             return None
         self.requests += 1
         try:
-            return self._client().cat_file(self._path(key))
+            data = self._client().cat_file(self._path(key))
         except FileNotFoundError as exc:
             if _code(exc) == "NoSuchBucket":  # every read would miss, and every write fail
                 self._down(exc)
@@ -135,6 +149,31 @@ class RemoteStore:
             else:
                 self._down(exc)
             return None
+        self._known.add(key)
+        return data
+
+    def knows(self, key: str) -> bool:
+        """Whether `key` needs no more asking this run (the remote holds it, or was asked)."""
+        return key in self._known
+
+    def share(self, key: str, data: bytes) -> bool:
+        """Upload the local entry `data` under `key` unless the remote has it; True when
+        uploaded. One existence check per key per run (see the module's docstring)."""
+        if self.read_only or key in self._known or not self._usable():
+            return False
+        self._known.add(key)
+        bucket, _, name = self._path(key).partition("/")
+        self.requests += 1
+        try:
+            self._client().call_s3("head_object", Bucket=bucket, Key=name)
+            return False
+        except FileNotFoundError:
+            pass
+        except Exception as exc:  # noqa: BLE001
+            if not _denied(exc):
+                self._down(exc)
+                return False
+        return self.publish(key, data)
 
     def publish(self, key: str, data: bytes) -> bool:
         """Upload a whole entry under `key` in one PUT (see the module's docstring)."""
@@ -150,6 +189,7 @@ class RemoteStore:
             else:
                 self._down(exc)
             return False
+        self._known.add(key)
         return True
 
     def drop(self, key: str) -> None:
@@ -157,6 +197,7 @@ class RemoteStore:
         if self.read_only or not self._usable():
             return
         self.requests += 1
+        self._known.discard(key)
         try:
             self._client().rm_file(self._path(key))
         except FileNotFoundError:
@@ -283,15 +324,15 @@ class TieredCache(NodeCache):
     remote: RemoteSpec | None = None
     fetched: int = 0  # entries the remote served
     dropped: int = 0  # remote entries that were not whole
-    published: int = 0  # entries uploaded
+    published: int = 0  # entries uploaded (computed here, or local hits the remote lacked)
 
     @property
     def store(self) -> RemoteStore | None:
         return store_for(self.remote, Path(self.root)) if self.remote is not None else None
 
     def _lookup(self, key: str, base_dir: str | os.PathLike) -> tuple[Any, list, Any] | None:
-        found = super()._lookup(key, base_dir)
         store = self.store
+        found = self._local(key, base_dir, store) if store is not None else super()._lookup(key, base_dir)
         if found is not None or store is None:
             return found
         data = store.fetch(key)
@@ -310,6 +351,44 @@ class TieredCache(NodeCache):
             return None  # made from other files than this folder's
         self.fetched += 1
         return value, reads, extra
+
+    def _local(self, key: str, base_dir: str | os.PathLike, store: RemoteStore) -> tuple[Any, list, Any] | None:
+        """The local folder's entry, as `NodeCache._lookup`; a hit is offered to the remote
+        (`RemoteStore.share`) with the bytes that were read and checked here."""
+        if store.read_only:
+            return super()._lookup(key, base_dir)
+        path = self._path(key)
+        try:
+            data = path.read_bytes()
+        except OSError:
+            return None
+        found = usable(key, data, base_dir)
+        if found is None:
+            return None
+        try:
+            os.utime(path)  # the last use, for pruning
+        except OSError:
+            pass
+        if store.share(key, data):
+            self.published += 1
+        return found
+
+    def share(self, keys: Iterable[str]) -> None:
+        """Publish the whole local entries of `keys` (a built scene's nodes) that the remote has
+        not got, when the mode allows writing; a key already asked about costs nothing."""
+        store = self.store
+        if store is None or store.read_only:
+            return
+        for key in sorted(set(keys)):
+            if store.knows(key):
+                continue
+            try:
+                data = self._path(key).read_bytes()
+                header(key, data)
+            except (OSError, ValueError):
+                continue  # not cached here, or not whole: nothing to give
+            if store.share(key, data):
+                self.published += 1
 
     def put(self, key: str, value: Any, reads: list, extra: Any = None) -> None:
         data = encode(key, value, reads, extra)
