@@ -12,7 +12,8 @@ A computed value is written to the local folder and then uploaded under the same
 A local hit is published too, when the mode allows writing and the remote has not got it: a
 folder filled by builds without the remote (a laptop that then joins the bucket) gives its
 entries to the other runners instead of keeping them. Each such key costs one existence check
-(a HEAD) per run, remembered with the keys fetched or uploaded in the run, and, only when it
+(a HEAD, up to ten at once for a scene's keys) per run, remembered with the keys fetched or
+uploaded in the run, and, only when it
 is absent, the same single PUT of the bytes just read and checked from the local folder. A
 check that is refused (403: credentials that may write but not read, or not list the bucket,
 which then answers 403 for a missing key) counts as absent, so such a runner uploads its hits
@@ -57,6 +58,7 @@ from .entry import FORMAT, decode, encode, header
 from .local import NodeCache, fresh, usable
 
 MODES = ("read", "write", "readwrite")
+ASKING = 10  # existence checks in flight at once (botocore's pool holds 10 connections)
 
 
 @dataclass(frozen=True)
@@ -155,6 +157,45 @@ class RemoteStore:
     def knows(self, key: str) -> bool:
         """Whether `key` needs no more asking this run (the remote holds it, or was asked)."""
         return key in self._known
+
+    def missing(self, keys: list[str]) -> list[str]:
+        """Those of `keys` the remote has not got (or refuses to say), in order, asking about
+        each key at most once per run and about up to `ASKING` keys at a time."""
+        ask = [k for k in dict.fromkeys(keys) if k not in self._known]
+        if self.read_only or not ask or not self._usable():
+            return []
+        import asyncio
+
+        from fsspec.asyn import sync
+
+        self._known.update(ask)
+        self.requests += len(ask)
+        fs = self._client()
+
+        async def head(gate: asyncio.Semaphore, key: str) -> str | BaseException | None:
+            bucket, _, name = self._path(key).partition("/")
+            async with gate:
+                try:
+                    await fs._call_s3("head_object", Bucket=bucket, Key=name)
+                except FileNotFoundError:
+                    return key
+                except Exception as exc:  # noqa: BLE001
+                    return key if _denied(exc) else exc
+            return None
+
+        async def every() -> list:
+            gate = asyncio.Semaphore(ASKING)
+            return await asyncio.gather(*(head(gate, k) for k in ask))
+
+        try:
+            answers = sync(fs.loop, every)
+        except Exception as exc:  # noqa: BLE001
+            answers = [exc]
+        failed = [a for a in answers if isinstance(a, BaseException)]
+        if failed:
+            self._down(failed[0])
+            return []
+        return [a for a in answers if isinstance(a, str)]
 
     def share(self, key: str, data: bytes) -> bool:
         """Upload the local entry `data` under `key` unless the remote has it; True when
@@ -379,6 +420,7 @@ class TieredCache(NodeCache):
         store = self.store
         if store is None or store.read_only:
             return
+        whole = {}
         for key in sorted(set(keys)):
             if store.knows(key):
                 continue
@@ -387,7 +429,9 @@ class TieredCache(NodeCache):
                 header(key, data)
             except (OSError, ValueError):
                 continue  # not cached here, or not whole: nothing to give
-            if store.share(key, data):
+            whole[key] = data
+        for key in store.missing(list(whole)):
+            if store.publish(key, whole[key]):
                 self.published += 1
 
     def put(self, key: str, value: Any, reads: list, extra: Any = None) -> None:
