@@ -13,8 +13,8 @@ A local hit is published too, when the mode allows writing and the remote has no
 folder filled by builds without the remote (a laptop that then joins the bucket) gives its
 entries to the other runners instead of keeping them. Each such key costs one existence check
 (a HEAD, up to ten at once for a scene's keys) per run, remembered with the keys fetched or
-uploaded in the run, and, only when it
-is absent, the same single PUT of the bytes just read and checked from the local folder. A
+uploaded in the run, and, only when it is absent, the same single PUT of the bytes just
+read and checked from the local folder. A
 check that is refused (403: credentials that may write but not read, or not list the bucket,
 which then answers 403 for a missing key) counts as absent, so such a runner uploads its hits
 again on each run. Read mode never checks nor uploads. A warm build looks up only the nodes
