@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import http.server
 import logging
+import shutil
 import signal
 import socket
 import subprocess
@@ -291,7 +292,7 @@ def test_a_folder_filled_without_the_bucket_is_published_by_its_hits(s3, tmp_pat
     assert _tree(a / "out0") == _tree(a / "out2") == small_cold
     assert _entries(a / "local") == entries
 
-    # once the bucket has them, a hit costs one check per key per run and uploads nothing
+    # once the bucket has them, the local folder remembers it: a later run asks nothing
     store = TieredCache(a / "local", remote=_spec(s3)).store
     asked = []
     for _ in range(2):
@@ -300,8 +301,21 @@ def test_a_folder_filled_without_the_bucket_is_published_by_its_hits(s3, tmp_pat
             compile_scene(scene, cache=cache)
             assert cache.computed == [] and cache.published == 0 and cache.fetched == 0
         asked.append(store.requests)
-    assert 0 < asked[0] <= len(entries) and asked[1] == asked[0]  # the second round asks nothing
+    assert asked == [0, 0]
     assert s3.keys() == sorted(f"ci/{k}" for k in entries)
+    # forgotten (another folder's ledger), a hit costs one check per key per run, once
+    for ledger in (a / "local" / "remote-known").glob("*"):
+        shutil.rmtree(ledger)
+    store.__init__(store.spec, a / "local")
+    asked = []
+    for _ in range(2):
+        for scene in scenes:
+            cache = TieredCache(a / "local", remote=_spec(s3))
+            compile_scene(scene, cache=cache)
+            assert cache.computed == [] and cache.published == 0
+        asked.append(store.requests)
+    assert 0 < asked[0] <= len(entries) and asked[1] == asked[0]  # the second round asks nothing
+    assert len(list((a / "local" / "remote-known").rglob("*/*/*"))) == asked[0]  # remembered
 
     # runner B, its folder empty, is served entirely from the bucket
     made = {(Path(name).name, data) for name, data in small_cold.items()}

@@ -12,9 +12,12 @@ A computed value is written to the local folder and then uploaded under the same
 A local hit is published too, when the mode allows writing and the remote has not got it: a
 folder filled by builds without the remote (a laptop that then joins the bucket) gives its
 entries to the other runners instead of keeping them. Each such key costs one existence check
-(a HEAD, up to ten at once for a scene's keys) per run, remembered with the keys fetched or
-uploaded in the run, and, only when it is absent, the same single PUT of the bytes just
-read and checked from the local folder. A
+(a HEAD, up to ten at once for a scene's keys), and, only when it is absent, the same single
+PUT of the bytes just read and checked from the local folder. What the remote is known to hold
+(fetched, uploaded, or found by a check) is remembered across runs in the local folder
+(`remote-known/URL-HASH/`, an empty file a key), so a warm build asks nothing a second time:
+a CI runner, whose entries all came from the bucket, never checks. If the bucket later loses
+an entry (a lifecycle rule), the runner that remembers it just does not upload it again. A
 check that is refused (403: credentials that may write but not read, or not list the bucket,
 which then answers 403 for a missing key) counts as absent, so such a runner uploads its hits
 again on each run. Read mode never checks nor uploads. A warm build looks up only the nodes
@@ -94,6 +97,8 @@ class RemoteStore:
         self._fs: Any = None
         self._said: set[str] = set()
         self._known: set[str] = set()  # keys the remote holds or was checked for, this run
+        # the keys it is known to hold, across runs (see the module's docstring)
+        self._ledger = Path(local_root) / "remote-known" / hashlib.sha256(spec.url.encode()).hexdigest()[:16]
         self.requests = 0
 
     def _path(self, key: str) -> str:
@@ -151,17 +156,39 @@ class RemoteStore:
             else:
                 self._down(exc)
             return None
-        self._known.add(key)
+        self._holds(key)
         return data
 
     def knows(self, key: str) -> bool:
-        """Whether `key` needs no more asking this run (the remote holds it, or was asked)."""
-        return key in self._known
+        """Whether `key` needs no more asking: asked this run, or known from an earlier run to
+        be held by the remote."""
+        if key in self._known:
+            return True
+        if (self._ledger / key[:2] / key).exists():
+            self._known.add(key)
+            return True
+        return False
+
+    def _holds(self, key: str) -> None:
+        """Remember, for later runs too, that the remote holds `key`."""
+        self._known.add(key)
+        try:
+            (self._ledger / key[:2]).mkdir(parents=True, exist_ok=True)
+            (self._ledger / key[:2] / key).touch()
+        except OSError:
+            pass  # a folder we cannot write: remembered for this run only
+
+    def _forget(self, key: str) -> None:
+        self._known.discard(key)
+        try:
+            (self._ledger / key[:2] / key).unlink()
+        except OSError:
+            pass
 
     def missing(self, keys: list[str]) -> list[str]:
         """Those of `keys` the remote has not got (or refuses to say), in order, asking about
         each key at most once per run and about up to `ASKING` keys at a time."""
-        ask = [k for k in dict.fromkeys(keys) if k not in self._known]
+        ask = [k for k in dict.fromkeys(keys) if not self.knows(k)]
         if self.read_only or not ask or not self._usable():
             return []
         import asyncio
@@ -195,18 +222,22 @@ class RemoteStore:
         if failed:
             self._down(failed[0])
             return []
+        for key, answer in zip(ask, answers, strict=True):
+            if answer is None:  # the remote has it
+                self._holds(key)
         return [a for a in answers if isinstance(a, str)]
 
     def share(self, key: str, data: bytes) -> bool:
         """Upload the local entry `data` under `key` unless the remote has it; True when
         uploaded. One existence check per key per run (see the module's docstring)."""
-        if self.read_only or key in self._known or not self._usable():
+        if self.read_only or self.knows(key) or not self._usable():
             return False
         self._known.add(key)
         bucket, _, name = self._path(key).partition("/")
         self.requests += 1
         try:
             self._client().call_s3("head_object", Bucket=bucket, Key=name)
+            self._holds(key)
             return False
         except FileNotFoundError:
             pass
@@ -230,7 +261,7 @@ class RemoteStore:
             else:
                 self._down(exc)
             return False
-        self._known.add(key)
+        self._holds(key)
         return True
 
     def drop(self, key: str) -> None:
@@ -238,7 +269,7 @@ class RemoteStore:
         if self.read_only or not self._usable():
             return
         self.requests += 1
-        self._known.discard(key)
+        self._forget(key)
         try:
             self._client().rm_file(self._path(key))
         except FileNotFoundError:
