@@ -226,7 +226,9 @@ class _Machine:
             time.sleep(0.02)
 
 
-def _serve(conn, master: int, kwargs: dict) -> None:
+def _serve(conn, kwargs: dict) -> None:
+    master, slave = os.openpty()  # the line is opened here: the parent holds no end of it
+    conn.send(os.ttyname(slave))
     machine = _Machine(master=master, **kwargs)
     while True:
         request = conn.recv()
@@ -247,16 +249,16 @@ class SimCutter:
     def __init__(self, paper: list | None = None, **kwargs):
         import multiprocessing
 
-        master, self._slave = os.openpty()
-        self.port = os.ttyname(self._slave)
         self.capacity = kwargs.get("buffer", 256)
         self.paper = paper if paper is not None else []
-        self._conn, child = multiprocessing.get_context("fork").Pipe()
-        self._proc = multiprocessing.get_context("fork").Process(
-            target=_serve, args=(child, master, kwargs), daemon=True
-        )
+        # A fresh interpreter, not a fork: the test process has threads by now (an S3
+        # client's event loop, servers), and a forked child can inherit a lock one of them
+        # held and hang; the machine then stops answering XON (seen once in a full run).
+        spawn = multiprocessing.get_context("spawn")
+        self._conn, child = spawn.Pipe()
+        self._proc = spawn.Process(target=_serve, args=(child, kwargs), daemon=True)
         self._proc.start()
-        os.close(master)  # only the machine holds the line: when it goes, the port fails
+        self.port = self._conn.recv()  # only the machine holds the line: when it goes, the port fails
         self._report: dict | None = None
         self._closed = False
 
@@ -281,7 +283,6 @@ class SimCutter:
         self._update(report)
         self.paper.extend(tuple(map(tuple, seg)) for seg in report["paper"])
         self._proc.join(5)
-        os.close(self._slave)
 
 
 def segments(job_bytes: bytes) -> Counter:
