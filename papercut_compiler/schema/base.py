@@ -35,6 +35,26 @@ Angle = Annotated[
 PositiveLength = Annotated[Length, Field(gt=0)]
 NonNegativeLength = Annotated[Length, Field(ge=0)]
 Point = tuple[Length, Length]
+
+# The fields by which a lattice leaf (tiling, voronoi) turns its cells into paper (lattice.py)
+LatticeLine = Annotated[PositiveLength, Field(description="Width of the paper along each edge.")]
+LatticeBorder = Annotated[
+    NonNegativeLength | None,
+    Field(description="Paper rim kept along the clip's boundary (default: the line width)."),
+]
+LatticeMinHole = Annotated[
+    NonNegativeLength | None,
+    Field(description="Holes narrower than this are left as paper (default: the line width)."),
+]
+LatticeRim = Annotated[
+    bool,
+    Field(
+        description=(
+            "Keep the clip's outline as the rim: a sliver of a cell that the clip's edge leaves "
+            "joins its neighbour instead of staying paper (false: slivers stay paper)."
+        )
+    ),
+]
 """A point [x, y] on the sheet, in mm (y up, origin at the lower left)."""
 
 

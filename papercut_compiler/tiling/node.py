@@ -8,7 +8,16 @@ from typing import TYPE_CHECKING, Annotated, Literal
 from pydantic import BeforeValidator, Field, WithJsonSchema, model_validator
 
 from ..registry import node_kind, node_precheck
-from ..schema.base import Angle, NodeModel, NonNegativeLength, Point, PositiveLength
+from ..schema.base import (
+    Angle,
+    LatticeBorder,
+    LatticeLine,
+    LatticeMinHole,
+    LatticeRim,
+    NodeModel,
+    Point,
+    PositiveLength,
+)
 from .presets import PRESETS
 
 if TYPE_CHECKING:
@@ -78,20 +87,10 @@ class Tiling(NodeModel):
         ),
     )
     cell: PositiveLength = Field(10.0, description="Tile size: each tile has area cell^2.")
-    line: PositiveLength = Field(1.0, description="Width of the paper along each edge.")
-    border: NonNegativeLength | None = Field(
-        None, description="Paper rim kept along the clip's boundary (default: the line width)."
-    )
-    min_hole: NonNegativeLength | None = Field(
-        None, description="Holes narrower than this are left as paper (default: the line width)."
-    )
-    rim: bool = Field(
-        True,
-        description=(
-            "Keep the clip's outline as the rim: a sliver of a cell that the clip's edge leaves "
-            "joins its neighbour instead of staying paper (false: slivers stay paper)."
-        ),
-    )
+    line: LatticeLine = 1.0
+    border: LatticeBorder = None
+    min_hole: LatticeMinHole = None
+    rim: LatticeRim = True
     rotation: Angle = 0.0
     offset: Point = Field((0.0, 0.0), description="Shift of the tiling from the clip's centre.")
     clip: Operand | None = Field(  # noqa: F821

@@ -8,7 +8,14 @@ from typing import TYPE_CHECKING, Literal
 from pydantic import Field
 
 from ..registry import node_kind, node_precheck
-from ..schema.base import NodeModel, NonNegativeLength, PositiveLength
+from ..schema.base import (
+    LatticeBorder,
+    LatticeLine,
+    LatticeMinHole,
+    LatticeRim,
+    NodeModel,
+    PositiveLength,
+)
 
 if TYPE_CHECKING:
     from ..context import EvalContext
@@ -34,20 +41,10 @@ class Voronoi(NodeModel):
     )
     relax: int = Field(0, ge=0, le=100, description="Lloyd relaxation steps (0: none).")
     seed: int = Field(0, ge=0, description="Same seed, same sites, same output.")
-    line: PositiveLength = Field(1.0, description="Width of the paper along each edge.")
-    border: NonNegativeLength | None = Field(
-        None, description="Paper rim kept along the clip's boundary (default: the line width)."
-    )
-    min_hole: NonNegativeLength | None = Field(
-        None, description="Holes narrower than this are left as paper (default: the line width)."
-    )
-    rim: bool = Field(
-        True,
-        description=(
-            "Keep the clip's outline as the rim: a sliver of a cell that the clip's edge leaves "
-            "joins its neighbour instead of staying paper (false: slivers stay paper)."
-        ),
-    )
+    line: LatticeLine = 1.0
+    border: LatticeBorder = None
+    min_hole: LatticeMinHole = None
+    rim: LatticeRim = True
     clip: Operand | None = Field(  # noqa: F821
         None, description="The area to fill (default: the sheet inside its margin)."
     )
