@@ -248,7 +248,7 @@ def depths(result: CheckedLayers, thickness: float) -> list[float]:
 
 def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cache=None, warn=()):
     """pipeline.compile_scene for a layered scene: a Build whose region is the front layer's."""
-    from ..emit import Job
+    from ..emit import Job, curve_tolerance
     from ..emit.report import report, sha256
     from ..pipeline import Build, emit_design
     from .model import STACK_SUFFIXES
@@ -263,11 +263,12 @@ def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cac
     pages: list[tuple[str, str, Any]] = []
     entries: list[dict] = []
     z = depths(result, scene.stack.paper_thickness)
+    fit = curve_tolerance(scene.tolerance)  # the pages' curves as the layers' own PDFs fit them
     for view, checked, region in zip(result.views, result.checked, result.regions, strict=True):
         own, plans = emit_design(view.loaded, region, f"{stem}.{view.stem}", formats)
         files.update(own)
         plan = plans[0]
-        pages.append((view.label, view.color, Job(scene.name, region, plan, sheet, scene.machine)))
+        pages.append((view.label, view.color, Job(scene.name, region, plan, sheet, scene.machine, curve_tolerance=fit)))
         poly = region.polygon
         entry = {
             "layer": view.index + 1,
@@ -291,7 +292,7 @@ def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cac
     for k, (gap, region) in enumerate(result.spacers):
         own, plans = emit_design(loaded, region, f"{stem}.spacer{k + 1}", formats)
         files.update(own)
-        pages.append((f"spacer {k + 1}", SPACER_COLOR, Job(scene.name, region, plans[0], sheet, scene.machine)))
+        pages.append((f"spacer {k + 1}", SPACER_COLOR, Job(scene.name, region, plans[0], sheet, scene.machine, curve_tolerance=fit)))
         spacer_entries.append(
             {"spacer": k + 1, "thickness_mm": round(gap, 6), "outputs": sorted(own)}
         )
