@@ -22,6 +22,7 @@ from pathlib import Path
 
 from .batch import MANIFEST, SceneResult, _write_manifest
 from .cache import file_sha256
+from .emit.report import sha256
 from .shards import MAX_RECORD_BYTES, TIMINGS, read_timings, timings_text
 
 _RECORD = re.compile(r"manifest\.shard-(\d{1,6})-of-(\d{1,6})\.json")
@@ -280,7 +281,7 @@ def merge_shards(folders: list[Path], out: Path) -> list[SceneResult]:
         files = {}
         for name, sha in sorted(entry["outputs"].items()):
             data = (s.folder / sub / name).read_bytes()
-            if _sha256(data) != sha:  # changed since it was checked
+            if sha256(data) != sha:  # changed since it was checked
                 raise MergeRefused([f"{scene}: {(s.folder / sub / name).as_posix()} changed during the merge"])
             files[name] = data
         write_outputs(out / sub, files)
@@ -295,12 +296,6 @@ def merge_shards(folders: list[Path], out: Path) -> list[SceneResult]:
             history[scene] = float(seconds)
     write_outputs(out, {TIMINGS: timings_text(history)})
     return results
-
-
-def _sha256(data: bytes) -> str:
-    import hashlib
-
-    return hashlib.sha256(data).hexdigest()
 
 
 def shard_folders(args: list[str]) -> list[Path]:
