@@ -138,7 +138,7 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
 
 _WARM = (
     "numpy", "shapely", "scipy.sparse", "scipy.sparse.csgraph", "scipy.spatial",
-    "reportlab.pdfgen.canvas", "pypdf",
+    "reportlab.pdfgen.canvas",
     "papercut_compiler.precheck", "papercut_compiler.plan", "papercut_compiler.curves",
     "papercut_compiler.manufacture.stage", "papercut_compiler.evaluate",
 )
