@@ -52,12 +52,6 @@ def apply(m: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return pts @ m[:, :2].T + m[:, 2]
 
 
-def find_symmetry(index: PaperIndex, tolerance: float = TOLERANCE) -> tuple[list[np.ndarray], str]:
-    """The maps (other than the identity) that take the pieces onto themselves, and a word for
-    them: `cyclic 8`, `dihedral 6`, `mirror`, `round, cyclic 2` or `none`."""
-    return symmetry_groups(index, tolerance)[0]
-
-
 def symmetry_groups(
     index: PaperIndex, tolerance: float = TOLERANCE, count: int = 1
 ) -> list[tuple[list[np.ndarray], str]]:

@@ -50,10 +50,3 @@ def edge_curve(shape: str, control: Control, length_mm: float, tolerance: float)
     """The flattened curve of one edge shape, (0, 0) to (1, 0), within `tolerance` in mm."""
     poly = symmetric_polygon(shape, control)
     return bezier(poly, segments_for(poly, length_mm, tolerance))
-
-
-def edge_problem(shape: str, control: Control) -> str | None:
-    """Why these control points cannot shape this edge, or None when they can."""
-    from .node import edge_shape_problem
-
-    return edge_shape_problem(shape, control)

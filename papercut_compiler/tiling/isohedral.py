@@ -14,7 +14,7 @@ import numpy as np
 import shapely
 from tactile import EdgeShape, IsohedralTiling, tiling_types
 
-from .edges import Control, edge_curve, edge_problem
+from .edges import Control, edge_curve
 
 TYPES: tuple[int, ...] = tuple(tiling_types)
 
@@ -71,7 +71,7 @@ def prototile(
     tiling: IsohedralTiling, edges: Sequence[Control] | None, scale: float, tolerance: float
 ) -> np.ndarray:
     """The outline of the prototile in tiling coordinates, edges curved as `edges` say."""
-    from .node import edge_count_problem
+    from .node import edge_count_problem, edge_shape_problem
 
     letters = edge_shapes(tiling)
     problem = edge_count_problem(tiling, edges)
@@ -79,7 +79,7 @@ def prototile(
         raise TilingProblem(problem, "edges")
     edges = list(edges) if edges is not None else [[] for _ in letters]
     for i, (letter, control) in enumerate(zip(letters, edges, strict=True)):
-        problem = edge_problem(letter, control)
+        problem = edge_shape_problem(letter, control)
         if problem:
             raise TilingProblem(
                 f"edge shape {i} of {type_name(tiling.tiling_type)}: {problem}", "edges"
