@@ -67,7 +67,7 @@ FRONT_LIGHT = 0.92
 """Front-lit brightness of an unshadowed surface (1 would clip white paper)."""
 
 
-def _linear(color: str) -> tuple[float, float, float]:
+def linear_rgb(color: str) -> tuple[float, float, float]:
     """'#rrggbb' -> linear RGB in 0..1 (the sRGB transfer undone)."""
     h = color.lstrip("#")
     out = []
@@ -188,7 +188,7 @@ def _glow(color: str, opacity: float) -> np.ndarray:
     its lightness to the power TINT_DEPTH, times 1 - opacity)."""
     import numpy as np
 
-    c = np.asarray(_linear(color), np.float32)
+    c = np.asarray(linear_rgb(color), np.float32)
     top = float(c.max())
     tint = c / np.float32(top ** (1 - TINT_DEPTH)) if top > 0 else c
     return np.float32(1 - opacity) * tint
@@ -230,7 +230,7 @@ def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
             front = layers[k]
             depth = z - (front.z + front.thickness)
             light *= 1 - FRONT_SHADOW * _soft(masks[k], depth, scale)
-        view += (share * light)[:, :, None] * np.asarray(_linear(color), np.float32)
+        view += (share * light)[:, :, None] * np.asarray(linear_rgb(color), np.float32)
         seen = seen * (1 - mask)
     return view
 
@@ -252,7 +252,7 @@ def render_lightbox(stack: Stack, dpi: float) -> bytes:
         views.reverse()
     pad = max(4, round(min(w, h) * 0.04))
     canvas = np.empty((h + 2 * pad, 2 * w + 3 * pad, 3), np.uint8)
-    canvas[:] = _srgb8(np.asarray(_linear(CANVAS), np.float32))
+    canvas[:] = _srgb8(np.asarray(linear_rgb(CANVAS), np.float32))
     canvas[pad : pad + h, pad : pad + w] = views[0]
     canvas[pad : pad + h, 2 * pad + w : 2 * pad + 2 * w] = views[1]
     ok, data = cv2.imencode(".png", canvas[:, :, ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 6])

@@ -156,13 +156,9 @@ def stack_meshes(stack: Stack) -> list[LayerMesh]:
 
 def _linear_rgba(color: str) -> list[float]:
     """'#rrggbb' -> glTF's baseColorFactor (linear RGB, alpha 1), rounded to 6 places."""
-    h = color.lstrip("#")
-    out = []
-    for k in range(3):
-        c = int(h[2 * k : 2 * k + 2], 16) / 255.0
-        lin = c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
-        out.append(round(lin, 6))
-    return [*out, 1.0]
+    from .lightbox import linear_rgb
+
+    return [*(round(c, 6) for c in linear_rgb(color)), 1.0]
 
 
 def _pad(data: bytes, fill: bytes) -> bytes:
