@@ -42,3 +42,21 @@ def need_tool(name: str) -> str:
     if path is None:
         pytest.skip(f"{name} is not installed (Debian package {packages.get(name, name)}); .ci/run installs it")
     return path
+
+
+def copy_scenes(root: Path, names) -> list[str]:
+    """The example scenes `names` (and the photographs and files they read) copied to
+    root/scenes; their paths, for builds that must not depend on the checkout's folder."""
+    dest = root / "scenes"
+    for name in names:
+        (dest / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(SCENES / name, dest / name)
+    for extra in ("images", "fonts", "motifs"):
+        if (SCENES / extra).is_dir():
+            shutil.copytree(SCENES / extra, dest / extra, dirs_exist_ok=True)
+    return [str(dest / name) for name in names]
+
+
+def tree(out: Path) -> dict[str, bytes]:
+    """Every file under `out` by its relative path, with its bytes."""
+    return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}

@@ -10,13 +10,12 @@ test on a loaded two-core machine).
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, SCENES, run_cli
+from conftest import ROOT, SCENES, copy_scenes, run_cli, tree
 
 LIGHT = (
     "xor.yaml",
@@ -30,20 +29,8 @@ LIGHT = (
 ALL = tuple(p.relative_to(SCENES).as_posix() for p in sorted(SCENES.rglob("*.yaml")))
 
 
-def _copy_scenes(root: Path, names: tuple[str, ...]) -> list[str]:
-    """The scenes (and the photographs and files they read) copied to root/scenes; their paths."""
-    dest = root / "scenes"
-    for name in names:
-        (dest / name).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(SCENES / name, dest / name)
-    for extra in ("images", "fonts", "motifs"):
-        if (SCENES / extra).is_dir():
-            shutil.copytree(SCENES / extra, dest / extra, dirs_exist_ok=True)
-    return [str(dest / name) for name in names]
 
 
-def _tree(out: Path) -> dict[str, bytes]:
-    return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
 
 
 def _build(root: Path, scenes: list[str], *args: str) -> None:
@@ -61,26 +48,26 @@ def _equivalence(tmp_path: Path, names: tuple[str, ...]) -> None:
     cache = str(tmp_path / "cache")
 
     cold = tmp_path / "cold"
-    cold_scenes = _copy_scenes(cold, names)
+    cold_scenes = copy_scenes(cold, names)
     _build(cold, cold_scenes, "--no-cache", "-j", "1")
-    want = _tree(cold / "out")
+    want = tree(cold / "out")
     assert all(f"{Path(n).stem}.json" in want for n in names) and "manifest.json" in want
 
     # a fresh cache filled by two workers at once
     a = tmp_path / "a"
-    a_scenes = _copy_scenes(a, names)
+    a_scenes = copy_scenes(a, names)
     _build(a, a_scenes, "--cache", cache, "-j", "2")
-    assert _tree(a / "out") == want
+    assert tree(a / "out") == want
 
     # the same cache from another folder, the scenes in reverse order, one worker
     b = tmp_path / "b"
-    b_scenes = _copy_scenes(b, names)
+    b_scenes = copy_scenes(b, names)
     _build(b, b_scenes[::-1], "--cache", cache, "-j", "1")
-    assert _tree(b / "out") == want
+    assert tree(b / "out") == want
 
     # and again at -j 2, every node now a hit
     _build(b, b_scenes, "--cache", cache, "-j", "2", "--force")
-    assert _tree(b / "out") == want
+    assert tree(b / "out") == want
 
     for root, scenes in ((cold, cold_scenes), (a, a_scenes), (b, b_scenes)):
         _up_to_date(root, scenes)
@@ -100,9 +87,9 @@ def test_two_builds_at_once_into_one_folder_equal_a_serial_one(tmp_path):
     # the cache beside it
     names = ("fig7_tilings.yaml", "operators.yaml", "xor.yaml")
     serial = tmp_path / "serial"
-    _build(serial, _copy_scenes(serial, names), "--no-cache")
+    _build(serial, copy_scenes(serial, names), "--no-cache")
     shared = tmp_path / "shared"
-    scenes = _copy_scenes(shared, names)
+    scenes = copy_scenes(shared, names)
     command = [sys.executable, "-m", "papercut_compiler", "build", "-o", str(shared / "out"), "-q"]
     cache = ["--cache", str(tmp_path / "cache")]
     procs = [
@@ -112,5 +99,5 @@ def test_two_builds_at_once_into_one_folder_equal_a_serial_one(tmp_path):
     for p in procs:
         _, err = p.communicate(timeout=600)
         assert p.returncode == 0, err[-3000:]
-    assert _tree(shared / "out") == _tree(serial / "out")
+    assert tree(shared / "out") == tree(serial / "out")
     _up_to_date(shared, scenes)

@@ -18,7 +18,7 @@ import threading
 from pathlib import Path
 
 import pytest
-from conftest import SCENES, run_cli
+from conftest import SCENES, copy_scenes, run_cli, tree
 
 pytest.importorskip("s3fs", reason="s3fs is a dependency of the package (pip install -e .)")
 moto_server = pytest.importorskip("moto.server", reason="moto[server] is in the test extra (pip install -e '.[test]')")
@@ -97,21 +97,8 @@ def s3(monkeypatch, tmp_path):
     server.stop()
 
 
-def _copy_scenes(root: Path, names: tuple[str, ...]) -> list[str]:
-    import shutil
-
-    dest = root / "scenes"
-    for name in names:
-        (dest / name).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(SCENES / name, dest / name)
-    for extra in ("images", "fonts", "motifs"):
-        if (SCENES / extra).is_dir():
-            shutil.copytree(SCENES / extra, dest / extra, dirs_exist_ok=True)
-    return [str(dest / name) for name in names]
 
 
-def _tree(out: Path) -> dict[str, bytes]:
-    return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
 
 
 def _spec(s3: _S3, prefix: str = "ci", mode: str = "readwrite", timeout: float = 5.0, run: str = "") -> RemoteSpec:
@@ -130,9 +117,9 @@ def _warnings(text: str) -> list[str]:
 def small_cold(tmp_path_factory) -> dict[str, bytes]:
     """The outputs of SMALL built with no cache at all (what every cached build must equal)."""
     root = tmp_path_factory.mktemp("cold")
-    result = run_cli("build", *_copy_scenes(root, SMALL), "-o", str(root / "out"), "-q", "--no-cache")
+    result = run_cli("build", *copy_scenes(root, SMALL), "-o", str(root / "out"), "-q", "--no-cache")
     assert result.returncode == 0, result.stderr[-3000:]
-    return _tree(root / "out")
+    return tree(root / "out")
 
 
 # --- URLs -------------------------------------------------------------------------------
@@ -179,19 +166,19 @@ def test_a_url_with_credentials_is_refused_in_one_line_without_repeating_them(tm
 def test_two_folders_share_the_bucket_and_build_the_same_bytes(s3, tmp_path):
     url = f"s3://{s3.bucket}/ci"
     a, b = tmp_path / "a", tmp_path / "b"
-    a_scenes, b_scenes = _copy_scenes(a, NAMES), _copy_scenes(b, NAMES)
+    a_scenes, b_scenes = copy_scenes(a, NAMES), copy_scenes(b, NAMES)
     first = run_cli("build", *a_scenes, "-o", str(a / "out"), "-q", "-j", "2", "--cache", url, "--cache-local", str(a / "local"))
     assert first.returncode == 0, first.stderr[-3000:]
     assert s3.keys() and all(k.startswith("ci/v2/") and k.endswith(".wkb") for k in s3.keys())
     second = run_cli("build", *b_scenes[::-1], "-o", str(b / "out"), "-q", "-j", "1", "--cache", url, "--cache-local", str(b / "local"))
     assert second.returncode == 0, second.stderr[-3000:]
-    assert _tree(b / "out") == _tree(a / "out")
+    assert tree(b / "out") == tree(a / "out")
     for result in (first, second):
         assert SECRET not in _said(result) and not _warnings(_said(result))
     made = {(p.name, p.read_bytes()) for p in (a / "out").rglob("*") if p.is_file()}
 
     # a third runner, its local folder empty: every node comes from the bucket
-    c_scenes = _copy_scenes(tmp_path / "c", NAMES)
+    c_scenes = copy_scenes(tmp_path / "c", NAMES)
     for scene in c_scenes:
         cache = TieredCache(tmp_path / "c" / "local", remote=_spec(s3))
         build = compile_scene(scene, cache=cache)
@@ -214,7 +201,7 @@ def test_two_folders_share_the_bucket_and_build_the_same_bytes(s3, tmp_path):
     threading.Thread(target=mirror.serve_forever, daemon=True).start()
     try:
         local, spec = parse_cache(f"http://127.0.0.1:{mirror.server_address[1]}/", tmp_path / "d")
-        for scene in _copy_scenes(tmp_path / "d", NAMES):
+        for scene in copy_scenes(tmp_path / "d", NAMES):
             cache = TieredCache(local, remote=spec)
             build = compile_scene(scene, cache=cache)
             assert cache.computed == [] and cache.fetched == cache.hits > 0
@@ -247,7 +234,7 @@ def test_read_mode_from_the_environment_leaves_the_bucket_empty(s3, tmp_path, mo
     """PAPERCUT_CACHE and PAPERCUT_CACHE_LOCAL name the cache, and fsspec's
     FSSPEC_S3_ENDPOINT_URL the endpoint (an endpoint not reached would be a warning)."""
     monkeypatch.delenv("AWS_ENDPOINT_URL")
-    scenes = _copy_scenes(tmp_path, SMALL)
+    scenes = copy_scenes(tmp_path, SMALL)
     env = {
         "PAPERCUT_CACHE": f"s3://{s3.bucket}/pr",
         "PAPERCUT_CACHE_LOCAL": str(tmp_path / "local"),
@@ -272,7 +259,7 @@ def test_a_folder_filled_without_the_bucket_is_published_by_its_hits(s3, tmp_pat
     hits): the bucket gets every entry, and runner B, its folder empty, computes nothing."""
     url = f"s3://{s3.bucket}/ci"
     a = tmp_path / "a"
-    scenes = _copy_scenes(a, SMALL)
+    scenes = copy_scenes(a, SMALL)
     alone = run_cli("build", *scenes, "-o", str(a / "out0"), "-q", "--cache", str(a / "local"))
     assert alone.returncode == 0, alone.stderr[-3000:]
     entries = _entries(a / "local")
@@ -289,7 +276,7 @@ def test_a_folder_filled_without_the_bucket_is_published_by_its_hits(s3, tmp_pat
     assert s3.keys() == sorted(f"ci/{k}" for k in entries)
     for k, data in entries.items():  # the very bytes of the local folder
         assert s3.client.get_object(Bucket=s3.bucket, Key=f"ci/{k}")["Body"].read() == data
-    assert _tree(a / "out0") == _tree(a / "out2") == small_cold
+    assert tree(a / "out0") == tree(a / "out2") == small_cold
     assert _entries(a / "local") == entries
 
     # once the bucket has them, the local folder remembers it: a later run asks nothing
@@ -319,7 +306,7 @@ def test_a_folder_filled_without_the_bucket_is_published_by_its_hits(s3, tmp_pat
 
     # runner B, its folder empty, is served entirely from the bucket
     made = {(Path(name).name, data) for name, data in small_cold.items()}
-    b_scenes = _copy_scenes(tmp_path / "b", SMALL)
+    b_scenes = copy_scenes(tmp_path / "b", SMALL)
     for scene in b_scenes:
         cache = TieredCache(tmp_path / "b" / "local", remote=_spec(s3))
         build = compile_scene(scene, cache=cache)
@@ -331,7 +318,7 @@ def test_a_folder_filled_without_the_bucket_is_published_by_its_hits(s3, tmp_pat
 
 def test_publishing_hits_to_a_remote_that_is_down_is_one_warning(s3, tmp_path, small_cold):
     root = tmp_path / "a"
-    scenes = _copy_scenes(root, SMALL)
+    scenes = copy_scenes(root, SMALL)
     assert run_cli("build", *scenes, "-o", str(root / "out0"), "-q", "--cache", str(root / "local")).returncode == 0
     s3.stop()
     result = run_cli(
@@ -339,7 +326,7 @@ def test_publishing_hits_to_a_remote_that_is_down_is_one_warning(s3, tmp_path, s
         "--cache", f"s3://{s3.bucket}/ci", "--cache-local", str(root / "local"), "--cache-timeout", "2",
     )
     assert result.returncode == 0, result.stderr[-3000:]
-    assert _tree(root / "out") == small_cold
+    assert tree(root / "out") == small_cold
     warned = _warnings(_said(result))
     assert len(warned) == 1 and "cannot connect" in warned[0], _said(result)
     assert SECRET not in _said(result)
@@ -355,13 +342,13 @@ def test_runners_racing_on_the_same_keys_leave_only_whole_entries(s3, tmp_path, 
     procs = []
     for name in ("a", "b"):
         root = tmp_path / name
-        command = [sys.executable, "-m", "papercut_compiler", "build", *_copy_scenes(root, SMALL), "-o", str(root / "out"), "-q"]
+        command = [sys.executable, "-m", "papercut_compiler", "build", *copy_scenes(root, SMALL), "-o", str(root / "out"), "-q"]
         procs.append(subprocess.Popen([*command, "--cache", url, "--cache-local", str(root / "local")], stderr=subprocess.PIPE, text=True))
     for p in procs:
         _, err = p.communicate(timeout=600)
         assert p.returncode == 0, err[-3000:]
         assert not _warnings(err) and SECRET not in err
-    assert _tree(tmp_path / "a" / "out") == _tree(tmp_path / "b" / "out") == want
+    assert tree(tmp_path / "a" / "out") == tree(tmp_path / "b" / "out") == want
     keys = s3.keys()
     assert keys
     for k in keys:
@@ -568,7 +555,7 @@ def test_the_server_stopped_mid_build_leaves_a_correct_build_and_one_warning(s3,
 
     want = small_cold
     root = tmp_path / "warm"
-    files = scene_files(_copy_scenes(root, SMALL))
+    files = scene_files(copy_scenes(root, SMALL))
     options = BuildOptions(out=root / "out", cache_dir=root / "local", cache_remote=_spec(s3, run="stopped"))
     seen = []
 
@@ -580,7 +567,7 @@ def test_the_server_stopped_mid_build_leaves_a_correct_build_and_one_warning(s3,
     results = build_scenes(files, options, progress)
     assert [r.code for r in results] == [0] * len(SMALL) and seen == ["built"] * len(SMALL)
     said = capsys.readouterr()
-    assert _tree(root / "out") == want
+    assert tree(root / "out") == want
     warned = _warnings(said.out + said.err)
     assert len(warned) == 1 and "cannot connect" in warned[0] and f"s3://{s3.bucket}/ci" in warned[0]
     assert SECRET not in said.out + said.err
@@ -591,11 +578,11 @@ def test_a_remote_that_was_never_there_is_said_once_by_all_workers(s3, tmp_path,
     s3.stop()
     root = tmp_path / "down"
     result = run_cli(
-        "build", *_copy_scenes(root, SMALL), "-o", str(root / "out"), "-q", "-j", "2",
+        "build", *copy_scenes(root, SMALL), "-o", str(root / "out"), "-q", "-j", "2",
         "--cache", f"s3://{s3.bucket}/ci", "--cache-local", str(root / "local"), "--cache-timeout", "2",
     )
     assert result.returncode == 0, result.stderr[-3000:]
-    assert _tree(root / "out") == want
+    assert tree(root / "out") == want
     assert len(_warnings(_said(result))) == 1, _said(result)
     assert SECRET not in _said(result)
 
@@ -611,11 +598,11 @@ def test_the_summary_line_counts_the_remote_warning(tmp_path, monkeypatch, small
     monkeypatch.setenv("AWS_EC2_METADATA_DISABLED", "true")
     root = tmp_path / "closed"
     result = run_cli(
-        "build", *_copy_scenes(root, SMALL), "-o", str(root / "out"), "-j", jobs,
+        "build", *copy_scenes(root, SMALL), "-o", str(root / "out"), "-j", jobs,
         "--cache", "s3://closed/ci", "--cache-local", str(root / "local"), "--cache-timeout", "1",
     )
     assert result.returncode == 0, result.stderr[-3000:]
-    assert _tree(root / "out") == small_cold
+    assert tree(root / "out") == small_cold
     warned = _warnings(_said(result))
     assert len(warned) == 1 and "cannot connect" in warned[0], _said(result)
     summary = [line for line in result.stdout.splitlines() if line.startswith("papercut: ") and " built;" in line]
