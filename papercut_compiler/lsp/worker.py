@@ -54,19 +54,16 @@ def _load(path: str, text: str):
     """(LoadedScene, graph) of a text that `check` has passed: read, validated and resolved,
     without `check`'s look at the files and pre-checks again (a tenth of a second or more on a
     large scene, on every edit)."""
-    from pathlib import Path
-
     from ..context import Limits
-    from ..pipeline import LoadedScene
+    from ..pipeline import LoadedScene, _read_scene
     from ..resolve import resolve
-    from ..source import read_yaml
     from ..validate import validate_scene
 
     limits = Limits()
-    data, positions = read_yaml(text, path, limits.max_yaml_nodes)
+    p, display, data, positions = _read_scene(path, limits, text)
     scene = validate_scene(data, positions)
     graph = resolve(scene, positions, limits.max_depth, limits.max_nodes)
-    return LoadedScene(Path(path), path, scene, positions), graph
+    return LoadedScene(p, display, scene, positions), graph
 
 
 def run(job: dict, cache: Any) -> Iterator[dict]:
