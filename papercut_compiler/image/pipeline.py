@@ -202,7 +202,7 @@ def run_image(node: Any, ctx: EvalContext):
     limits = ctx.limits
     with at("connect"):
         outline_within(paper, limits.max_vertices, "the thresholded paper", BEFORE)
-        parts_within(paper, limits.max_image_components, "pieces and holes", "the thresholded paper", BEFORE)
+        parts_within(paper, limits.max_image_components, "the thresholded paper", BEFORE, pieces=True)
         connected = connect_components(paper, level, free, node.connect.strategy, specks)
     # Fit the raster to the material: bridges and strips no thinner than the blade can leave,
     # holes and slits no narrower than it can cut (the close).
@@ -217,7 +217,7 @@ def run_image(node: Any, ctx: EvalContext):
     place = Placement(node.at[0], node.at[1], pixel_mm, h)
     with at("close"):
         outline_within(cleaned, limits.max_vertices, "the cleaned paper", AFTER)
-        parts_within(cleaned, limits.max_image_holes, "holes", "the cleaned paper", AFTER)
+        parts_within(cleaned, limits.max_image_holes, "the cleaned paper", AFTER, pieces=False)
     return vectorize(cleaned, place, tolerance, px(node.smoothing))
 
 
@@ -225,16 +225,17 @@ BEFORE = "blur the photograph (`blur`), widen the layers' intervals, or use fewe
 AFTER = "raise `close` or the material's min_hole, or use fewer pixels"
 
 
-def parts_within(paper: np.ndarray, limit: int, what: str, of: str, advice: str) -> None:
-    """StepError if `paper` has more than `limit` holes (`what` "holes"), or pieces and holes
-    together, counted by OpenCV's labelling in one pass. 4-connected: half-and-half noise
+def parts_within(paper: np.ndarray, limit: int, of: str, advice: str, pieces: bool) -> None:
+    """StepError if `paper` has more than `limit` holes, or pieces and holes together with
+    `pieces`, counted by OpenCV's labelling in one pass. 4-connected: half-and-half noise
     percolates 8-connected (one piece of paper and one hole), not 4-connected."""
     import cv2
 
     mask = np.ascontiguousarray(paper, dtype=np.uint8)
     count = cv2.connectedComponents(1 - mask, connectivity=4)[0] - 1
-    if what != "holes":
+    if pieces:
         count += cv2.connectedComponents(mask, connectivity=4)[0] - 1
+    what = "pieces and holes" if pieces else "holes"
     if count > limit:
         raise StepError(
             f"{of} has {count} {what}, over the limit of {limit}: the picture is too busy to cut "
