@@ -480,7 +480,8 @@ def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
         j = np.clip(np.floor(x).astype(np.int64), 0, k - 2)
         lo = us[j, r]
         uv[at] = lo + (x - j) * (us[j + 1, r] - lo)
-    k0, k1, k2, k3 = (kk[rid] for kk in _power(p0, c1, c2, p3))
+    kr = _power(p0, c1, c2, p3)
+    k0, k1, k2, k3 = (kk[rid] for kk in kr)
     pv = z[g]
     uv[off[:-1]] = 0.0
     uv[off[1:] - 1] = 1.0
@@ -496,7 +497,6 @@ def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
     err_e = np.zeros(len(inner))
     cand = np.flatnonzero(ok[rid[inner]])
     if len(cand):
-        kr = _power(p0, c1, c2, p3)
         acc = np.maximum(np.abs(2.0 * kr[2]), np.abs(6.0 * kr[3] + 2.0 * kr[2]))
         at = inner[cand]
         e_rid, e_g = rid[at], g[at]
