@@ -313,13 +313,11 @@ def write_shard_record(
     names = [scene_id(scene) for scene, _ in specs]
     assigned = plan(names, count, seconds)
     rows = [{"scene": n, "out": sub.as_posix(), "shard": k} for n, (_, sub), k in zip(names, specs, assigned, strict=True)]
-    manifest = _read_manifest(out)["scenes"]
     built = {}
     for r in results:
-        key = scene_key(Path(r.scene), out)
-        entry = manifest.get(key)
-        if entry is None or entry.get("failed"):
+        if r.entry is None:  # failed: a built or up-to-date scene carries its manifest entry
             continue
+        key = scene_key(Path(r.scene), out)
         name = scene_id(Path(r.scene))
         took = r.seconds if r.seconds is not None else seconds.get(name)
         built[name] = {"key": key, **({"seconds": rounded(took)} if took is not None else {})}
