@@ -107,15 +107,21 @@ class Diagnostic:
     """One message about one place: `PATH:LINE:COL: error: MESSAGE`, then the line and a caret.
 
     `pieces`, for a design that falls apart, holds the pieces' geometry (shapely polygons,
-    largest first) so that a picture can show them; it is never printed nor compared."""
+    largest first) so that a picture can show them; it is never printed nor compared.
+    `piece_count` is how many pieces there are: len(pieces) unless only the largest were
+    kept (an editor gets the places of a few hundred of them), so no one reads it back from
+    the message."""
 
     position: Position
     message: str
     severity: str = "error"
     notes: tuple[str, ...] = ()
     pieces: tuple[Any, ...] = field(default=(), compare=False, repr=False)
+    piece_count: int = field(default=0, compare=False, repr=False)
 
     def __post_init__(self) -> None:
+        if self.pieces and self.piece_count < len(self.pieces):
+            object.__setattr__(self, "piece_count", len(self.pieces))
         # one line each, whatever a message quoted: control characters are escaped here
         object.__setattr__(self, "message", escape_controls(self.message))
         object.__setattr__(self, "notes", tuple(escape_controls(n) for n in self.notes))

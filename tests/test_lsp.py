@@ -36,11 +36,14 @@ class Session:
     """One server for the whole module (it starts in seconds), driven from an event loop in a
     thread of its own; each test opens its own documents."""
 
-    def __init__(self, cache: Path, **client_options):
+    def __init__(self, cache: Path | None, **client_options):
+        """A server evaluating through the node cache folder `cache`, or with none
+        (`--no-cache`) when it is None."""
         self.loop = asyncio.new_event_loop()
         self.thread = threading.Thread(target=self.loop.run_forever, daemon=True)
         self.thread.start()
-        self.client = SceneClient("--cache", str(cache), **client_options)
+        args = ("--no-cache",) if cache is None else ("--cache", str(cache))
+        self.client = SceneClient(*args, **client_options)
         self.run(self.client.__aenter__())
 
     def run(self, coro):

@@ -47,6 +47,17 @@ def server(tmp_path_factory):
     s.close()
 
 
+@pytest.fixture(scope="module", params=["cache", "no-cache"])
+def staged(request, server):
+    """The module's server, and one started with `--no-cache`: both publish the same stages."""
+    if request.param == "cache":
+        yield server
+        return
+    s = Session(None)
+    yield s
+    s.close()
+
+
 def _drain(c, uri: str) -> list[types.PublishDiagnosticsParams]:
     """Every set published for `uri` since the last call, in order."""
     queue = c._queue(c.diagnostics, uri)
@@ -166,13 +177,13 @@ def test_severities_and_codes(server, tmp_path):
     server.run(go())
 
 
-def test_staged_publishing_never_shows_a_stale_verdict(server, tmp_path):
+def test_staged_publishing_never_shows_a_stale_verdict(staged, tmp_path):
     """Broken, fixed, broken again, fixed again: every set published for a fixed text is
     free of the falls-apart of the text before; for a broken text the falls-apart comes with
-    the verdict, before the manufacturability check ends."""
+    the verdict, before the manufacturability check ends. The same with `--no-cache`."""
     scene = tmp_path / "staged.yaml"
     scene.write_text(THREE)
-    c = server.client
+    c = staged.client
 
     async def go():
         uri = c.open(scene)
@@ -196,15 +207,15 @@ def test_staged_publishing_never_shows_a_stale_verdict(server, tmp_path):
                 for p in sets:
                     assert [d.code for d in p.diagnostics] == [], p
 
-    server.run(go())
+    staged.run(go())
 
 
-def test_a_fixed_rule_goes_with_the_text_that_fixes_it(server, tmp_path):
+def test_a_fixed_rule_goes_with_the_text_that_fixes_it(staged, tmp_path):
     """The thin neck's bridge violation is not carried into the sets published for a text
     whose neck is wide enough, neither at its check nor at its verdict; the verdict of a
-    design that passes comes before its rules."""
+    design that passes comes before its rules, with a node cache or without one."""
     path, text = _thin_neck(tmp_path)
-    c = server.client
+    c = staged.client
 
     async def go():
         uri = c.open(path)
@@ -223,7 +234,7 @@ def test_a_fixed_rule_goes_with_the_text_that_fixes_it(server, tmp_path):
         for p in sets:
             assert "bridge" not in {d.code for d in p.diagnostics}
 
-    server.run(go())
+    staged.run(go())
 
 
 BAD = """\
@@ -330,3 +341,135 @@ def test_a_design_left_as_it_was_reuses_its_check(server, tmp_path):
         assert notice.reused and found(await c.latest(uri)) == before
 
     server.run(go())
+
+
+LAYERED = """\
+version: 1
+name: thin neck box
+sheet: {width: 100mm, height: 60mm, margin: 5mm}
+material: {severity: {bridge: warning, hole: warning}}
+nodes:
+  left: {kind: circle, center: [30, 30], radius: 15}
+  right: {kind: circle, center: [70, 30], radius: 15}
+  neck: {kind: rectangle, center: [50, 30], size: [30, 0.3]}
+  tiny: {kind: circle, center: [30, 30], radius: 0.2, as: holes}
+  both: {kind: group, of: [left, right]}
+  joined: {kind: union, a: both, b: neck}
+  cut: {kind: intersect, a: joined, b: tiny}
+  frame: {kind: frame, border: 6}
+layers:
+  - {design: cut, name: necks}
+  - {design: frame}
+stack: {registration: none}
+"""
+
+
+def test_a_layered_design_left_as_it_was_reuses_its_check(server, tmp_path):
+    """A layered scene whose front layer passes with warnings (which the node cache does not
+    keep) is remembered as a flat one is: a comment at the end, an undo reuse the outcome;
+    a line added on top, a changed layer or node measures again."""
+    path = tmp_path / "box.yaml"
+    path.write_text(LAYERED)
+    c = server.client
+
+    def found(ds) -> list:
+        return sorted((d.code, d.range.start.line, d.message) for d in ds)
+
+    async def go():
+        uri = c.open(path)
+        first = await c.evaluated_for(uri, 1)
+        before = found(await c.latest(uri))
+        assert {"bridge", "hole"} <= {code for code, _, _ in before}, before
+        assert all(m.startswith("layer 1 (necks): ") for k, _, m in before if k in ("bridge", "hole"))
+        v = c.change(uri, LAYERED + "# a comment\n")
+        notice = await c.evaluated_for(uri, v)
+        assert notice.reused and notice.code == first.code == 0
+        assert found(await c.latest(uri)) == before
+        v = c.change(uri, "# a comment\n" + LAYERED)
+        notice = await c.evaluated_for(uri, v)
+        assert not notice.reused
+        assert found(await c.latest(uri)) == [(k, line + 1, m) for k, line, m in before]
+        v = c.change(uri, LAYERED.replace("{design: frame}", "{design: frame, name: back}"))
+        notice = await c.evaluated_for(uri, v)
+        assert not notice.reused
+        v = c.change(uri, LAYERED.replace("size: [30, 0.3]", "size: [30, 0.35]"))
+        notice = await c.evaluated_for(uri, v)
+        assert not notice.reused
+        assert "0.35" in " ".join(m for k, _, m in found(await c.latest(uri)) if k == "bridge")
+        v = c.change(uri, LAYERED)  # an undo
+        notice = await c.evaluated_for(uri, v)
+        assert notice.reused and found(await c.latest(uri)) == before
+
+    server.run(go())
+
+
+def _grid(bars: int) -> str:
+    """A square cut by `bars` horizontal and `bars` vertical bars: (bars + 1)² pieces."""
+    step = 80 / (bars + 1)
+    cuts = [f"{{kind: rectangle, center: [50, {10 + step * (i + 1):.3f}], size: [84, 0.8]}}" for i in range(bars)]
+    cuts += [f"{{kind: rectangle, center: [{10 + step * (i + 1):.3f}, 50], size: [0.8, 84]}}" for i in range(bars)]
+    return (
+        "version: 1\nname: grid\nsheet: {width: 100mm, height: 100mm, margin: 5mm}\nnodes:\n"
+        "  square: {kind: rectangle, center: [50, 50], size: [80, 80]}\n"
+        f"  bars: {{kind: group, of: [{', '.join(cuts)}]}}\n"
+        "design: {kind: difference, a: square, b: bars}\n"
+    )
+
+
+def test_more_pieces_than_are_listed_are_counted_from_the_data(server, tmp_path):
+    """A design in 256 pieces: the largest 200 are related information and one more entry
+    counts the rest, the count the pipeline's (not read back from the message, which lists
+    only five of them); a client without related information gets the message as `build`
+    prints it."""
+    from papercut_compiler.lsp.worker import MAX_PIECES
+
+    text = _grid(15)
+    scene = tmp_path / "grid.yaml"
+    scene.write_text(text)
+    c = server.client
+
+    async def go():
+        uri = c.open(scene)
+        notice = await c.evaluated_for(uri, 1)
+        assert notice.code == 1
+        [d] = await c.latest(uri)
+        assert d.code == "falls-apart"
+        assert d.message == "difference: the result falls apart into 256 pieces (each one below)"
+        info = [i.message for i in d.related_information]
+        assert len(info) == MAX_PIECES + 1
+        assert [_PIECE.match(m).group(2) for m in info[:-1]] == ["256"] * MAX_PIECES
+        assert info[-1] == f"and {256 - MAX_PIECES} smaller pieces"
+
+    server.run(go())
+    s = Session(tmp_path / "cache", related=False)
+    try:
+
+        async def plain():
+            uri = s.client.open(scene)
+            await s.client.evaluated_for(uri, 1)
+            [d] = await s.client.latest(uri)
+            assert not d.related_information
+            assert d.message.startswith("difference: the result falls apart into 256 pieces: ")
+            assert d.message.endswith("; and 251 more")
+
+        s.run(plain())
+    finally:
+        s.close()
+
+
+def test_the_piece_count_is_data_not_text():
+    """diagnostics.to_lsp counts the pieces from the diagnostic's data: a message that says
+    nothing of them still gets 'piece k of N' and the rest counted."""
+    from papercut_compiler.errors import Diagnostic, Position
+    from papercut_compiler.lsp.diagnostics import to_lsp
+
+    pieces = ((0.0, 0.0, 1.0, 1.0, 1.0), (2.0, 0.0, 3.0, 1.0, 0.5))
+    d = Diagnostic(Position("x.yaml", 1, 1), "difference: no count here", pieces=pieces, piece_count=7)
+    got = to_lsp(d, ["design: x"], lambda s: types.Range(types.Position(0, 0), types.Position(0, 1)), "file:///x.yaml")
+    assert got.message == "difference: no count here"
+    assert [i.message for i in got.related_information] == [
+        "piece 1 of 7: bounds 0.0,0.0–1.0,1.0 mm, area 1 mm²",
+        "piece 2 of 7: bounds 2.0,0.0–3.0,1.0 mm, area 0.5 mm²",
+        "and 5 smaller pieces",
+    ]
+    assert Diagnostic(Position("x.yaml", 1, 1), "m", pieces=pieces).piece_count == 2

@@ -97,14 +97,12 @@ def _fix_span(lines: list[str], span: Span, wrong: str) -> Span | None:
     return Span(span.line, found[0], found[0] + len(wrong))
 
 
-_LISTED = re.compile(r"(falls apart into (\d+) pieces): .*$")
-
-
 def related(d: Diagnostic, uri: str, where: types.Range) -> list[types.DiagnosticRelatedInformation]:
     """Each piece of a design that falls apart, as related information at the operator:
     `piece 2 of 5: bounds 10.0,20.0–30.0,40.0 mm, area 123 mm²`. `d.pieces` holds
-    [x0, y0, x1, y1, area] lists (the worker's), largest first."""
-    count = _piece_count(d)
+    [x0, y0, x1, y1, area] lists (the worker's), largest first, and `d.piece_count` says
+    how many there are in all."""
+    count = max(d.piece_count, len(d.pieces))
     out = []
     for i, (x0, y0, x1, y1, area) in enumerate(d.pieces):
         size = f"{area:.0f}" if area >= 100 else f"{area:.3g}"
@@ -122,9 +120,12 @@ def related(d: Diagnostic, uri: str, where: types.Range) -> list[types.Diagnosti
     return out
 
 
-def _piece_count(d: Diagnostic) -> int:
-    m = re.search(r"falls apart into (\d+) pieces", d.message)
-    return max(int(m.group(1)), len(d.pieces)) if m else len(d.pieces)
+def _unlisted(d: Diagnostic) -> str:
+    """The message of a design that falls apart without its list of pieces (they are the
+    related information): `...falls apart into N pieces (each one below)`."""
+    said = f"falls apart into {max(d.piece_count, len(d.pieces))} pieces"
+    at = d.message.find(said + ": ")
+    return d.message if at < 0 else d.message[: at + len(said)] + " (each one below)"
 
 
 def to_lsp(
@@ -142,7 +143,7 @@ def to_lsp(
     info = None
     if uri is not None and d.pieces:
         info = related(d, uri, where)
-        message = _LISTED.sub(lambda m: m.group(1) + " (each one below)", message)
+        message = _unlisted(d)
     if d.notes:
         message += "".join(f"\nnote: {n}" for n in d.notes)
     data = None

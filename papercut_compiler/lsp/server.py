@@ -87,7 +87,7 @@ def looks_like_scene(text: str) -> bool:
 
 def _from_worker(d: dict, path: str) -> Diagnostic:
     """A worker's diagnostic; the pieces of a design that falls apart as [x0, y0, x1, y1,
-    area] lists (diagnostics.related shows them)."""
+    area] lists, the largest few hundred of `piece_count` (diagnostics.related shows them)."""
     pieces = tuple(tuple(float(v) for v in p) for p in d.get("pieces", ()))
     return Diagnostic(
         Position(path, int(d["line"]), int(d["col"])),
@@ -95,6 +95,7 @@ def _from_worker(d: dict, path: str) -> Diagnostic:
         d["severity"],
         tuple(d["notes"]),
         pieces=pieces,
+        piece_count=int(d.get("piece_count", len(pieces))),
     )
 
 

@@ -18,9 +18,10 @@ import json
 import sys
 import time
 import traceback
-from collections import OrderedDict
 from collections.abc import Iterator
 from typing import Any
+
+from .memory import Recent
 
 MAX_PIECES = 200
 """Pieces of a design that falls apart sent to the server (each becomes one line of related
@@ -37,7 +38,7 @@ def _plain(d: Any) -> dict:
     }
     if d.pieces:  # shapely polygons, largest first: their places, for related information
         out["pieces"] = [_piece(p) for p in d.pieces[:MAX_PIECES]]
-        out["piece_count"] = len(d.pieces)
+        out["piece_count"] = d.piece_count
     return out
 
 
@@ -67,20 +68,26 @@ def _load(path: str, text: str):
 
 
 def run(job: dict, cache: Any) -> Iterator[dict]:
-    """The answers to one job: with a cache, the diagnostics of the evaluation (is it one
-    piece, on the sheet? and what the nodes said of their work) first, since the
-    manufacturability check can take seconds more; then the diagnostics of everything
-    (`final`), the manufacturability stage reading the design's value and its cached verdict
-    (when it passed) from the node cache the evaluation has just filled, or the outcome of a
-    recent check that was decided by the same things (`_decided_by`); then the figures of
-    every node (of every node evaluated before a failure, when the design fails)."""
+    """The answers to one job: the diagnostics of the evaluation (is it one piece, on the
+    sheet? and what the nodes said of their work) first, since the manufacturability check
+    can take seconds more; then the diagnostics of everything (`final`), the manufacturability
+    stage reading the design's value and its cached verdict (when it passed) from the node
+    cache the evaluation has just filled, or the outcome of a recent check that was decided by
+    the same things (`memory.decided_by`); then the figures of every node (of every node
+    evaluated before a failure, when the design fails). Without a cache folder (`cache` None)
+    the job evaluates through a cache of its own in memory, so the stages are the same, and
+    recent checks are not reused: every job evaluates every node afresh."""
     from ..errors import DesignError, Diagnostic, Position, SceneError
     from ..keys import node_keys
-    from ..pipeline import check_design, check_scene, evaluate_scene
+    from ..pipeline import check_design, evaluate_scene
     from .figures import figures
+    from .memory import JobCache, decided_by
 
     start = time.perf_counter()
     allow = tuple(job.get("allow_dirs", ()))
+    remember = cache is not None
+    if cache is None:
+        cache = JobCache()
 
     def answer(code: int, diagnostics: list, final: bool, reused: bool = False) -> dict:
         return {
@@ -97,14 +104,17 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
         if job.get("checked"):  # the server's check passed on this very text
             loaded, graph = _load(job["path"], job["text"])
         else:
+            from ..pipeline import check_scene
+
             loaded, graph = check_scene(job["path"], None, allow, text=job["text"])
-        if cache is not None:  # evaluated into the cache, where check_design finds the root
-            keys = node_keys(graph, loaded.scene)
-            notes: list = []
-            _, _, reads = evaluate_scene(loaded, graph, allow, None, cache, keys=keys, notes=notes)
-            said = [Diagnostic(loaded.positions.lookup(loc), text, "note") for loc, text, _ in notes]
-            yield answer(0, said, False)  # the verdict: one piece, on the sheet
-            seen = _decided_by(loaded, graph, keys, reads)
+        # evaluated into the cache, where check_design finds the root
+        keys = node_keys(graph, loaded.scene)
+        notes: list = []
+        _, _, reads = evaluate_scene(loaded, graph, allow, None, cache, keys=keys, notes=notes)
+        said = [Diagnostic(loaded.positions.lookup(loc), text, "note") for loc, text, _ in notes]
+        yield answer(0, said, False)  # the verdict: one piece, on the sheet
+        if remember:
+            seen = decided_by(loaded, graph, keys, reads)
         outcome = RECENT.get(seen) if seen is not None else None
         if isinstance(outcome, DesignError):
             yield answer(outcome.exit_code, outcome.diagnostics, True, reused=True)
@@ -127,11 +137,10 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
     found: dict[str, Any] = {}
     if checked is not None:
         try:
-            values = checked.values
-            if cache is not None:  # every node, from the cache the evaluation just filled
-                _, values, _ = evaluate_scene(
-                    loaded, graph, allow, None, cache, everything=True, keys=checked.keys
-                )
+            # every node, from the cache the evaluation just filled
+            _, values, _ = evaluate_scene(
+                loaded, graph, allow, None, cache, everything=True, keys=checked.keys
+            )
             found = {_loc_name(loc): figures(v) for loc, v in sorted(values.items(), key=repr)}
             found["design"] = figures(checked.region)
         except Exception:
@@ -147,53 +156,7 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
     yield {"id": job["id"], "figures": found}
 
 
-class Recent:
-    """The outcomes of the worker's last few full checks (a CheckedDesign, or the DesignError
-    it raised), by what decided them. The node cache keeps the manufacturability check of a
-    design that passed with nothing to say; this keeps the others too (violations, warnings,
-    repairs), for as long as the worker lives, so that an edit that leaves the design as it
-    was (an undo, a comment, a save) does not measure it again."""
-
-    def __init__(self, size: int = 8):
-        self.size = size
-        self.found: OrderedDict[str, Any] = OrderedDict()
-
-    def get(self, key: str) -> Any:
-        if key in self.found:
-            self.found.move_to_end(key)
-        return self.found.get(key)
-
-    def put(self, key: str | None, outcome: Any) -> None:
-        if key is None:
-            return
-        self.found[key] = outcome
-        self.found.move_to_end(key)
-        while len(self.found) > self.size:
-            self.found.popitem(last=False)
-
-
 RECENT = Recent()
-
-
-def _decided_by(loaded: Any, graph: Any, keys: dict, reads: dict) -> str | None:
-    """A digest of everything the full check's outcome depends on: every node's key (its
-    subtree), the files read and their hashes, the scene's settings (sheet, material, machine,
-    tolerance, ...), and where each node and the design are written, since the diagnostics
-    carry those positions. None for a layered scene (checked layer by layer)."""
-    from ..keys import digest
-
-    if graph.roots:
-        return None
-    at = [("design",), *sorted(keys, key=repr)]
-    return digest(
-        {
-            "path": str(loaded.path),
-            "keys": [[list(loc), keys[loc]] for loc in sorted(keys, key=repr)],
-            "positions": [[list(loc), str(loaded.positions.lookup(loc))] for loc in at],
-            "reads": sorted(dict(reads).items()),
-            "scene": loaded.scene.model_dump(mode="json", exclude={"nodes", "design"}),
-        }
-    )
 
 
 _WARM_SCENE = """\
