@@ -199,11 +199,11 @@ def test_staged_publishing_never_shows_a_stale_verdict(staged, tmp_path):
             if broken:  # a design that falls apart has no rules to check: the verdict is final
                 assert verdict.final and verdict.stage == "final"
                 assert [d.code for d in sets[-1].diagnostics] == ["falls-apart"]
-            else:
-                if not verdict.final:
-                    assert verdict.stage == "verdict"
-                    await c.evaluated_for(uri, v)
-                    sets += _drain(c, uri)
+            else:  # the verdict first, in a set of its own, then the rules'
+                assert verdict.stage == "verdict" and not verdict.final
+                await c.evaluated_for(uri, v)
+                sets += _drain(c, uri)
+                assert len(sets) == 3 and all(p.version == v for p in sets)
                 for p in sets:
                     assert [d.code for d in p.diagnostics] == [], p
 
@@ -225,11 +225,10 @@ def test_a_fixed_rule_goes_with_the_text_that_fixes_it(staged, tmp_path):
         v = c.change(uri, wide)
         verdict = await c.evaluated_for(uri, v, final=False)
         assert verdict.stage == "verdict" and not verdict.final
-        sets = [p for p in _drain(c, uri) if p.version == v]
-        assert len(sets) == 2  # the check's, then the verdict's
-        assert list(sets[-1].diagnostics) == []  # one piece, on the sheet; the rules not yet measured
         await c.evaluated_for(uri, v)
-        sets += [p for p in _drain(c, uri) if p.version == v]
+        sets = [p for p in _drain(c, uri) if p.version == v]
+        assert len(sets) == 3  # the check's, the verdict's, the rules'
+        assert list(sets[1].diagnostics) == []  # one piece, on the sheet; the rules not yet measured
         assert [d.code for d in sets[-1].diagnostics] == ["hole"]
         for p in sets:
             assert "bridge" not in {d.code for d in p.diagnostics}
