@@ -1,9 +1,10 @@
-"""The one compiled part: the connectivity kernel (papercut_compiler/image/_greedy.c).
+"""The compiled parts: the connectivity kernel (papercut_compiler/image/_greedy.c) and the curve
+fit's (papercut_compiler/_curvefit.c).
 
-Everything else is declared in pyproject.toml. The kernel is plain C against the CPython
+Everything else is declared in pyproject.toml. The kernels are plain C against the CPython
 buffer protocol; floating-point contraction is off so that every machine gives the same bytes.
-If it cannot be built (no C compiler), the package still installs and the image leaves fall
-back to the paper's own strategy, saying so.
+If they cannot be built (no C compiler), the package still installs: the image leaves fall
+back to the paper's own strategy, saying so, and the curve fit to numpy (the same bytes).
 """
 
 import sys
@@ -19,6 +20,12 @@ setup(
             ["papercut_compiler/image/_greedy.c"],
             extra_compile_args=flags,
             optional=True,
-        )
+        ),
+        Extension(
+            "papercut_compiler._curvefit",
+            ["papercut_compiler/_curvefit.c"],
+            extra_compile_args=flags,
+            optional=True,
+        ),
     ]
 )

@@ -156,6 +156,10 @@ class _Seq:
     length: np.ndarray  # (M,)
     s: np.ndarray  # (M,) arc length from the sequence's start
     nm: np.ndarray  # (M,) int arc length from the batch's start, in nanometres
+    zx: np.ndarray  # (M,) z and u as real arrays, x and y apart (contiguous), for the fit
+    zy: np.ndarray
+    ux: np.ndarray
+    uy: np.ndarray
 
 
 def _sequences(paths, closed) -> _Seq:
@@ -201,7 +205,8 @@ def _sequences(paths, closed) -> _Seq:
     # parameters do not depend on the paths before it in the batch
     nm = _cumsum_int(length * 1e9)
     s = (nm - nm[first[spid]]) * 1e-9
-    return _Seq(z, first, count, closed.copy(), ein, eout, u, length, s, nm)
+    parts = [np.ascontiguousarray(v) for v in (z.real, z.imag, u.real, u.imag)]
+    return _Seq(z, first, count, closed.copy(), ein, eout, u, length, s, nm, *parts)
 
 
 # --- corners, straight edges, and the runs between them ---------------------------------
@@ -301,7 +306,22 @@ def _presplit(seq: _Seq, a, b, straight, turn, tol):
     return g[step]
 
 
-# --- fitting, one round per level of splitting -------------------------------------------
+# --- fitting: the runs split until each fits ---------------------------------------------
+#
+# Two implementations of one arithmetic: the compiled kernel (`_curvefit.c`, built at install
+# by setup.py), which fits each run depth-first, and the numpy rounds below, one round per
+# level of splitting, where the kernel was not built. Both use real numbers only, the same
+# operations in the same order (sums as the same tree, `_tree_sum`), and IEEE double without
+# contraction, so they give the same bytes; tests/test_curves_kernel.py checks that.
+
+
+def kernel():
+    """The compiled fitting kernel, or None when it was not built (no C compiler at install)."""
+    try:
+        from . import _curvefit
+    except ImportError:
+        return None
+    return _curvefit
 
 
 def _ranges(a: np.ndarray, b: np.ndarray):
@@ -312,11 +332,26 @@ def _ranges(a: np.ndarray, b: np.ndarray):
     return rid, a[rid] + np.arange(off[-1]) - off[rid], off
 
 
-def _seg_dist(p, a, ab, ab_len):
-    """Distance of points p to the segments from a along ab (length ab_len), complex."""
-    d = p - a
-    t = np.divide((d * np.conj(ab)).real, ab_len * ab_len, out=np.zeros(len(p)), where=ab_len > 0)
-    return np.abs(d - np.clip(t, 0.0, 1.0) * ab)
+def _hyp(x, y):
+    """|(x, y)| as sqrt(x^2 + y^2): the same bits in numpy and in C (np.hypot and np.abs of a
+    complex number may take SIMD paths of their own)."""
+    return np.sqrt(x * x + y * y)
+
+
+def _tree_sum(v: np.ndarray) -> np.ndarray:
+    """The sum down the first axis (a power of two long) by pairs: ((v0 + v1) + (v2 + v3)) ...
+    Fixed order, where numpy's own sum may take another."""
+    while len(v) > 1:
+        v = v[0::2] + v[1::2]
+    return v[0]
+
+
+def _seg_dist(px, py, ax, ay, bx, by, length):
+    """Distance of points p to the segments from a along (bx, by) (length `length`)."""
+    dx, dy = px - ax, py - ay
+    t = np.divide(dx * bx + dy * by, length * length, out=np.zeros(len(px)), where=length > 0)
+    t = np.clip(t, 0.0, 1.0)
+    return _hyp(dx - t * bx, dy - t * by)
 
 
 def _first_argmax(values, off):
@@ -328,18 +363,44 @@ def _first_argmax(values, off):
 
 
 def _fit_runs(seq: _Seq, runs, tol: float):
-    """Lines and cubics for every run, splitting until each fits: (a, b, cubic, c1, c2)."""
-    z, tc = seq.z, runs[5]
-    a, b, straight, ta, tb = runs[:5]
+    """Lines and cubics for every run, splitting until each fits: a list of (a, b, cubic,
+    c1x, c1y, c2x, c2y) arrays, in no particular order."""
+    a, b, straight, ta, tb, tc = runs
+    tx = [np.ascontiguousarray(v, dtype=float) for v in (ta.real, ta.imag, tb.real, tb.imag)]
+    tcx, tcy = np.ascontiguousarray(tc.real), np.ascontiguousarray(tc.imag)
+    module = kernel()
+    if module is not None and len(a):
+        return [_fit_runs_c(module, seq, a, b, straight, *tx, tcx, tcy, tol)]
+    return _fit_runs_np(seq, a, b, straight, *tx, tcx, tcy, tol)
+
+
+def _fit_runs_c(module, seq: _Seq, a, b, straight, tax, tay, tbx, tby, tcx, tcy, tol):
+    """The compiled kernel on every run (the same segments as `_fit_runs_np`)."""
+    i64 = [np.ascontiguousarray(v, dtype=np.int64) for v in (a, b)]
+    out = module.fit_runs(
+        seq.zx, seq.zy, seq.ux, seq.uy, seq.length, seq.s, seq.nm, tcx, tcy,
+        i64[0], i64[1], np.ascontiguousarray(straight, dtype=np.uint8),
+        tax, tay, tbx, tby, float(tol),
+    )  # fmt: skip
+    sa, sb = (np.frombuffer(x, dtype=np.int64) for x in out[:2])
+    cubic = np.frombuffer(out[2], dtype=np.uint8).astype(bool)
+    return (sa, sb, cubic, *(np.frombuffer(x, dtype=float) for x in out[3:]))
+
+
+def _fit_runs_np(seq: _Seq, a, b, straight, tax, tay, tbx, tby, tcx, tcy, tol):
+    """The numpy rounds: every run that does not fit yet, split, one level per round."""
+    zx, zy = seq.zx, seq.zy
     out = []
     while len(a):
         # a single edge is a line; so is any run within the tolerance of its chord
         rid, g, off = _ranges(a, b)
-        ab = z[b] - z[a]
-        dev = _seg_dist(z[g], z[a][rid], ab[rid], np.abs(ab)[rid])
+        abx, aby = zx[b] - zx[a], zy[b] - zy[a]
+        dev = _seg_dist(
+            zx[g], zy[g], zx[a][rid], zy[a][rid], abx[rid], aby[rid], _hyp(abx, aby)[rid]
+        )
         line = np.maximum.reduceat(dev, off[:-1]) <= tol
-        nil = np.zeros(int(line.sum()), dtype=complex)
-        out.append((a[line], b[line], np.zeros(len(nil), dtype=bool), nil, nil))
+        nil = np.zeros(int(line.sum()))
+        out.append((a[line], b[line], np.zeros(len(nil), dtype=bool), nil, nil, nil, nil))
         split_at = np.zeros(len(a), dtype=np.int64)
         # straight runs that are not one line: split at the farthest vertex (Douglas-Peucker)
         dp = ~line & straight
@@ -347,14 +408,20 @@ def _fit_runs(seq: _Seq, runs, tol: float):
             split_at[dp] = g[_first_argmax(dev, off)[dp]]
         smooth = np.flatnonzero(~line & ~straight)
         if len(smooth):
-            ok, c1, c2, worst = _fit_cubics(seq, a[smooth], b[smooth], ta[smooth], tb[smooth], tol)
-            good = smooth[ok]
-            out.append((a[good], b[good], np.ones(len(good), dtype=bool), c1[ok], c2[ok]))
-            split_at[smooth[~ok]] = worst[~ok]
+            s = smooth
+            ok, c1x, c1y, c2x, c2y, worst = _fit_cubics(
+                seq, a[s], b[s], tax[s], tay[s], tbx[s], tby[s], tol
+            )
+            good = s[ok]
+            out.append(
+                (a[good], b[good], np.ones(len(good), dtype=bool), c1x[ok], c1y[ok], c2x[ok], c2y[ok])
+            )
+            split_at[s[~ok]] = worst[~ok]
         again = np.flatnonzero(split_at > 0)
         k = split_at[again]
         a, b = np.r_[a[again], k], np.r_[k, b[again]]
-        ta, tb = np.r_[ta[again], tc[k]], np.r_[tc[k], tb[again]]
+        tax, tay = np.r_[tax[again], tcx[k]], np.r_[tay[again], tcy[k]]
+        tbx, tby = np.r_[tcx[k], tbx[again]], np.r_[tcy[k], tby[again]]
         straight = np.r_[straight[again], straight[again]]
     return out
 
@@ -363,7 +430,8 @@ SAMPLE_CLASSES = (8, 16)
 """How many points a run's least-squares fit follows: the run's polyline sampled evenly by arc
 length, the smallest class at least its number of edges (the largest for longer runs). Every run of a
 class has the same number, so a batch of them is one dense array; the fit is then checked
-against every vertex and edge of the run, so sampling decides only how good the first try is."""
+against every vertex and edge of the run, so sampling decides only how good the first try is.
+Powers of two: their sums are taken as a tree (`_tree_sum`)."""
 
 
 def _samples(seq: _Seq, a, b, k: int):
@@ -376,14 +444,16 @@ def _samples(seq: _Seq, a, b, k: int):
     target = nm[a][None, :] + (j[:, None] * span[None, :]) // (k - 1)
     e = np.searchsorted(nm, target, side="right") - 1
     e = np.clip(e, a[None, :], (b - 1)[None, :])
-    pts = seq.z[e] + ((target - nm[e]) * 1e-9) * seq.u[e]
-    pts[0] = seq.z[a]
-    pts[-1] = seq.z[b]
-    u = np.broadcast_to((j / (k - 1))[:, None], pts.shape).copy()
-    return pts.real.copy(), pts.imag.copy(), u
+    d = (target - nm[e]) * 1e-9
+    px = seq.zx[e] + d * seq.ux[e]
+    py = seq.zy[e] + d * seq.uy[e]
+    px[0], py[0] = seq.zx[a], seq.zy[a]
+    px[-1], py[-1] = seq.zx[b], seq.zy[b]
+    u = np.broadcast_to((j / (k - 1))[:, None], px.shape).copy()
+    return px, py, u
 
 
-def _handles(px, py, p0, p3, ta, tb, u, arc):
+def _handles(px, py, p0x, p0y, p3x, p3y, tax, tay, tbx, tby, u, arc):
     """Least-squares control points along the end tangents (Schneider), per run (a column of
     the (k, runs) arrays px, py at parameters `u`); where the system is singular or the
     handles come out negative or huge, a third of the chord."""
@@ -392,84 +462,81 @@ def _handles(px, py, p0, p3, ta, tb, u, arc):
     b2 = 3.0 * mt * u * u
     e0 = mt * mt * mt + b1  # the weight of p0 in B(u) with both handles at their ends
     e3 = b2 + u * u * u
-    s11, s22, s12 = (b1 * b1).sum(0), (b2 * b2).sum(0), (b1 * b2).sum(0)
+    s11, s22, s12 = _tree_sum(b1 * b1), _tree_sum(b2 * b2), _tree_sum(b1 * b2)
     # residual sums: sum (pts - p0 e0 - p3 e3) * b_k
-    rx = px - p0.real * e0 - p3.real * e3
-    ry = py - p0.imag * e0 - p3.imag * e3
-    r1 = (rx * b1).sum(0) + 1j * (ry * b1).sum(0)
-    r2 = (rx * b2).sum(0) + 1j * (ry * b2).sum(0)
-    c12 = -(ta * np.conj(tb)).real * s12  # tangent at the end points backwards: -tb
-    x1 = (r1 * np.conj(ta)).real
-    x2 = -(r2 * np.conj(tb)).real
+    rx = px - p0x * e0 - p3x * e3
+    ry = py - p0y * e0 - p3y * e3
+    r1x, r1y = _tree_sum(rx * b1), _tree_sum(ry * b1)
+    r2x, r2y = _tree_sum(rx * b2), _tree_sum(ry * b2)
+    c12 = -(tax * tbx + tay * tby) * s12  # tangent at the end points backwards: -tb
+    x1 = r1x * tax + r1y * tay
+    x2 = -(r2x * tbx + r2y * tby)
     det = s11 * s22 - c12 * c12
     good = np.abs(det) > 1e-12 * s11 * s22
     safe = np.where(good, det, 1.0)
     al1 = (x1 * s22 - x2 * c12) / safe
     al2 = (s11 * x2 - c12 * x1) / safe
-    span = np.abs(p3 - p0)
+    span = _hyp(p3x - p0x, p3y - p0y)
     bad = ~good | (al1 < 1e-6 * span) | (al2 < 1e-6 * span) | (al1 > arc) | (al2 > arc)
     al1 = np.where(bad, span / 3.0, al1)
     al2 = np.where(bad, span / 3.0, al2)
-    return p0 + al1 * ta, p3 - al2 * tb
+    return p0x + al1 * tax, p0y + al1 * tay, p3x - al2 * tbx, p3y - al2 * tby
 
 
 def _power(p0, c1, c2, p3):
-    """Power-basis coefficients of the cubics: B(u) = k0 + k1 u + k2 u^2 + k3 u^3."""
+    """Power-basis coefficients of the cubics (one coordinate): B(u) = k0 + k1 u + k2 u^2 + k3 u^3."""
     return p0, 3.0 * (c1 - p0), 3.0 * (c2 - 2.0 * c1 + p0), p3 - p0 + 3.0 * (c1 - c2)
 
 
-def _newton(p0, c1, c2, p3, px, py, u):
-    """One Newton step of each sample's parameter towards the nearest point of its run's curve,
-    in x and y apart (real arithmetic on (k, runs) arrays)."""
-    step = np.zeros_like(u)
-    num = np.zeros_like(u)
-    den = np.zeros_like(u)
-    k0, k1, k2, k3 = _power(p0, c1, c2, p3)
-    for part, pp in ((np.real, px), (np.imag, py)):
-        a0, a1, a2, a3 = (part(x) for x in (k0, k1, k2, k3))
-        q = ((a3 * u + a2) * u + a1) * u + a0 - pp
-        q1 = (3.0 * a3 * u + 2.0 * a2) * u + a1
-        q2 = 6.0 * a3 * u + 2.0 * a2
-        num += q * q1
-        den += q1 * q1 + q * q2
-    np.divide(num, den, out=step, where=den > 0)
+def _newton(kx, ky, px, py, u):
+    """One Newton step of each sample's parameter towards the nearest point of its run's curve
+    (power coefficients kx, ky per run), on (k, runs) arrays."""
+    q, q1, q2 = [], [], []
+    for (a0, a1, a2, a3), pp in ((kx, px), (ky, py)):
+        q.append(((a3 * u + a2) * u + a1) * u + a0 - pp)
+        q1.append((3.0 * a3 * u + 2.0 * a2) * u + a1)
+        q2.append(6.0 * a3 * u + 2.0 * a2)
+    num = q[0] * q1[0] + q[1] * q1[1]
+    den = (q1[0] * q1[0] + q[0] * q2[0]) + (q1[1] * q1[1] + q[1] * q2[1])
+    step = np.divide(num, den, out=np.zeros_like(u), where=den > 0)
     return np.clip(u - step, 0.0, 1.0)
 
 
-def _fit_samples(seq: _Seq, a, b, ta, tb, k: int):
-    """Schneider's fit of every run to k samples of it, Newton-reparametrised: (c1, c2, and
-    the samples' final parameters (k, runs))."""
-    p0, p3 = seq.z[a], seq.z[b]
+def _fit_samples(seq: _Seq, a, b, tax, tay, tbx, tby, k: int):
+    """Schneider's fit of every run to k samples of it, Newton-reparametrised: (c1x, c1y, c2x,
+    c2y, and the samples' final parameters (k, runs))."""
+    p0x, p0y, p3x, p3y = seq.zx[a], seq.zy[a], seq.zx[b], seq.zy[b]
     arc = seq.s[b] - seq.s[a]
     px, py, u = _samples(seq, a, b, k)
-    c1, c2 = _handles(px, py, p0, p3, ta, tb, u, arc)
+    c = _handles(px, py, p0x, p0y, p3x, p3y, tax, tay, tbx, tby, u, arc)
     for _ in range(NEWTON_ROUNDS):
-        un = _newton(p0, c1, c2, p3, px, py, u)
+        kx = _power(p0x, c[0], c[2], p3x)
+        ky = _power(p0y, c[1], c[3], p3y)
+        un = _newton(kx, ky, px, py, u)
         un[0], un[-1] = 0.0, 1.0
         # a run whose parameters would fall out of order keeps its old ones
         back = (np.diff(un, axis=0) < 0).any(axis=0)
         u = np.where(back, u, un)
-        c1, c2 = _handles(px, py, p0, p3, ta, tb, u, arc)
-    return c1, c2, u
+        c = _handles(px, py, p0x, p0y, p3x, p3y, tax, tay, tbx, tby, u, arc)
+    return (*c, u)
 
 
-def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
-    """Fit each run [a, b] with end tangents ta, tb and check it both ways: (accepted, c1, c2,
-    and the vertex to split at where not accepted)."""
-    z, length, u_edge, nm = seq.z, seq.length, seq.u, seq.nm
+def _fit_cubics(seq: _Seq, a, b, tax, tay, tbx, tby, tol):
+    """Fit each run [a, b] with end tangents ta, tb and check it both ways: (accepted, c1x,
+    c1y, c2x, c2y, and the vertex to split at where not accepted)."""
+    zx, zy, nm = seq.zx, seq.zy, seq.nm
     nrun = len(a)
-    p0, p3 = z[a], z[b]
     edges = b - a
     cls = np.searchsorted(np.array(SAMPLE_CLASSES), np.minimum(edges, SAMPLE_CLASSES[-1]))
-    c1 = np.zeros(nrun, dtype=complex)
-    c2 = np.zeros(nrun, dtype=complex)
+    c1x, c1y, c2x, c2y = (np.zeros(nrun) for _ in range(4))
     rid, g, off = _ranges(a, b)
     uv = np.zeros(len(g))
     for c, k in enumerate(SAMPLE_CLASSES):
         sel = np.flatnonzero(cls == c)
         if not len(sel):
             continue
-        c1[sel], c2[sel], us = _fit_samples(seq, a[sel], b[sel], ta[sel], tb[sel], k)
+        *cs, us = _fit_samples(seq, a[sel], b[sel], tax[sel], tay[sel], tbx[sel], tby[sel], k)
+        c1x[sel], c1y[sel], c2x[sel], c2y[sel] = cs
         # each vertex's parameter: its sample-space position's, interpolated
         row = np.full(nrun, -1, dtype=np.int64)
         row[sel] = np.arange(len(sel))
@@ -480,13 +547,16 @@ def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
         j = np.clip(np.floor(x).astype(np.int64), 0, k - 2)
         lo = us[j, r]
         uv[at] = lo + (x - j) * (us[j + 1, r] - lo)
-    kr = _power(p0, c1, c2, p3)
-    k0, k1, k2, k3 = (kk[rid] for kk in kr)
-    pv = z[g]
+    kx = _power(zx[a], c1x, c2x, zx[b])
+    ky = _power(zy[a], c1y, c2y, zy[b])
     uv[off[:-1]] = 0.0
     uv[off[1:] - 1] = 1.0
+
+    def at_u(kk, r, uu):
+        return ((kk[3][r] * uu + kk[2][r]) * uu + kk[1][r]) * uu + kk[0][r]
+
     # (a) every vertex near the curve, at its parameter
-    err_v = np.abs(((k3 * uv + k2) * uv + k1) * uv + k0 - pv)
+    err_v = _hyp(at_u(kx, rid, uv) - zx[g], at_u(ky, rid, uv) - zy[g])
     ok = np.maximum.reduceat(err_v, off[:-1]) <= tol
     # (b) the curve near the polyline: between the parameters of an edge's two vertices, the
     # curve against that edge, at samples close enough that it cannot stray between them by
@@ -497,14 +567,18 @@ def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
     err_e = np.zeros(len(inner))
     cand = np.flatnonzero(ok[rid[inner]])
     if len(cand):
-        acc = np.maximum(np.abs(2.0 * kr[2]), np.abs(6.0 * kr[3] + 2.0 * kr[2]))
+        acc = np.maximum(
+            _hyp(2.0 * kx[2], 2.0 * ky[2]),
+            _hyp(6.0 * kx[3] + 2.0 * kx[2], 6.0 * ky[3] + 2.0 * ky[2]),
+        )
         at = inner[cand]
         e_rid, e_g = rid[at], g[at]
         u0, u1 = uv[at], uv[at + 1]
         h = np.sqrt(0.8 * tol / np.maximum(acc, 1e-300))[e_rid]
         n = np.clip(np.ceil(np.abs(u1 - u0) / h), 1, 64).astype(np.int64)
         gap = (u1 - u0) / n
-        bound = np.maximum(err_v[at], err_v[at + 1]) + acc[e_rid] * gap * gap / 8.0
+        slack = acc[e_rid] * gap * gap / 8.0
+        bound = np.maximum(err_v[at], err_v[at + 1]) + slack
         more = np.flatnonzero(n > 1)
         if len(more):
             m = n[more] - 1  # the samples strictly inside
@@ -512,12 +586,15 @@ def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
             step = np.arange(int(m.sum())) - np.repeat(np.cumsum(m) - m, m) + 1
             us = u0[sid] + step * gap[sid]
             r = e_rid[sid]
-            qs = ((kr[3][r] * us + kr[2][r]) * us + kr[1][r]) * us + kr[0][r]
             eg = e_g[sid]
-            ds = _seg_dist(qs, z[eg], length[eg] * u_edge[eg], length[eg])
+            length = seq.length[eg]
+            ds = _seg_dist(
+                at_u(kx, r, us), at_u(ky, r, us), zx[eg], zy[eg],
+                length * seq.ux[eg], length * seq.uy[eg], length,
+            )  # fmt: skip
             worst = np.zeros(len(cand))
             worst[more] = np.maximum.reduceat(ds, np.cumsum(m) - m)
-            bound = np.maximum(bound, worst + acc[e_rid] * gap * gap / 8.0)
+            bound = np.maximum(bound, worst + slack)
         err_e[cand] = bound
         worst_e = np.zeros(nrun)
         head = np.flatnonzero(np.r_[True, e_rid[1:] != e_rid[:-1]])
@@ -527,7 +604,7 @@ def _fit_cubics(seq: _Seq, a, b, ta, tb, tol):
     bad = np.flatnonzero(~ok)
     if len(bad):
         split[bad] = _split_vertex(rid, g, off, inner, a, b, err_v, err_e, bad)
-    return ok, c1, c2, split
+    return ok, c1x, c1y, c2x, c2y, split
 
 
 def _split_vertex(rid, g, off, inner, a, b, err_v, err_e, runs):
@@ -547,20 +624,20 @@ def _split_vertex(rid, g, off, inner, a, b, err_v, err_e, runs):
 
 def _assemble(seq: _Seq, out) -> Fit:
     npath = len(seq.first)
-    a = np.concatenate([o[0] for o in out]) if out else np.zeros(0, dtype=np.int64)
-    b = np.concatenate([o[1] for o in out]) if out else np.zeros(0, dtype=np.int64)
-    cubic = np.concatenate([o[2] for o in out]) if out else np.zeros(0, dtype=bool)
-    c1 = np.concatenate([o[3] for o in out]) if out else np.zeros(0, dtype=complex)
-    c2 = np.concatenate([o[4] for o in out]) if out else np.zeros(0, dtype=complex)
-    order = np.argsort(a, kind="stable")
-    a, b, cubic, c1, c2 = a[order], b[order], cubic[order], c1[order], c2[order]
-    za, zb = seq.z[a], seq.z[b]
-    c1 = np.where(cubic, c1, za + (zb - za) / 3.0)
-    c2 = np.where(cubic, c2, za + 2.0 * (zb - za) / 3.0)
-    cz = np.stack([c1, c2, zb], axis=1)
-    ctrl = np.stack([cz.real, cz.imag], axis=2)
+    cols = [np.concatenate([o[i] for o in out]) for i in range(7)] if out else None
+    if cols is None:
+        cols = [np.zeros(0, dtype=np.int64)] * 2 + [np.zeros(0, dtype=bool)] + [np.zeros(0)] * 4
+    order = np.argsort(cols[0], kind="stable")
+    a, b, cubic, c1x, c1y, c2x, c2y = (c[order] for c in cols)
+    ax, ay, bx, by = seq.zx[a], seq.zy[a], seq.zx[b], seq.zy[b]
+    ctrl = np.empty((len(a), 3, 2))
+    # a line stores the points a third and two thirds along it
+    ctrl[:, 0, 0] = np.where(cubic, c1x, ax + (bx - ax) / 3.0)
+    ctrl[:, 0, 1] = np.where(cubic, c1y, ay + (by - ay) / 3.0)
+    ctrl[:, 1, 0] = np.where(cubic, c2x, ax + 2.0 * (bx - ax) / 3.0)
+    ctrl[:, 1, 1] = np.where(cubic, c2y, ay + 2.0 * (by - ay) / 3.0)
+    ctrl[:, 2, 0], ctrl[:, 2, 1] = bx, by
     path_of = np.searchsorted(seq.first, a, side="right") - 1
     offsets = np.r_[0, np.cumsum(np.bincount(path_of, minlength=npath))].astype(np.int64)
-    zs = seq.z[seq.first]
-    starts = np.column_stack([zs.real, zs.imag])
+    starts = np.column_stack([seq.zx[seq.first], seq.zy[seq.first]])
     return Fit(starts, seq.closed, offsets, cubic, ctrl)
