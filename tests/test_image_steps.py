@@ -113,6 +113,33 @@ def test_grabcut_scribbles(astronaut):
     assert fg[110, 220] and not fg[20, 20]
 
 
+def test_grabcut_is_computed_once_for_the_same_photograph_and_hints(astronaut, monkeypatch):
+    import cv2
+
+    from papercut_compiler.image import foreground
+
+    monkeypatch.setattr(foreground, "_GRABCUTS", {})
+    calls = []
+    real = cv2.grabCut
+    monkeypatch.setattr(cv2, "grabCut", lambda *a: calls.append(1) or real(*a))
+    rect = (150, 20, 360, 330)
+    first = grabcut(astronaut, rect=rect, iterations=2)
+    first[:] = False  # the caller's copy: changing it changes nothing kept
+    again = grabcut(astronaut.copy(), rect=rect, iterations=2)
+    assert len(calls) == 1
+    monkeypatch.setattr(foreground, "_GRABCUTS", {})
+    fresh = grabcut(astronaut, rect=rect, iterations=2)
+    assert len(calls) == 2 and np.array_equal(again, fresh) and fresh.any()
+    # another hint, or other pixels, is another GrabCut
+    grabcut(astronaut, rect=(150, 20, 360, 331), iterations=2)
+    grabcut(astronaut, rect=rect, iterations=3)
+    other = astronaut.copy()
+    other[0, 0] ^= 1
+    grabcut(other, rect=rect, iterations=2)
+    assert len(calls) == 5
+    assert len(foreground._GRABCUTS) == 4
+
+
 def test_intelligent_scissors_through_anchors(camera):
     rgb = np.dstack([camera] * 3)
     fg = scissors(rgb, [(230, 60), (340, 110), (330, 420), (170, 440), (150, 200)])

@@ -41,7 +41,43 @@ def grabcut(
     stroke_width: float = 5,
     iterations: int = 5,
 ) -> np.ndarray:
-    """GrabCut foreground: inside `rect` [x0, y0, x1, y1] and/or marked by scribble strokes."""
+    """GrabCut foreground: inside `rect` [x0, y0, x1, y1] and/or marked by scribble strokes.
+
+    GrabCut is seeded, so the same photograph and hints give the same mask: the last few are
+    kept for the process, and two scenes of one batch that cut the same foreground out of one
+    photograph (a design and its negative) pay for it once."""
+    key = _grabcut_key(rgb, rect, paper, background, stroke_width, iterations)
+    if key not in _GRABCUTS:
+        _GRABCUTS[key] = _grabcut(rgb, rect, paper, background, stroke_width, iterations)
+        while len(_GRABCUTS) > GRABCUTS_KEPT:
+            del _GRABCUTS[next(iter(_GRABCUTS))]
+    return _GRABCUTS[key].copy()
+
+
+GRABCUTS_KEPT = 4
+"""How many GrabCut masks a process keeps (a few MB each at the pixel limits' common sizes)."""
+
+_GRABCUTS: dict[bytes, np.ndarray] = {}
+
+
+def _grabcut_key(rgb: np.ndarray, *hints: object) -> bytes:
+    """A digest of the photograph's pixels and of every hint GrabCut is given."""
+    import hashlib
+
+    h = hashlib.blake2b(digest_size=20)
+    h.update(repr((rgb.shape, rgb.dtype.str, hints)).encode())
+    h.update(np.ascontiguousarray(rgb).data)
+    return h.digest()
+
+
+def _grabcut(
+    rgb: np.ndarray,
+    rect: tuple[float, float, float, float] | None,
+    paper: Sequence[Stroke],
+    background: Sequence[Stroke],
+    stroke_width: float,
+    iterations: int,
+) -> np.ndarray:
     import cv2
 
     h, w = rgb.shape[:2]
