@@ -16,7 +16,11 @@ point, and the least-squares slope over all of them, say how the work grows: 1 i
 (for the image, against its pixels, the width squared). A fixed cost (imports, about
 0.5 s) pulls the slopes of small sizes below 1.
 
+The largest tiling build is then run once more in-process, timed stage by stage (load,
+evaluate, operators, manufacture, plan, emit), against the 10 s target for 8,000 holes.
+
     python bench/scaling.py [--series tiling,image,scenes] [--quick]
+    python bench/scaling.py --stages SCENE.yaml   # one build's per-stage CPU split
 """
 
 from __future__ import annotations
@@ -33,6 +37,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+TARGET_8000 = 10.0
+"""CPU seconds the 8,000-hole disc should build in (issue #16)."""
+STAGES = ("load", "evaluate", "operators", "manufacture", "plan", "emit")
 
 DISC = """version: 1
 name: disc_{n}
@@ -99,6 +106,71 @@ def scene_folder(folder: Path, k: int) -> Path:
     return target
 
 
+def stage_split(scene: Path) -> dict[str, float]:
+    """CPU seconds of each stage of one cold in-process build of `scene` (no cache, nothing
+    written), found by wrapping the pipeline's functions: `evaluate` is the node graph,
+    `operators` what evaluate_scene does after it (the design made one region and checked on
+    the sheet), `manufacture` the rules and repair, `plan` the cut plan, `emit` the writers and
+    the report. `total` is the whole compile_scene; `imports` the modules it loaded lazily."""
+    import papercut_compiler.emit.report as report_mod
+    import papercut_compiler.evaluate as evaluate_mod
+    import papercut_compiler.manufacture.stage as stage_mod
+    import papercut_compiler.pipeline as pipeline
+    import papercut_compiler.plan as plan_mod
+
+    spent: dict[str, float] = dict.fromkeys(("total", "evaluate_scene", "emit_design", *STAGES), 0.0)
+
+    def timed(module, name: str, stage: str) -> None:
+        inner = getattr(module, name)
+
+        def wrapper(*args, **kwargs):
+            t = time.process_time()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                spent[stage] += time.process_time() - t
+
+        setattr(module, name, wrapper)
+
+    timed(pipeline, "check_scene", "load")
+    timed(evaluate_mod, "evaluate", "evaluate")
+    timed(pipeline, "evaluate_scene", "evaluate_scene")
+    timed(stage_mod, "manufacturability", "manufacture")
+    timed(plan_mod, "plan_cuts", "plan")
+    timed(pipeline, "emit_design", "emit_design")
+    timed(report_mod, "report", "emit")
+    modules = len(sys.modules)
+    t = time.process_time()
+    pipeline.compile_scene(scene)
+    spent["total"] = time.process_time() - t
+    spent["operators"] = spent.pop("evaluate_scene") - spent["evaluate"]
+    spent["emit"] += spent.pop("emit_design") - spent["plan"]
+    spent["imports"] = float(len(sys.modules) - modules)
+    return spent
+
+
+def print_split(scene: Path, holes: int) -> None:
+    """The per-stage split of one build, next to its total and the 10 s target."""
+    done = subprocess.run(
+        [sys.executable, __file__, "--stages", str(scene)],
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        capture_output=True,
+        text=True,
+    )
+    if done.returncode:
+        print(done.stderr[-2000:], file=sys.stderr)
+        return
+    spent = {k: float(v) for k, v in (w.split("=") for w in done.stdout.split())}
+    parts = ", ".join(f"{k} {spent[k]:.2f}" for k in STAGES)
+    target = TARGET_8000 * holes / 8000
+    print(
+        f"  stages of the {holes}-hole build, CPU s (in-process, {spent['imports']:.0f} modules "
+        f"imported on the way): {parts}; total {spent['total']:.2f} s = "
+        f"{spent['total'] / target:.2f}x the {target:g} s target"
+    )
+
+
 def slope(xs: list[float], ys: list[float]) -> tuple[float, float]:
     """The log-log slope from the first point to the last, and the least-squares one."""
     lx, ly = [math.log(x) for x in xs], [math.log(y) for y in ys]
@@ -110,7 +182,9 @@ def slope(xs: list[float], ys: list[float]) -> tuple[float, float]:
     return ends, fit
 
 
-def series(name: str, unit: str, sizes: list[int], make, tmp: Path, power: int = 1) -> None:
+def series(
+    name: str, unit: str, sizes: list[int], make, tmp: Path, power: int = 1
+) -> list[float]:
     """Build each size; the slope is taken against size**power (pixels grow as width**2)."""
     print(f"\n{name}:")
     print(f"  {unit:>10s} {'CPU s':>8s} {'wall s':>8s} {'exit':>5s}")
@@ -126,19 +200,26 @@ def series(name: str, unit: str, sizes: list[int], make, tmp: Path, power: int =
     ends, fit = slope([float(s) ** power for s in sizes], cpus)
     against = f"{unit}^{power}" if power != 1 else unit
     print(f"  log-log slope of CPU time against {against}: {ends:.2f} end to end, {fit:.2f} fitted")
+    return cpus
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--series", default="tiling,image,scenes", help="which series, comma-separated")
     p.add_argument("--quick", action="store_true", help="fewer and smaller points")
+    p.add_argument("--stages", metavar="SCENE", help="print one build's per-stage CPU seconds")
     ns = p.parse_args()
+    if ns.stages:
+        spent = stage_split(Path(ns.stages))
+        print(" ".join(f"{k}={v:.4f}" for k, v in spent.items()))
+        return
     wanted = ns.series.split(",")
     with tempfile.TemporaryDirectory() as name:
         tmp = Path(name)
         if "tiling" in wanted:
             cells = [500, 2000] if ns.quick else [500, 1000, 2000, 4000, 8000]
             series("tiling cells (holes in a disc)", "holes", cells, disc_scene, tmp)
+            print_split(disc_scene(tmp, cells[-1]), cells[-1])
         if "image" in wanted:
             widths = [512, 1024] if ns.quick else [512, 1024, 2048, 4096]
             series("image pixels (portrait, photo width)", "px wide", widths, image_scene, tmp, 2)

@@ -47,8 +47,10 @@ def cell_holes(
     inside = shapely.contains_properly(inner, shrunk)
     crossing = ~inside & ~shapely.is_empty(shrunk) & shapely.intersects(inner, shrunk)
     per_cell: list[list[Polygon]] = [[] for _ in range(len(cells))]
-    for i in np.nonzero(inside)[0]:
-        per_cell[i] = list(shapely.get_parts(shrunk[i]))  # a waisted cell: 2 holes
+    whole = np.nonzero(inside)[0]
+    parts, which = shapely.get_parts(shrunk[whole], return_index=True)  # a waisted cell: 2
+    for i, part in zip(whole[which].tolist(), parts.tolist(), strict=True):
+        per_cell[i].append(part)
     clipped = shapely.intersection(shrunk[crossing], inner, grid_size=GRID)
     for i, g in zip(np.nonzero(crossing)[0], clipped, strict=True):
         per_cell[i] = polygons_of(g)
@@ -68,24 +70,40 @@ def _cell_hole(cell: BaseGeometry, inner: BaseGeometry, line: float) -> list[Pol
     return polygons_of(shapely.intersection(shrunk, inner, grid_size=GRID))
 
 
+def _any_wide(per_cell: list, min_hole: float) -> list[bool]:
+    """Whether each cell has a hole at least `min_hole` wide: one erosion of every hole at
+    once, instead of one buffer call per hole."""
+    flat = [h for holes in per_cell for h in holes]
+    if not flat:
+        return [False] * len(per_cell)
+    owner = np.repeat(np.arange(len(per_cell)), [len(h) for h in per_cell])
+    wide = ~shapely.is_empty(shapely.buffer(np.asarray(flat, dtype=object), -min_hole / 2.0, quad_segs=2))
+    return (np.bincount(owner, weights=wide, minlength=len(per_cell)) > 0).tolist()
+
+
 def _join_slivers(cells, per_cell: list, inner, line: float, min_hole: float) -> list:
     """Each cell whose holes are all too narrow joined to the neighbour (with a wide hole) it
     shares the longest edge with; the joined cells shrunk and clipped again."""
 
-    def wide(holes: list) -> bool:
-        return any(not h.buffer(-min_hole / 2.0, quad_segs=2).is_empty for h in holes)
-
-    ok = [wide(h) for h in per_cell]
+    ok = _any_wide(per_cell, min_hole)
     narrow = [i for i, h in enumerate(per_cell) if h and not ok[i]]
     if not narrow:
         return per_cell
-    tree = shapely.STRtree(cells)
+    # every (narrow cell, wide neighbour) pair and the length of edge they share, in bulk
+    ask, near = shapely.STRtree(cells).query(cells[narrow], predicate="dwithin", distance=GRID * 10)
+    src, dst = np.asarray(narrow)[ask], near
+    keep = (dst != src) & np.asarray(ok, dtype=bool)[dst]
+    src, dst = src[keep], dst[keep]
+    shared = shapely.length(
+        shapely.intersection(shapely.boundary(cells[src]), shapely.buffer(cells[dst], GRID * 10))
+    )
+    edges: dict[int, list] = {}
+    for i, j, length in zip(src.tolist(), dst.tolist(), shared.tolist(), strict=True):
+        edges.setdefault(i, []).append((length, -j, j))
     into: dict[int, list[int]] = {}
     for i in narrow:
-        near = [int(j) for j in tree.query(cells[i], predicate="dwithin", distance=GRID * 10)]
-        edges = [(cells[i].boundary.intersection(cells[j].buffer(GRID * 10)).length, -j, j) for j in near if j != i and ok[j]]
-        if edges and max(edges)[0] > line:
-            into.setdefault(max(edges)[2], []).append(i)
+        if i in edges and max(edges[i])[0] > line:
+            into.setdefault(max(edges[i])[2], []).append(i)
     out = list(per_cell)
     for j, joined in sorted(into.items()):
         merged = shapely.union_all([cells[j], *(cells[i] for i in joined)], grid_size=GRID)
@@ -110,8 +128,8 @@ def _join_corners(cells, per_cell: list, inner, line: float, min_hole: float) ->
     leave a sliver of a hole between itself and the rim running into the corner. Where a bar
     of a cell left out ends near the rim, the part of the hole between them narrower than
     min_hole goes (`_without_slivers`)."""
-    sizes = [math.sqrt(cells[i].area) for i, h in enumerate(per_cell) if h]
-    if not sizes:
+    sizes = np.sqrt(shapely.area(cells[[bool(h) for h in per_cell]]))
+    if not len(sizes):
         return per_cell
     reach = CORNER * float(np.median(sizes))
     holes = [(i, h) for i, hs in enumerate(per_cell) for h in hs]

@@ -254,7 +254,7 @@ def settle(geom: BaseGeometry, tolerance: float | None = None) -> Settled:
     """
     import math
 
-    import shapely
+    from .cores import cores as cores_of
 
     width = dust_width(tolerance)
     polys = _fill_dust_holes(polygons_of(_clean(geom)), width)
@@ -262,11 +262,28 @@ def settle(geom: BaseGeometry, tolerance: float | None = None) -> Settled:
     for poly in polys:
         if poly.area < math.pi / 4 * width * width:
             continue
-        mine = polygons_of(shapely.buffer(poly, -width / 2, quad_segs=2))
+        mine = cores_of(poly, width)
         if mine:
             kept.append(poly)
             cores.append(mine)
     return Settled(kept, cores, width)
+
+
+def _dust_holes(rings: list, width: float) -> tuple[list, list[bool]]:
+    """The polygon of each ring and whether it is dust (`is_dust` of every ring, in bulk)."""
+    import math
+
+    import numpy as np
+    import shapely
+
+    if not rings:
+        return [], []
+    holes = shapely.polygons(np.asarray(rings, dtype=object))
+    area, length = shapely.area(holes), shapely.length(holes)
+    dust = area < math.pi / 4 * width * width
+    unsure = ~dust & ~(area > width * length)
+    dust[unsure] = shapely.is_empty(shapely.buffer(holes[unsure], -width / 2, quad_segs=2))
+    return holes.tolist(), dust.tolist()
 
 
 def _fill_dust_holes(polys: list, width: float) -> list:
@@ -279,11 +296,12 @@ def _fill_dust_holes(polys: list, width: float) -> list:
     out, islands_in = [], []
     for poly in polys:
         keep = []
-        for ring in poly.interiors:
-            hole = Polygon(ring)
-            if is_dust(hole, width):
+        rings = list(poly.interiors)
+        others = [q for q in polys if q is not poly]
+        for ring, hole, dust in zip(rings, *_dust_holes(rings, width), strict=True):
+            if dust:
                 continue
-            inside = [q for q in polys if q is not poly and hole.contains(q.representative_point())]
+            inside = [q for q in others if hole.contains(q.representative_point())]
             if inside:
                 islands_in.append((hole, inside))
             keep.append(ring)
@@ -366,29 +384,29 @@ def cut_holes(paper: BaseGeometry, holes: BaseGeometry) -> BaseGeometry:
     directly; the others go through the overlay. The direct result is checked valid, and the
     plain overlay is used otherwise.
     """
+    import numpy as np
     import shapely
     from shapely.geometry import MultiPolygon, Polygon
 
     polys, hole_parts = polygons_of(paper), polygons_of(holes)
     if not hole_parts:
         return paper
+    hole_parts = np.asarray(hole_parts, dtype=object)
     tree = shapely.STRtree(hole_parts)
     rest: list = []
     out = []
-    used: set[int] = set()
     for poly in polys:
         outline = Polygon(poly.exterior)
         shapely.prepare(outline)
-        existing = shapely.STRtree([Polygon(r) for r in poly.interiors]) if poly.interiors else None
         rings = list(poly.interiors)
-        for k in sorted(tree.query(poly)):
-            h = hole_parts[k]
-            used.add(k)
-            clear = existing is None or len(existing.query(h, predicate="intersects")) == 0
-            if clear and not h.interiors and outline.contains_properly(h):
-                rings.append(h.exterior)
-            else:
-                rest.append(h)
+        mine = hole_parts[np.sort(tree.query(poly))]
+        direct = shapely.get_num_interior_rings(mine) == 0
+        if rings:  # clear of the polygon's own holes
+            touched = shapely.STRtree(shapely.polygons(rings)).query(mine, predicate="intersects")[0]
+            direct[touched] = False
+        direct[direct] = shapely.contains_properly(outline, mine[direct])
+        rings.extend(shapely.get_exterior_ring(mine[direct]).tolist())
+        rest.extend(mine[~direct].tolist())
         out.append(Polygon(poly.exterior, rings))
     direct = out[0] if len(out) == 1 else MultiPolygon(out)
     if not direct.is_valid:
