@@ -95,7 +95,7 @@ def _join_slivers(cells, per_cell: list, inner, line: float, min_hole: float) ->
     keep = (dst != src) & np.asarray(ok, dtype=bool)[dst]
     src, dst = src[keep], dst[keep]
     shared = shapely.length(
-        shapely.intersection(shapely.boundary(cells[src]), shapely.buffer(cells[dst], GRID * 10))
+        shapely.intersection(shapely.boundary(cells[src]), shapely.buffer(cells[dst], GRID * 10, quad_segs=16))
     )
     edges: dict[int, list] = {}
     for i, j, length in zip(src.tolist(), dst.tolist(), shared.tolist(), strict=True):

@@ -54,21 +54,23 @@ def nesting(rings: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return parent, depth
 
 
-def _ring_points(ring) -> np.ndarray:
-    pts = np.asarray(ring.coords, dtype=float)[:, :2]
-    return pts[:-1] if len(pts) > 1 and np.array_equal(pts[0], pts[-1]) else pts
-
-
 def rings_of(geom) -> list[np.ndarray]:
     """Every boundary ring of a Region, Pieces, Pattern or shapely geometry, outlines first."""
+    import shapely
+
     from .regions import polygons_of
 
     geometry = getattr(geom, "geometry", geom)
-    rings = []
-    for poly in polygons_of(geometry):
-        rings.append(_ring_points(poly.exterior))
-        rings.extend(_ring_points(r) for r in poly.interiors)
-    return rings
+    polys = polygons_of(geometry)
+    if not polys:
+        return []
+    # every ring's coordinates in one call, split per ring; a ring's closing point dropped
+    coords, which = shapely.get_coordinates(
+        shapely.get_rings(np.asarray(polys, dtype=object)), return_index=True
+    )
+    cuts = np.flatnonzero(np.diff(which)) + 1
+    rings = np.split(coords, cuts)
+    return [r[:-1] if len(r) > 1 and np.array_equal(r[0], r[-1]) else r for r in rings]
 
 
 def travel_of(cuts: Sequence[Cut], home: np.ndarray) -> float:

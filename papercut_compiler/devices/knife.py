@@ -129,31 +129,78 @@ def exit_and_hops(cut: Cut, s: Settings) -> tuple[np.ndarray, float]:
     return end, (s.passes - 1) * float(np.hypot(*(end - cut.points[0])))
 
 
+def _along_first(cuts: list[Cut], dist: float, back: bool = False) -> np.ndarray:
+    """`_along` of every closed cut in `cuts` at once (each turned the other way round first
+    when `back`): the usual case, a first edge at least `dist` long, in bulk with the same
+    arithmetic; the others walked one by one."""
+    if not cuts:
+        return np.zeros((0, 2))
+    if dist <= 0:
+        return np.array([c.points[0] for c in cuts], dtype=float)
+    p0 = np.array([c.points[0] for c in cuts], dtype=float)
+    p1 = np.array([c.points[-1 if back else 1 % len(c.points)] for c in cuts], dtype=float)
+    d = p1 - p0
+    first = np.array([math.hypot(a, b) for a, b in d.tolist()])
+    short = first < dist
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = dist / first
+    out = p0 + t[:, None] * d
+    for k in np.flatnonzero(short).tolist():
+        pts = _flip(cuts[k].points) if back else cuts[k].points
+        out[k] = _closed_walk(pts, dist)[-1]
+    return out
+
+
 def orient_for_exits(cuts: list[Cut], s: Settings, home: np.ndarray) -> list[Cut]:
     """Turn each closed cut the way whose overcut ends nearer the next cut's start: the
-    direction choice that matters once the knife does not come up where it went down."""
+    direction choice that matters once the knife does not come up where it went down.
+    (Turning a cut keeps its start, so each choice is independent of the others.)"""
     from dataclasses import replace
 
     if s.overcut <= 0 or (s.reverse_passes and s.passes % 2 == 0):
         return cuts
     out = list(cuts)
-    for k, cut in enumerate(out):
-        if not cut.closed or len(cut.points) < 3:
-            continue
-        nxt = out[k + 1].points[0] if k + 1 < len(out) else home
-        ahead = _along(cut.points, s.overcut)
-        other = _along(_flip(cut.points), s.overcut)
-        if np.hypot(*(other - nxt)) < np.hypot(*(ahead - nxt)) - 1e-12:
-            out[k] = replace(cut, points=_flip(cut.points))
+    idx = [k for k, c in enumerate(out) if c.closed and len(c.points) >= 3]
+    if not idx:
+        return out
+    starts = np.array([c.points[0] for c in out[1:]] + [home], dtype=float)
+    nxt = starts[idx]
+    mine = [out[k] for k in idx]
+    ahead = _along_first(mine, s.overcut)
+    other = _along_first(mine, s.overcut, back=True)
+    turn = np.hypot(*(other - nxt).T) < np.hypot(*(ahead - nxt).T) - 1e-12
+    for k in np.asarray(idx)[turn].tolist():
+        out[k] = replace(out[k], points=_flip(out[k].points))
     return out
 
 
 def tool_travel(cuts: list[Cut], s: Settings, home: np.ndarray) -> float:
     """Tool-up distance (mm) of the whole job as the knife does it: home, every cut from its
     start, up where its last pass ends (overcut included), and home again."""
-    pos, total = np.asarray(home, dtype=float), 0.0
-    for cut in cuts:
-        total += float(np.hypot(*(cut.points[0] - pos)))
-        pos, hops = exit_and_hops(cut, s)
-        total += hops
-    return total + float(np.hypot(*(np.asarray(home) - pos)))
+    home = np.asarray(home, dtype=float)
+    if not cuts:
+        return float(np.hypot(*(home - home)))
+    closed = [k for k, c in enumerate(cuts) if c.closed]
+    exits = np.array([c.points[-1] for c in cuts], dtype=float)
+    hops = np.zeros(len(cuts))
+    if closed:
+        end = _along_first([cuts[k] for k in closed], s.overcut)
+        start = exits[closed] = np.array([cuts[k].points[0] for k in closed], dtype=float)
+        if s.reverse_passes:
+            exits[closed] = end if s.passes % 2 else start
+        else:
+            exits[closed] = end
+            hops[closed] = (s.passes - 1) * np.hypot(*(end - start).T)
+    opened = [k for k, c in enumerate(cuts) if not c.closed]
+    if opened and not s.reverse_passes:
+        start = np.array([cuts[k].points[0] for k in opened], dtype=float)
+        hops[opened] = (s.passes - 1) * np.hypot(*(exits[opened] - start).T)
+    elif opened and s.passes % 2 == 0:
+        exits[opened] = [cuts[k].points[0] for k in opened]
+    starts = np.array([c.points[0] for c in cuts], dtype=float)
+    reach = np.hypot(*(starts - np.vstack([home, exits[:-1]])).T)
+    total = 0.0
+    for step, hop in zip(reach.tolist(), hops.tolist(), strict=True):
+        total += step
+        total += hop
+    return total + float(np.hypot(*(home - exits[-1])))
