@@ -90,72 +90,74 @@ def _greedy(cand, owner, off, parent, closed, home):
 
     Vertices are bucketed on a grid; square rings of cells are searched outwards until the
     nearest vertex found is provably the nearest (no farther than the searched radius). A
-    single-point cKDTree query costs ~75 us here, several times this, and the walk is serial.
+    single-point cKDTree query costs ~75 us here, several times this, and the walk is serial,
+    so the loop keeps to Python floats and one small numpy distance per ring of cells.
     """
     n = len(off) - 1
     lo = cand.min(axis=0)
     span = np.maximum(cand.max(axis=0) - lo, 1e-9)
     h = max(float(np.sqrt(span[0] * span[1] / max(n, 1))), float(span.max()) / 4096, 1e-6)
     keys = np.floor((cand - lo) / h).astype(np.int64)
-    code = keys[:, 0] * 1_000_003 + keys[:, 1]
+    code = keys[:, 0] * _ROW + keys[:, 1]
     by = np.argsort(code, kind="stable")
     uniq, first = np.unique(code[by], return_index=True)
     cells = dict(zip(uniq.tolist(), np.split(by, first[1:]), strict=True))
-    waiting = np.bincount(parent[parent >= 0], minlength=n)
-    avail = waiting == 0
-    order, entry = [], np.zeros(n, dtype=np.int64)
-    cur = np.asarray(home, dtype=float)
+    waiting = np.bincount(parent[parent >= 0], minlength=n).tolist()
+    free = np.repeat(np.asarray(waiting) == 0, np.diff(off))  # per vertex: its cut may come next
+    xs, ys = np.ascontiguousarray(cand[:, 0]), np.ascontiguousarray(cand[:, 1])
+    xl, yl, owners, offs = xs.tolist(), ys.tolist(), owner.tolist(), off.tolist()
+    closed_l, parents = closed.tolist(), parent.tolist()
+    lo0, lo1 = lo.tolist()
+    order, entry = [], [0] * n
+    x, y = (float(v) for v in home)
     r_max = 6
-    empty = np.zeros(0, dtype=np.int64)
     for _ in range(n):
-        fx, fy = (cur - lo) / h
-        cx, cy = int(np.floor(fx)), int(np.floor(fy))
+        fx, fy = (x - lo0) / h, (y - lo1) / h
+        cx, cy = math.floor(fx), math.floor(fy)
         margin = h * min(fx - cx, cx + 1 - fx, fy - cy, cy + 1 - fy)
-        best_d, best = np.inf, -1
+        best_d, best = math.inf, -1
+        base = cx * _ROW + cy
         for r in range(1, r_max + 1):
-            if r == 1:
-                keys_r = [
-                    (ix * 1_000_003 + iy)
-                    for ix in range(cx - 1, cx + 2)
-                    for iy in range(cy - 1, cy + 2)
-                ]
-            else:
-                keys_r = [
-                    ix * 1_000_003 + iy
-                    for ix in (cx - r, cx + r)
-                    for iy in range(cy - r, cy + r + 1)
-                ]
-                keys_r += [
-                    ix * 1_000_003 + iy
-                    for ix in range(cx - r + 1, cx + r)
-                    for iy in (cy - r, cy + r)
-                ]
-            parts = [cells.get(k, empty) for k in keys_r]
-            ids = np.concatenate(parts)
-            if len(ids):
-                ids = ids[avail[owner[ids]]]
-            if len(ids):
-                d = np.hypot(cand[ids, 0] - cur[0], cand[ids, 1] - cur[1])
-                f = int(d.argmin())
-                if d[f] < best_d:
-                    best_d, best = float(d[f]), int(ids[f])
+            parts = [cells[base + k] for k in _RINGS[r] if base + k in cells]
+            if parts:
+                ids = np.concatenate(parts) if len(parts) > 1 else parts[0]
+                ids = ids[free[ids]]
+                if len(ids):
+                    d = np.hypot(xs[ids] - x, ys[ids] - y)
+                    f = int(d.argmin())
+                    if d[f] < best_d:
+                        best_d, best = float(d[f]), int(ids[f])
             if best_d <= r * h + margin:
                 break
         if best < 0 or best_d > r_max * h + margin:
-            ids = np.flatnonzero(avail[owner])
-            d = np.hypot(cand[ids, 0] - cur[0], cand[ids, 1] - cur[1])
+            ids = np.flatnonzero(free)
+            d = np.hypot(xs[ids] - x, ys[ids] - y)
             best = int(ids[d.argmin()])
-        c = int(owner[best])
-        avail[c] = False
+        c = owners[best]
+        free[offs[c] : offs[c + 1]] = False
         order.append(c)
-        entry[c] = best - off[c]
-        cur = cand[best] if closed[c] else cand[off[c] + off[c + 1] - 1 - best]
-        p = parent[c]
+        entry[c] = best - offs[c]
+        at = best if closed_l[c] else offs[c] + offs[c + 1] - 1 - best
+        x, y = xl[at], yl[at]
+        p = parents[c]
         if p >= 0:
             waiting[p] -= 1
             if waiting[p] == 0:
-                avail[p] = True
-    return np.array(order, dtype=np.int64), entry
+                free[offs[p] : offs[p + 1]] = True
+    return np.array(order, dtype=np.int64), np.array(entry, dtype=np.int64)
+
+
+_ROW = 1_000_003
+"""Grid cell (i, j) is keyed i * _ROW + j."""
+_RINGS = [[]] + [
+    [dx * _ROW + dy for dx in range(-1, 2) for dy in range(-1, 2)]
+    if r == 1
+    else [dx * _ROW + dy for dx in (-r, r) for dy in range(-r, r + 1)]
+    + [dx * _ROW + dy for dx in range(-r + 1, r) for dy in (-r, r)]
+    for r in range(1, 7)
+]
+"""The key offsets of the cells at Chebyshev distance r (all of the 3 x 3 block for r = 1),
+in the order the search visits them."""
 
 
 def _two_opt(t, E, X, parent, home, rounds=6, k=6):

@@ -142,9 +142,8 @@ def _along_first(cuts: list[Cut], dist: float, back: bool = False) -> np.ndarray
     d = p1 - p0
     first = np.array([math.hypot(a, b) for a, b in d.tolist()])
     short = first < dist
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = dist / first
-    out = p0 + t[:, None] * d
+    with np.errstate(divide="ignore", invalid="ignore"):  # short edges are walked below
+        out = p0 + (dist / first)[:, None] * d
     for k in np.flatnonzero(short).tolist():
         pts = _flip(cuts[k].points) if back else cuts[k].points
         out[k] = _closed_walk(pts, dist)[-1]

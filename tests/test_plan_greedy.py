@@ -1,0 +1,68 @@
+"""plan._greedy, the nearest-neighbour start of the cut order: at every step the vertex it
+takes is the nearest vertex of any cut inner first allows (against a brute-force search), and
+open paths are entered at either end and left at the other."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from papercut_compiler.plan import _greedy, nesting
+
+
+def _design(seed: int, n: int, spread: float):
+    """Random star-shaped rings at random centres (some holding a smaller one), and open paths."""
+    rng = np.random.default_rng(seed)
+    rings, closed = [np.array([[0.0, 0.0], [spread, 0.0], [spread, spread], [0.0, spread]])], [True]
+    for _ in range(n):
+        c = rng.uniform(0.1 * spread, 0.9 * spread, 2)
+        m = int(rng.integers(3, 12))
+        a = np.sort(rng.uniform(0, 2 * np.pi, m))
+        r = rng.uniform(0.3, 1.0, m) * spread / 40
+        rings.append(c + np.column_stack([r * np.cos(a), r * np.sin(a)]))
+        closed.append(True)
+        if rng.random() < 0.3:
+            rings.append(c + 0.2 * (rings[-1] - c))
+            closed.append(True)
+        if rng.random() < 0.2:
+            rings.append(rng.uniform(0, spread, (int(rng.integers(2, 5)), 2)))
+            closed.append(False)
+    return rings, np.array(closed)
+
+
+def _parents(rings, closed):
+    """Nesting among the closed rings (open paths have no parent); like plan_paths does."""
+    parent = np.full(len(rings), -1, dtype=np.int64)
+    ci = np.flatnonzero(closed)
+    par, _ = nesting([rings[i] for i in ci])
+    parent[ci] = np.where(par >= 0, ci[np.maximum(par, 0)], -1)
+    return parent
+
+
+@settings(derandomize=True, max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 120), st.sampled_from([10.0, 300.0, 5000.0]))
+def test_every_step_takes_the_nearest_allowed_vertex(seed, n, spread):
+    rings, closed = _design(seed, n, spread)
+    parent = _parents(rings, closed)
+    cand = np.vstack([r if closed[i] else r[[0, -1]] for i, r in enumerate(rings)])
+    sizes = np.array([len(r) if closed[i] else 2 for i, r in enumerate(rings)])
+    off = np.concatenate([[0], np.cumsum(sizes)])
+    owner = np.repeat(np.arange(len(rings)), sizes)
+    home = np.array([0.0, spread])
+    order, entry = _greedy(cand, owner, off, parent, closed, home)
+    assert sorted(order.tolist()) == list(range(len(rings)))
+    done = np.zeros(len(rings), dtype=bool)
+    cur = home
+    for c in order.tolist():
+        waiting = np.array([not done[k] for k in range(len(rings))])
+        blocked = np.zeros(len(rings), dtype=bool)
+        blocked[parent[waiting & (parent >= 0)]] = True
+        allowed = ~done & ~blocked
+        assert allowed[c], "a parent came before its child"
+        ids = np.flatnonzero(allowed[owner])
+        d = np.hypot(*(cand[ids] - cur).T)
+        took = off[c] + entry[c]
+        assert np.hypot(*(cand[took] - cur)) == d.min()
+        done[c] = True
+        cur = cand[took] if closed[c] else cand[off[c] + off[c + 1] - 1 - took]
