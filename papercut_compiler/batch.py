@@ -148,7 +148,8 @@ are left to the photographs that need them)."""
 
 
 def _warm_imports() -> None:
-    """Import _WARM (a no-op once done: every build imports these anyway)."""
+    """Import _WARM and build the scene model's validators (a no-op once done: every build
+    imports these and validates a scene anyway)."""
     import importlib
 
     for name in _WARM:
@@ -156,6 +157,21 @@ def _warm_imports() -> None:
             importlib.import_module(name)
         except ImportError:  # pragma: no cover - all are dependencies
             pass
+    from .schema.scene import scene_model
+
+    model = scene_model()
+    if not model.__pydantic_complete__:  # built lazily (defer_build) by the first validation
+        model.model_rebuild()
+
+
+def _warm_parent() -> None:
+    """Warm this process before it forks the workers, which then start with what it
+    imported and built instead of each paying for it (about a second of CPU each). Only
+    when workers are forked: a spawned worker starts afresh whatever the parent did."""
+    import multiprocessing
+
+    if multiprocessing.get_start_method() == "fork":
+        _warm_imports()
 
 
 EXIT_BUG = 3
@@ -389,6 +405,7 @@ def _build_parallel(specs: list, todo: list[int], options: BuildOptions, finish)
         return specs[i][0].as_posix(), specs[i][1].as_posix()
 
     again: list[int] = []
+    _warm_parent()
     with ProcessPoolExecutor(max_workers=min(options.jobs, len(todo))) as pool:
         futures = {pool.submit(_build_one, *names(i), options): i for i in todo}
         for f in as_completed(futures):

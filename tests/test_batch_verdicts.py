@@ -201,3 +201,34 @@ def test_a_scene_named_like_the_manifest_is_refused_not_overwritten(tmp_path):
     manifest = json.loads((out / "manifest.json").read_text())
     assert set(manifest) == {"format", "scenes"}  # the build's record, not a design's report
     assert [Path(k).name for k in manifest["scenes"]] == ["xor.yaml"] and (out / "xor.pdf").exists()
+
+
+WARM_CHECK = textwrap.dedent("""\
+    import sys
+    from concurrent.futures import ProcessPoolExecutor
+
+    from papercut_compiler import batch
+    from papercut_compiler.schema.scene import scene_model
+
+    def state():
+        return "scipy.spatial" in sys.modules, scene_model().__pydantic_complete__
+
+    def forked():
+        with ProcessPoolExecutor(max_workers=1) as pool:
+            return pool.submit(state).result()
+
+    print(state(), forked())
+    batch._warm_parent()
+    print(state(), forked())
+    """)
+
+
+@pytest.mark.skipif(multiprocessing.get_start_method() != "fork", reason="workers are not forked here")
+def test_forked_workers_start_with_the_parents_imports_and_scene_model():
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", WARM_CHECK], capture_output=True, text=True, check=True
+    ).stdout.split("\n")
+    assert out[:2] == ["(False, False) (False, False)", "(True, True) (True, True)"]
