@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
@@ -28,14 +29,22 @@ class Job:
     @cached_property
     def fitted(self):
         """The cuts as lines and cubics (curves.Fit), fitted once for the PDF and the SVG; None
-        when there are no cuts."""
+        when there are no cuts. Once per plan and tolerance, whatever the Job: a layer of a
+        shadow box is written as its own PDF and SVG and as a page of the combined PDF."""
         from ..curves import TOLERANCE, fit_paths
 
         cuts = self.plan.cuts
         if not cuts:
             return None
         tolerance = TOLERANCE if self.curve_tolerance is None else self.curve_tolerance
-        return fit_paths([c.points for c in cuts], [c.closed for c in cuts], tolerance)
+        fits = _FITS.setdefault(self.plan, {})
+        if tolerance not in fits:
+            fits[tolerance] = fit_paths([c.points for c in cuts], [c.closed for c in cuts], tolerance)
+        return fits[tolerance]
+
+
+_FITS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+"""plan -> {tolerance: its fit}, for as long as the plan lives."""
 
 
 def curve_tolerance(chord_tolerance: float) -> float:
