@@ -268,7 +268,9 @@ def table(results: list[dict]) -> str:
         cells = columns(data)
         wall, cpu = data["process"]
         cpu_sum, wall_sum = cpu_sum + cpu, wall_sum + wall
-        row = [Path(data["scene"]).relative_to("scenes").as_posix(), f"{cpu:.2f}", f"{wall:.2f}"]
+        scene = Path(data["scene"])
+        name = scene.relative_to("scenes").as_posix() if scene.parts[0] == "scenes" else scene.name
+        row = [name, f"{cpu:.2f}", f"{wall:.2f}"]
         for name, _ in COLUMNS:
             sums[name] += cells[name]
             text = ms(cells[name])
