@@ -17,19 +17,30 @@ from lsprotocol import types
 from pygls.lsp.client import LanguageClient
 
 
-async def _forward(stream: asyncio.StreamReader | None) -> None:
-    """Copy the server's standard error to ours (the log an editor would show)."""
+async def _forward(stream: asyncio.StreamReader | None, log: list[str] | None) -> None:
+    """Copy the server's standard error to ours (the log an editor would show), and each of
+    its lines to `log` when one is kept."""
     if stream is None:
         return
     while line := await stream.readline():
-        sys.stderr.write(line.decode("utf-8", "replace"))
+        text = line.decode("utf-8", "replace")
+        sys.stderr.write(text)
+        if log is not None:
+            log.append(text)
 
 
 class SceneClient:
     """An LSP client session with one server process."""
 
-    def __init__(self, *server_args: str, options: dict | None = None, related: bool = True):
+    def __init__(
+        self,
+        *server_args: str,
+        options: dict | None = None,
+        related: bool = True,
+        keep_log: bool = False,
+    ):
         self.args = server_args
+        self.log: list[str] | None = [] if keep_log else None  # the server's standard error
         self.options = options  # initialization options, e.g. {"preview": "on-open"}
         self.related = related  # whether it says it shows diagnostics' related information
         self.client = LanguageClient("papercut-test-client", "1")
@@ -59,7 +70,7 @@ class SceneClient:
         await self.client.start_io(sys.executable, "-m", "papercut_compiler", "lsp", *self.args)
         # pygls's client pipes the server's standard error and never reads it: once the pipe
         # is full the server (and its workers, which share it) would block. Pass it on.
-        self._stderr = asyncio.ensure_future(_forward(self.client._server.stderr))
+        self._stderr = asyncio.ensure_future(_forward(self.client._server.stderr, self.log))
         await self.client.initialize_async(
             types.InitializeParams(
                 process_id=None,

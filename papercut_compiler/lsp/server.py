@@ -196,7 +196,9 @@ def build_server(
     async def evaluate(
         uri: str, version: int, path: str, text: str, checked: asyncio.Future
     ) -> None:
-        found, _ = await checked
+        # shielded: this task is cancelled when the text changes, which must not cancel the
+        # check that `refresh` of this version awaits too
+        found, _ = await asyncio.shield(checked)
         state = docs.get(uri)
         if state is None or state.version != version or any(d.severity == "error" for d in found):
             return  # a newer text, or one that cannot be evaluated

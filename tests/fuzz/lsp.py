@@ -1,0 +1,234 @@
+"""The language server fuzzed with what an editor really sends: a scene being typed.
+
+For a scene, `storm` makes the texts an editor sends while a person types it: the prefix at
+every line end and at a seeded sample of characters (in typing order), the whole text with
+each of a seeded sample of lines deleted, a node renamed by hand (the definition's name
+deleted and retyped letter by letter, then each reference in turn, so that halfway some
+references name a node that is not there), then the whole text again. `replay` sends them to
+one server as didChange events without waiting between them, asks for completion, hover and
+definition during the storm, then waits for the last version's full check. The oracle
+(`Replay.failures`):
+
+- the server never dies nor logs a traceback, and no diagnostic says "internal error";
+- every request of the storm is answered, without an error;
+- the versions of the published sets never go back (no set of an older text after a newer
+  one's);
+- a published set of a text that `check` refuses is exactly what `check` says of that text;
+- the last set published is the last version's and holds what `check_scene` and then
+  `check_design` (without a cache) find in the final text.
+
+Used by tests/test_lsp_fuzz.py (a few scenes) and `bench/fuzz.py --mode lsp` (all of them).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import random
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from lsprotocol import types
+
+Found = list[tuple[int, str, bool]]  # (0-based line, message with its notes, is an error)
+
+
+def storm(text: str, seed: str, chars: int = 30, deletions: int = 8) -> list[tuple[str, str]]:
+    """(what, text) for each change an editor sends while `text` is typed and edited, the
+    last one `text` itself. `seed` makes the samples (a string: seed and scene name)."""
+    rng = random.Random(seed)
+    ends = [i + 1 for i, ch in enumerate(text) if ch == "\n"]
+    sample = rng.sample(range(1, len(text)), min(chars, max(len(text) - 1, 0)))
+    out = [(f"the first {n} characters", text[:n]) for n in sorted(set(ends) | set(sample))]
+    lines = text.splitlines(keepends=True)
+    for k in sorted(rng.sample(range(len(lines)), min(deletions, len(lines)))):
+        out.append((f"line {k + 1} deleted", "".join(lines[:k] + lines[k + 1 :])))
+    out += renamed_by_hand(text, rng)
+    out.append(("the whole text", text))
+    return out
+
+
+def renamed_by_hand(text: str, rng: random.Random) -> list[tuple[str, str]]:
+    """The texts of a node renamed as a person does it without the editor's rename: a
+    referenced node's name deleted and the new one typed at its definition, letter by letter,
+    then each reference changed in turn."""
+    from papercut_compiler.lsp.symbols import index
+
+    found = index(text, "storm.yaml")
+    if found is None:
+        return []
+    names = sorted(n for n in found.definitions if len(found.spans_of(n)) > 1)
+    if not names:
+        return []
+    name = rng.choice(names)
+    new = name + "_b"
+    lines = text.splitlines(keepends=True)
+
+    def put(spans, word_of) -> str:
+        out = list(lines)
+        for s in sorted(spans, key=lambda s: (s.line, s.start), reverse=True):
+            line = out[s.line]
+            out[s.line] = line[: s.start] + word_of(s) + line[s.end :]
+        return "".join(out)
+
+    spans = found.spans_of(name)
+    definition, references = spans[0], spans[1:]
+    typed = [name[:k] for k in range(len(name) - 1, 0, -1)] + [new[:k] for k in range(1, len(new) + 1)]
+    out = [(f"'{name}' typed over as '{w}'", put([definition], lambda s, w=w: w)) for w in typed]
+    for k in range(1, len(references) + 1):
+        done = [definition, *references[:k]]
+        out.append((f"'{name}' renamed '{new}' in {k} of {len(references)} references", put(done, lambda s: new)))
+    return out
+
+
+def expected(path: Path, text: str) -> tuple[Found, bool]:
+    """What `check` and then `check --design` (no cache) find in `text`, as the server
+    publishes it to a client that shows no related information; and whether `check` alone
+    refused it (then the server evaluates nothing)."""
+    from papercut_compiler.errors import DesignError, SceneError
+    from papercut_compiler.pipeline import check_design, check_scene
+
+    try:
+        loaded, graph = check_scene(str(path), None, (), text=text)
+    except SceneError as exc:
+        return _plain(exc.diagnostics), True
+    try:
+        return _plain(check_design(loaded, graph, (), None, None).diagnostics), False
+    except (DesignError, SceneError) as exc:
+        return _plain(exc.diagnostics), False
+
+
+def refused_by_check(path: Path, text: str) -> Found | None:
+    """What `check` says of `text` when it refuses it; None when it passes. A text that
+    does not look like a scene (the server is given every YAML file) gets nothing."""
+    from papercut_compiler.errors import SceneError
+    from papercut_compiler.lsp.server import looks_like_scene
+    from papercut_compiler.pipeline import check_scene
+
+    if not looks_like_scene(text):
+        return []
+    try:
+        check_scene(str(path), None, (), text=text)
+    except SceneError as exc:
+        return _plain(exc.diagnostics)
+    return None
+
+
+def _plain(diagnostics) -> Found:
+    seen = {(d.position, d.message, d.severity): d for d in diagnostics}  # as the server does
+    return sorted(
+        (d.position.line - 1, d.message + "".join(f"\nnote: {n}" for n in d.notes), d.severity == "error")
+        for d in seen.values()
+    )
+
+
+def published(ds: list[types.Diagnostic]) -> Found:
+    return sorted((d.range.start.line, d.message, d.severity == types.DiagnosticSeverity.Error) for d in ds)
+
+
+@dataclass
+class Replay:
+    """One scene's storm as the server answered it."""
+
+    scene: str
+    events: int = 0
+    sets: list[tuple[int | None, Found]] = field(default_factory=list)  # published, in order
+    answers: list[tuple[str, float]] = field(default_factory=list)  # (request, seconds)
+    failures: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def slowest(self) -> tuple[str, float]:
+        return max(self.answers, key=lambda a: a[1], default=("none", 0.0))
+
+
+def _utf16(s: str) -> int:
+    return len(s.encode("utf-16-le")) // 2
+
+
+def _somewhere(text: str, rng: random.Random) -> types.Position:
+    """A position in `text` (a line and a character in it, in UTF-16 units)."""
+    lines = text.split("\n")
+    line = rng.randrange(len(lines))
+    return types.Position(line=line, character=_utf16(lines[line][: rng.randint(0, len(lines[line]))]))
+
+
+async def replay(
+    c: Any, path: Path, texts: list[tuple[str, str]], seed: str, ask_every: int = 4, timeout: float = 300
+) -> Replay:
+    """Send `texts` to the server of the client `c` (a SceneClient keeping its log) as
+    changes of the document at `path`, asking for completion, hover and definition after
+    every `ask_every` of them, then judge what it published (see the module's docstring)."""
+    rng = random.Random(seed + ":asks")
+    out = Replay(str(path))
+    start = time.perf_counter()
+    logged = len(c.log)
+    uri = path.resolve().as_uri()
+    doc = types.TextDocumentIdentifier(uri=uri)
+    c.open(path, text="")
+    sent = {1: ""}
+    asks: list[tuple[str, float, asyncio.Future]] = []
+    answered: dict[int, float] = {}  # id of a request's future -> when its answer came
+    for i, (_, text) in enumerate(texts):
+        sent[c.change(uri, text)] = text
+        out.events += 1
+        if i % ask_every == 0:
+            for kind, call in (
+                ("completion", lambda p: c.client.text_document_completion_async(types.CompletionParams(doc, p))),
+                ("hover", lambda p: c.client.text_document_hover_async(types.HoverParams(doc, p))),
+                ("definition", lambda p: c.client.text_document_definition_async(types.DefinitionParams(doc, p))),
+            ):
+                future = asyncio.ensure_future(call(_somewhere(text, rng)))
+                future.add_done_callback(lambda f: answered.setdefault(id(f), time.perf_counter()))
+                asks.append((kind, time.perf_counter(), future))
+        await asyncio.sleep(0)  # let the client read what came in meanwhile; no waiting
+    last = max(sent)
+    for kind, t0, future in asks:
+        try:
+            await asyncio.wait_for(future, timeout)
+        except Exception as exc:  # an error answer, or none
+            out.failures.append(f"{kind} got no answer: {type(exc).__name__}: {exc}")
+            continue
+        out.answers.append((kind, answered.get(id(future), time.perf_counter()) - t0))
+    final_text = texts[-1][1]
+    want, refused = await asyncio.to_thread(expected, path, final_text)
+    try:
+        if refused:
+            await c.diagnostics_for(uri, last, timeout)
+        else:
+            await c.evaluated_for(uri, last, timeout)
+    except TimeoutError:
+        out.failures.append(f"no {'diagnostics' if refused else 'full check'} of the last version in {timeout:.0f} s")
+    queue = c._queue(c.diagnostics, uri)
+    while not queue.empty():
+        p = queue.get_nowait()
+        out.sets.append((p.version, published(list(p.diagnostics))))
+    c.client.text_document_did_close(types.DidCloseTextDocumentParams(doc))
+    out.seconds = time.perf_counter() - start
+    _judge(out, path, sent, last, want, c.log[logged:], c.client._server)
+    return out
+
+
+def _judge(out: Replay, path: Path, sent: dict, last: int, want: Found, log: list[str], proc: Any) -> None:
+    if proc is not None and proc.returncode is not None:
+        out.failures.append(f"the server ended (exit {proc.returncode})")
+    if any("Traceback (most recent call last)" in line for line in log):
+        out.failures.append("the server logged a traceback: " + "".join(log)[-1500:])
+    versions = [v for v, _ in out.sets]
+    if any(b < a for a, b in zip(versions, versions[1:], strict=False)):
+        out.failures.append(f"a set of an older version came after a newer one's: {versions}")
+    for v, found in out.sets:
+        if any("internal error" in m for _, m, _ in found):
+            out.failures.append(f"version {v}: an internal error: {found}")
+    refused: dict[int, Found | None] = {}
+    for v, found in out.sets:
+        if v not in refused:
+            refused[v] = refused_by_check(path, sent[v])
+        if refused[v] is not None and found != refused[v]:
+            out.failures.append(f"version {v}: published {found}, check says {refused[v]}")
+    if not out.sets or out.sets[-1][0] != last:
+        out.failures.append(f"the last set published is of version {versions[-1:]}, not {last}")
+    elif out.sets[-1][1] != want:
+        out.failures.append(f"the last set {out.sets[-1][1]} is not check --design's {want}")
+

@@ -1,0 +1,95 @@
+"""The language server fuzzed with half-typed scenes (tests/fuzz/lsp.py): a seeded slice of
+what `bench/fuzz.py --mode lsp` runs over every example scene. A few scenes, flat and layered,
+each typed, cut and renamed by hand as didChange events to one server without waiting;
+the oracle is the fuzzer's: no crash nor traceback, every request answered, no set of an
+older text after a newer one's, each refused text's set what `check` says, and the last set
+the last version's, equal to what `check --design` finds."""
+
+from __future__ import annotations
+
+import pytest
+from conftest import SCENES
+from test_lsp import Session
+
+from tests.fuzz.lsp import renamed_by_hand, replay, storm
+
+SLICE = ["operators.yaml", "composition.yaml", "shadowbox_landscape.yaml"]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    s = Session(tmp_path_factory.mktemp("lsp-fuzz-cache"), related=False, keep_log=True)
+    yield s
+    s.close()
+
+
+@pytest.mark.parametrize("name", SLICE)
+def test_typing_a_scene_never_confuses_the_server(server, name):
+    path = SCENES / name
+    text = path.read_text(encoding="utf-8")
+    texts = storm(text, f"1:{name}", chars=12, deletions=4)
+    result = server.run(replay(server.client, path, texts, f"1:{name}", timeout=240))
+    assert result.failures == [], result.failures
+    assert result.events == len(texts)
+    assert result.answers  # completion, hover and definition answered during the storm
+    assert len({v for v, _ in result.sets}) > 1
+
+
+def test_the_storm_types_the_scene_cuts_lines_and_renames_a_node_halfway():
+    """What the fuzzer sends: growing prefixes, each line end among them, texts with one line
+    cut, a rename by hand whose middle names a node that is not there, and the whole text
+    last; the same for the same seed."""
+    import random
+
+    text = (SCENES / "operators.yaml").read_text(encoding="utf-8")
+    texts = storm(text, "1:operators.yaml", chars=12, deletions=4)
+    assert texts == storm(text, "1:operators.yaml", chars=12, deletions=4)
+    assert texts[-1] == ("the whole text", text)
+    prefixes = [t for what, t in texts if what.startswith("the first")]
+    assert all(text.startswith(p) for p in prefixes) and prefixes == sorted(prefixes, key=len)
+    ends = {i + 1 for i, ch in enumerate(text) if ch == "\n"}
+    assert ends <= {len(p) for p in prefixes} and len(prefixes) >= len(ends) + 10
+    cut = [t for what, t in texts if what.endswith("deleted")]
+    assert len(cut) == 4 and all(len(t.splitlines()) == len(text.splitlines()) - 1 for t in cut)
+    renamed = renamed_by_hand(text, random.Random(0))
+    assert renamed and renamed[-1][1] != text
+    from papercut_compiler.errors import SceneError
+    from papercut_compiler.pipeline import check_scene
+
+    with pytest.raises(SceneError, match="no node named"):  # the last reference not yet renamed
+        check_scene(str(SCENES / "operators.yaml"), None, (), text=renamed[-2][1])
+
+
+def test_a_change_during_the_check_of_the_one_before_logs_no_traceback(server, tmp_path):
+    """Found by the fuzzer: the first change after a pause is evaluated at once, so its task
+    awaits the check of its text; a second change cancelled that task and with it the check
+    that the first change's handler awaited as well: a CancelledError traceback in the log
+    and no set published for the first change."""
+    import asyncio
+
+    from papercut_compiler.lsp.server import DEBOUNCE
+
+    path = tmp_path / "quick.yaml"
+    text = (SCENES / "operators.yaml").read_text(encoding="utf-8")
+    path.write_text(text)
+    c = server.client
+
+    async def go():
+        uri = c.open(path)
+        await c.evaluated_for(uri, 1)
+        for _ in range(3):
+            await asyncio.sleep(DEBOUNCE + 0.2)  # a pause: the next change is evaluated at once
+            logged = len(c.log)
+            first = c.change(uri, text + "# one\n")
+            second = c.change(uri, text + "# two\n")
+            await c.evaluated_for(uri, second)
+            assert not [line for line in c.log[logged:] if "Traceback" in line or "CancelledError" in line]
+            versions = [p.version for p in _drain(c, uri)]
+            assert versions == sorted(versions) and versions[-1] == second and first < second
+
+    server.run(go())
+
+
+def _drain(c, uri: str) -> list:
+    queue = c._queue(c.diagnostics, uri)
+    return [queue.get_nowait() for _ in range(queue.qsize())]
