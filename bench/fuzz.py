@@ -7,6 +7,12 @@ hangs, positionless or multi-line errors, slow or large refusals, cache mismatch
 their most common signatures, and the throughput. `--save DIR` writes every failing case
 (its bytes and a .txt saying how to rerun it and what it printed). A case is (seed, index):
 `--only INDEX` reruns one. Runs at most `--jobs` CLI processes at once (default 2).
+
+    python bench/fuzz.py --mode lsp [--seed 1] [--scenes 'scenes/**/*.yaml'] [--chars 40] [--deletions 10]
+
+replays every example scene being typed into one `papercut lsp` (tests/fuzz/lsp.py) and prints,
+per scene and in all, the changes sent (cases), the failures, and the slowest answer to a
+request made during the storm.
 """
 
 from __future__ import annotations
@@ -42,6 +48,49 @@ def run_options(summary, seed: int, n: int, ws: Workspace, keep, log) -> None:
     summary.options_seconds, summary.options_cpu = time.monotonic() - t0, _children_cpu() - cpu0
 
 
+def run_lsp(seed: int, pattern: str, chars: int, deletions: int, cache: Path, timeout: float) -> int:
+    """The language server fuzzed with every scene matching `pattern` being typed, one
+    server for all; a line per scene, then the totals. 1 if anything failed."""
+    import asyncio
+    import glob
+
+    from papercut_compiler.lsp.client import SceneClient
+    from tests.fuzz.lsp import replay, storm
+
+    root = Path(__file__).resolve().parent.parent
+    scenes = sorted(Path(p) for p in glob.glob(str(root / pattern), recursive=True))
+
+    async def go() -> list:
+        results = []
+        async with SceneClient("--cache", str(cache), related=False, keep_log=True) as c:
+            for path in scenes:
+                name = str(path.relative_to(root))
+                texts = storm(path.read_text(encoding="utf-8"), f"{seed}:{name}", chars, deletions)
+                r = await replay(c, path, texts, f"{seed}:{name}", timeout=timeout)
+                kind, slow = r.slowest
+                print(
+                    f"{name}: {r.events} changes, {len(r.sets)} sets published, {len(r.answers)} answers "
+                    f"(slowest {kind} {slow:.3f} s), {r.seconds:.1f} s, {len(r.failures)} failures",
+                    flush=True,
+                )
+                for f in r.failures:
+                    print("    " + f.replace("\n", "\n    ")[:3000], flush=True)
+                results.append(r)
+        return results
+
+    t0, cpu0 = time.monotonic(), time.process_time()
+    results = asyncio.run(go())
+    cases = sum(r.events for r in results)
+    failures = sum(len(r.failures) for r in results)
+    kind, slow, where = max(((*r.slowest, r.scene) for r in results), key=lambda a: a[1], default=("none", 0.0, "-"))
+    print(
+        f"lsp: {len(results)} scenes, {cases} cases (changes), {failures} failures, "
+        f"{sum(len(r.answers) for r in results)} answers during the storms, slowest {kind} {slow:.3f} s "
+        f"({Path(where).name}); {time.monotonic() - t0:.0f} s wall, {time.process_time() - cpu0:.1f} s CPU here"
+    )
+    return 1 if failures else 0
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--check-cases", type=int, default=1000)
@@ -57,9 +106,16 @@ def main() -> int:
     p.add_argument("--package", type=Path, help="run the papercut_compiler below this folder (default: this tree's)")
     p.add_argument("--stop-after", type=float, metavar="SECONDS", help="start no case after this long (the report counts the cases run)")
     p.add_argument("--option-cases", type=int, default=0, help="hostile command lines (tests/fuzz/options.py): --cache URLs, --shard, catalogue folders")
-    p.add_argument("--mode", choices=sorted(MAKERS), default="all", help="all: the example scenes; layered: layered and bridged scenes (tests/fuzz/layered.py)")
+    p.add_argument("--mode", choices=[*sorted(MAKERS), "lsp"], default="all", help="all: the example scenes; layered: layered and bridged scenes (tests/fuzz/layered.py); lsp: the language server, every example scene typed into it (tests/fuzz/lsp.py)")
+    p.add_argument("--scenes", default="scenes/**/*.yaml", help="with --mode lsp: the scenes to type (a glob below the repository)")
+    p.add_argument("--chars", type=int, default=40, help="with --mode lsp: prefixes cut at this many sampled characters per scene (besides every line end)")
+    p.add_argument("--deletions", type=int, default=10, help="with --mode lsp: lines deleted, one at a time, per scene")
+    p.add_argument("--timeout", type=float, default=600, help="with --mode lsp: seconds to wait for each answer and each scene's last full check")
     p.add_argument("-v", "--verbose", action="store_true")
     ns = p.parse_args()
+    if ns.mode == "lsp":
+        with tempfile.TemporaryDirectory(prefix="papercut-lsp-fuzz-") as tmp:
+            return run_lsp(ns.seed, ns.scenes, ns.chars, ns.deletions, ns.work or Path(tmp), ns.timeout)
     make = MAKERS[ns.mode]
     with tempfile.TemporaryDirectory(prefix="papercut-fuzz-") as tmp:
         work = ns.work or Path(tmp)

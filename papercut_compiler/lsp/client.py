@@ -129,6 +129,36 @@ class SceneClient:
         )
         return self.versions[uri]
 
+    def edit(self, uri: str, old: str, new: str) -> int:
+        """Send the change from `old` to `new` as one range replacement (as editors that send
+        incremental changes do: the lines and UTF-16 characters of the part that differs);
+        the new version."""
+        a = 0
+        while a < min(len(old), len(new)) and old[a] == new[a]:
+            a += 1
+        b = 0
+        while b < min(len(old), len(new)) - a and old[len(old) - 1 - b] == new[len(new) - 1 - b]:
+            b += 1
+        self.versions[uri] += 1
+        change = types.TextDocumentContentChangePartial(
+            range=types.Range(_position(old, a), _position(old, len(old) - b)),
+            text=new[a : len(new) - b],
+        )
+        self.client.text_document_did_change(
+            types.DidChangeTextDocumentParams(
+                text_document=types.VersionedTextDocumentIdentifier(
+                    uri=uri, version=self.versions[uri]
+                ),
+                content_changes=[change],
+            )
+        )
+        return self.versions[uri]
+
+    def save(self, uri: str) -> None:
+        self.client.text_document_did_save(
+            types.DidSaveTextDocumentParams(text_document=types.TextDocumentIdentifier(uri=uri))
+        )
+
     async def diagnostics_for(
         self, uri: str, version: int | None = None, timeout: float = 60
     ) -> list[types.Diagnostic]:
@@ -155,3 +185,10 @@ class SceneClient:
         while not queue.empty():
             last = queue.get_nowait()
         return list(last.diagnostics) if last is not None else []
+
+
+def _position(text: str, offset: int) -> types.Position:
+    """The protocol's position (line, UTF-16 character) of a character offset in `text`."""
+    line = text.count("\n", 0, offset)
+    start = text.rfind("\n", 0, offset) + 1
+    return types.Position(line=line, character=len(text[start:offset].encode("utf-16-le")) // 2)

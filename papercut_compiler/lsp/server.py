@@ -64,9 +64,14 @@ class Document:
     evaluating: int | None = None  # the version whose evaluation is due or running
 
 
-def _check(path: str, text: str, allow_dirs: tuple[str, ...]):
-    """The diagnostics of `check` on `text`, and its index (None if it is not YAML)."""
+def _check(path: str, text: str, allow_dirs: tuple[str, ...], wanted=lambda: True):
+    """The diagnostics of `check` on `text`, and its index (None if it is not YAML); None
+    when the text is no longer `wanted` as the check's turn comes (a newer text came while
+    it waited for a thread: in a burst of changes only the last ones are checked)."""
     from ..pipeline import check_scene
+
+    if not wanted():
+        return None
 
     try:
         check_scene(path, None, allow_dirs, text=text)
@@ -157,12 +162,19 @@ def build_server(
             evaluator.cancel(uri)
             if state.pending is not None:
                 state.pending.cancel()
+            if state.figures_due is not None:  # an older text's figures are dropped when they
+                state.figures_due.set()  # come: a hover waiting for them answers now
+                state.figures_due = None
         text = doc.source
         if not looks_like_scene(text):  # another YAML file: nothing to say about it
             state.scene, state.design, state.index = [], [], None
             publish(uri)
             return
-        checked = asyncio.ensure_future(asyncio.to_thread(_check, doc_path(doc), text, allow_dirs))
+        checked = asyncio.ensure_future(
+            asyncio.to_thread(
+                _check, doc_path(doc), text, allow_dirs, lambda: state.version == version
+            )
+        )
         now = time.monotonic()
         paused = now - state.changed >= DEBOUNCE and evaluator.running is None
         state.changed = now
@@ -172,9 +184,10 @@ def build_server(
             state.pending = asyncio.ensure_future(
                 evaluate_later(uri, version, doc_path(doc), text, checked, 0 if paused else DEBOUNCE)
             )
-        found, index = await checked
-        if state.version != version:
+        result = await checked
+        if result is None or state.version != version:
             return  # a newer text is being checked
+        found, index = result
         state.scene = found
         if index is not None:
             state.index = index
@@ -198,10 +211,12 @@ def build_server(
     ) -> None:
         # shielded: this task is cancelled when the text changes, which must not cancel the
         # check that `refresh` of this version awaits too
-        found, _ = await asyncio.shield(checked)
+        result = await asyncio.shield(checked)
         state = docs.get(uri)
-        if state is None or state.version != version or any(d.severity == "error" for d in found):
-            return  # a newer text, or one that cannot be evaluated
+        if result is None or state is None or state.version != version:
+            return  # a newer text
+        if any(d.severity == "error" for d in result[0]):
+            return  # a text that cannot be evaluated
         state.pending = None  # from here on, a newer text stops the worker, not this task
 
         def on_answer(answer: dict) -> None:

@@ -155,11 +155,19 @@ def _somewhere(text: str, rng: random.Random) -> types.Position:
 
 
 async def replay(
-    c: Any, path: Path, texts: list[tuple[str, str]], seed: str, ask_every: int = 4, timeout: float = 300
+    c: Any,
+    path: Path,
+    texts: list[tuple[str, str]],
+    seed: str,
+    ask_every: int = 4,
+    timeout: float = 300,
+    saves: float = 0.05,
 ) -> Replay:
     """Send `texts` to the server of the client `c` (a SceneClient keeping its log) as
-    changes of the document at `path`, asking for completion, hover and definition after
-    every `ask_every` of them, then judge what it published (see the module's docstring)."""
+    changes of the document at `path`, each (seeded) the whole text or the range that
+    changed, as editors send them, a save after a `saves` fraction of them; ask for
+    completion, hover, definition, references and quick fixes after every `ask_every` of
+    them; then judge what the server published (see the module's docstring)."""
     rng = random.Random(seed + ":asks")
     out = Replay(str(path))
     start = time.perf_counter()
@@ -170,14 +178,23 @@ async def replay(
     sent = {1: ""}
     asks: list[tuple[str, float, asyncio.Future]] = []
     answered: dict[int, float] = {}  # id of a request's future -> when its answer came
+    before = ""
     for i, (_, text) in enumerate(texts):
-        sent[c.change(uri, text)] = text
+        sent[c.change(uri, text) if rng.random() < 0.5 else c.edit(uri, before, text)] = text
+        before = text
         out.events += 1
+        if rng.random() < saves:
+            c.save(uri)
         if i % ask_every == 0:
+            everywhere = types.Range(types.Position(0, 0), types.Position(text.count("\n"), 0))
             for kind, call in (
                 ("completion", lambda p: c.client.text_document_completion_async(types.CompletionParams(doc, p))),
                 ("hover", lambda p: c.client.text_document_hover_async(types.HoverParams(doc, p))),
                 ("definition", lambda p: c.client.text_document_definition_async(types.DefinitionParams(doc, p))),
+                ("references", lambda p: c.client.text_document_references_async(
+                    types.ReferenceParams(types.ReferenceContext(True), doc, p))),
+                ("quick fixes", lambda p, r=everywhere: c.client.text_document_code_action_async(
+                    types.CodeActionParams(doc, r, types.CodeActionContext([])))),
             ):
                 future = asyncio.ensure_future(call(_somewhere(text, rng)))
                 future.add_done_callback(lambda f: answered.setdefault(id(f), time.perf_counter()))
