@@ -179,6 +179,37 @@ def test_reading_images(tmp_path):
     assert (read_image(tmp_path / "clear.png", 100) == 255).all()  # transparent reads as white
 
 
+def _blended(rgba: np.ndarray) -> np.ndarray:
+    """RGBA over white, in floats: what read_image returns for any image."""
+    f = rgba.astype(np.float32)
+    alpha = f[..., 3:4] / 255.0
+    return np.clip(np.rint(f[..., :3] * alpha + 255.0 * (1.0 - alpha)), 0, 255).astype(np.uint8)
+
+
+@pytest.mark.parametrize("mode", ["RGB", "L", "RGBA opaque", "RGBA", "P"])
+def test_read_image_is_the_image_over_white(tmp_path, astronaut, mode):
+    from PIL import Image
+
+    rgba = np.dstack([astronaut, np.full(astronaut.shape[:2], 255, np.uint8)])
+    if mode == "RGBA":
+        rgba[..., 3] = (np.arange(rgba.shape[1]) % 256).astype(np.uint8)[None, :]
+    image = Image.fromarray(rgba, "RGBA")
+    image = image if mode.startswith("RGBA") else image.convert(mode)
+    image.save(tmp_path / "x.png")
+    with Image.open(tmp_path / "x.png") as im:
+        expected = _blended(np.asarray(im.convert("RGBA")))
+    got = read_image(tmp_path / "x.png", 10**7)
+    assert got.dtype == np.uint8 and got.flags.c_contiguous
+    assert np.array_equal(got, expected)
+
+
+@pytest.mark.parametrize("mode", ["max", "min", "luminance"])
+def test_value_of_bytes_is_the_value_of_their_floats(astronaut, mode):
+    got = value(astronaut, mode)
+    assert got.dtype == np.float32
+    assert np.array_equal(got, value(astronaut.astype(np.float32), mode))
+
+
 def test_vectorize_is_smooth_subpixel_and_in_mm():
     yy, xx = np.mgrid[0:80, 0:100]
     disc = (yy - 40) ** 2 + (xx - 50) ** 2 < 30**2

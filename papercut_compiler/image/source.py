@@ -25,9 +25,12 @@ def read_image(path: Path, max_pixels: int) -> np.ndarray:
                     "src",
                 )
             im.load()
-            rgba = np.asarray(im.convert("RGBA"), dtype=np.float32)
+            rgba = np.asarray(im.convert("RGBA"))
     except (OSError, UnidentifiedImageError, Image.DecompressionBombError, SyntaxError) as exc:
         raise StepError(f"cannot read '{path.name}' as an image: {exc}", "src") from exc
+    if rgba[..., 3].min() == 255:  # opaque (a photograph): the blend below changes nothing
+        return np.ascontiguousarray(rgba[..., :3])
+    rgba = rgba.astype(np.float32)
     alpha = rgba[..., 3:4] / 255.0
     rgb = rgba[..., :3] * alpha + 255.0 * (1.0 - alpha)
     return np.clip(np.rint(rgb), 0, 255).astype(np.uint8)

@@ -23,13 +23,12 @@ def value(rgb: np.ndarray, mode: str = "max") -> np.ndarray:
     """The value (0..255, float32) of each pixel: `max` of R, G, B, Rec. 601 `luminance`, or
     `min` of R, G, B. For a warm subject (an orange flower) max is its red, nearly flat over
     it; min is its blue, where the shading between petals shows most."""
-    rgb = rgb.astype(np.float32)
-    if mode == "max":
-        return rgb.max(axis=2)
+    if mode == "max":  # of the channels as they are: the same numbers, a third of the floats
+        return rgb.max(axis=2).astype(np.float32)
     if mode == "min":
-        return rgb.min(axis=2)
+        return rgb.min(axis=2).astype(np.float32)
     if mode == "luminance":
-        return rgb @ _LUMA
+        return rgb.astype(np.float32) @ _LUMA
     raise ValueError(f"unknown value mode {mode!r}")
 
 
