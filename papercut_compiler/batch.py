@@ -17,7 +17,6 @@ import errno
 import json
 import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -398,7 +397,8 @@ def _build_parallel(specs: list, todo: list[int], options: BuildOptions, finish)
     """Build the scenes `todo` in worker processes. When a worker dies, the pool is broken
     and every scene it had not finished is built again, each in a process of its own, so that
     only the scene that kills its worker fails with it."""
-    from concurrent.futures import as_completed
+    # imported here: a build of one scene needs no process pool (about 25 ms of start-up)
+    from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
     def names(i: int) -> tuple[str, str]:
