@@ -12,6 +12,7 @@ import sys
 from setuptools import Extension, setup
 
 flags = [] if sys.platform == "win32" else ["-O2", "-ffp-contract=off", "-std=c99"]
+fast = [] if sys.platform == "win32" else ["-O3", "-ffp-contract=off", "-std=c99"]
 
 setup(
     ext_modules=[
@@ -24,7 +25,7 @@ setup(
         Extension(
             "papercut_compiler._curvefit",
             ["papercut_compiler/_curvefit.c"],
-            extra_compile_args=flags,
+            extra_compile_args=fast,
             optional=True,
         ),
     ]

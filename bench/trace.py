@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import re
 import resource
 import shutil
@@ -34,6 +35,7 @@ import numpy as np
 import shapely
 from skimage import data
 
+from papercut_compiler import curves as curve_fit
 from papercut_compiler.curves import fit_paths
 from papercut_compiler.image.connect import connect_components
 from papercut_compiler.image.vectorize import Placement, inside, rings_px, vectorize
@@ -161,9 +163,11 @@ def main() -> None:
         sys.exit("bench/trace.py needs potrace: sudo apt-get install potrace")
 
     camera = data.camera()
+    kernel = "compiled" if curve_fit.kernel() is not None else "numpy (the kernel was not built)"
     print(
         f"camera < 100, tolerance {args.tolerance:g} px (curve fit {2 * args.tolerance:g} px), "
-        f"smoothing {args.smoothing:g} px, median of {args.runs} runs"
+        f"smoothing {args.smoothing:g} px, median of {args.runs} runs; curve fit: {kernel}; "
+        f"load {os.getloadavg()[0]:.1f}"
     )
     print(
         f"{'mask':16s} {'ours trace':>10s} {'+ fit':>8s} {'potrace':>8s} {'ratios':>11s} "

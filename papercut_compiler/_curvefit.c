@@ -1,12 +1,15 @@
 /* The curve fit's kernel (curves.py explains the method): every run split until it fits.
  *
- * fit_runs(zx, zy, ux, uy, length, s, nm, tcx, tcy, a, b, straight, tax, tay, tbx, tby, tol)
+ * fit_runs(zx, zy, ux, uy, length, s, nm, tcx, tcy, a, b, straight, tax, tay, tbx, tby, tol,
+ *          rounds, k_small, k_large, margin)
  *     -> (a, b, cubic, c1x, c1y, c2x, c2y) as bytes (int64, int64, uint8, then doubles)
  *
  *   per vertex of the batch (m of each): position, unit direction and length of the edge it
  *   begins, arc length from its sequence's start (double) and from the batch's (int64 nm),
  *   central tangent; per run (r of each): first and last vertex (int64), straight (uint8),
- *   end tangents; the tolerance.
+ *   end tangents; the tolerance; curves.NEWTON_ROUNDS, the two SAMPLE_CLASSES (a run of at
+ *   most k_small edges is sampled k_small times, a longer one k_large: powers of two) and
+ *   SPLIT_MARGIN.
  *
  * The numpy rounds of curves.py (`_fit_runs_np`) do the same arithmetic on every run at once,
  * one level of splitting per round; this does it run by run, depth first. Each run's segments
@@ -25,14 +28,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define NEWTON_ROUNDS 3
-#define KMAX 16
+#define KMAX 64
 #define MAX_EDGE_SAMPLES 64
 
 typedef struct {
     const double *zx, *zy, *ux, *uy, *len, *s, *tcx, *tcy;
     const int64_t *nm;
     double tol;
+    int rounds, k_small, k_large, margin; /* curves.NEWTON_ROUNDS, SAMPLE_CLASSES, SPLIT_MARGIN */
     double *uv, *errv, *erre; /* scratch, one per vertex of the longest run */
 } data;
 
@@ -68,12 +71,6 @@ static double seg_dist(double px, double py, double ax, double ay, double bx, do
     return hyp(dx - t * bx, dy - t * by);
 }
 
-static double tree_sum(double *v, int k) {
-    for (int len = k; len > 1; len /= 2)
-        for (int i = 0; i < len / 2; i++) v[i] = v[2 * i] + v[2 * i + 1];
-    return v[0];
-}
-
 static int push_seg(segs *o, int64_t a, int64_t b, int cubic, double c1x, double c1y,
                     double c2x, double c2y) {
     if (o->n == o->cap) return -1; /* cannot happen: a segment covers at least one edge */
@@ -88,11 +85,12 @@ static int push_seg(segs *o, int64_t a, int64_t b, int cubic, double c1x, double
     return 0;
 }
 
-/* Least-squares handles along the end tangents (curves._handles) */
+/* Least-squares handles along the end tangents (curves._handles). The seven sums over the
+ * samples are taken together, each as the same tree as curves._tree_sum. */
 static void handles(int k, const double *px, const double *py, const double *u, double p0x,
                     double p0y, double p3x, double p3y, double tax, double tay, double tbx,
                     double tby, double arc, double c[4]) {
-    double s11v[KMAX], s22v[KMAX], s12v[KMAX], r1xv[KMAX], r1yv[KMAX], r2xv[KMAX], r2yv[KMAX];
+    double v[KMAX][8];
     for (int j = 0; j < k; j++) {
         double mt = 1.0 - u[j];
         double b1 = 3.0 * mt * mt * u[j];
@@ -101,17 +99,20 @@ static void handles(int k, const double *px, const double *py, const double *u, 
         double e3 = b2 + u[j] * u[j] * u[j];
         double rx = px[j] - p0x * e0 - p3x * e3;
         double ry = py[j] - p0y * e0 - p3y * e3;
-        s11v[j] = b1 * b1;
-        s22v[j] = b2 * b2;
-        s12v[j] = b1 * b2;
-        r1xv[j] = rx * b1;
-        r1yv[j] = ry * b1;
-        r2xv[j] = rx * b2;
-        r2yv[j] = ry * b2;
+        v[j][0] = b1 * b1;
+        v[j][1] = b2 * b2;
+        v[j][2] = b1 * b2;
+        v[j][3] = rx * b1;
+        v[j][4] = ry * b1;
+        v[j][5] = rx * b2;
+        v[j][6] = ry * b2;
+        v[j][7] = 0.0;
     }
-    double s11 = tree_sum(s11v, k), s22 = tree_sum(s22v, k), s12 = tree_sum(s12v, k);
-    double r1x = tree_sum(r1xv, k), r1y = tree_sum(r1yv, k);
-    double r2x = tree_sum(r2xv, k), r2y = tree_sum(r2yv, k);
+    for (int len = k; len > 1; len /= 2)
+        for (int i = 0; i < len / 2; i++)
+            for (int q = 0; q < 8; q++) v[i][q] = v[2 * i][q] + v[2 * i + 1][q];
+    double s11 = v[0][0], s22 = v[0][1], s12 = v[0][2];
+    double r1x = v[0][3], r1y = v[0][4], r2x = v[0][5], r2y = v[0][6];
     double c12 = -(tax * tbx + tay * tby) * s12;
     double x1 = r1x * tax + r1y * tay;
     double x2 = -(r2x * tbx + r2y * tby);
@@ -149,7 +150,7 @@ static double at_u(const double k[4], double u) {
 static int fit_cubic(const data *d, const item *it, double c[4], int64_t *split) {
     const int64_t a = it->a, b = it->b, n = b - a;
     const int64_t *nm = d->nm;
-    const int k = n <= 8 ? 8 : KMAX;
+    const int k = n <= d->k_small ? d->k_small : d->k_large;
     double px[KMAX], py[KMAX], u[KMAX], un[KMAX];
     double p0x = d->zx[a], p0y = d->zy[a], p3x = d->zx[b], p3y = d->zy[b];
     double arc = d->s[b] - d->s[a];
@@ -176,10 +177,12 @@ static int fit_cubic(const data *d, const item *it, double c[4], int64_t *split)
     px[k - 1] = p3x;
     py[k - 1] = p3y;
     handles(k, px, py, u, p0x, p0y, p3x, p3y, it->tax, it->tay, it->tbx, it->tby, arc, c);
-    for (int round = 0; round < NEWTON_ROUNDS; round++) {
+    for (int round = 0; round < d->rounds; round++) {
         double kx[4], ky[4];
         power(p0x, c[0], c[2], p3x, kx);
         power(p0y, c[1], c[3], p3y, ky);
+        /* the arithmetic first, in a loop without branches (the compiler vectorises it) */
+        double num[KMAX], den[KMAX];
         for (int j = 0; j < k; j++) {
             double uj = u[j];
             double qx = ((kx[3] * uj + kx[2]) * uj + kx[1]) * uj + kx[0] - px[j];
@@ -188,17 +191,21 @@ static int fit_cubic(const data *d, const item *it, double c[4], int64_t *split)
             double qy = ((ky[3] * uj + ky[2]) * uj + ky[1]) * uj + ky[0] - py[j];
             double q1y = (3.0 * ky[3] * uj + 2.0 * ky[2]) * uj + ky[1];
             double q2y = 6.0 * ky[3] * uj + 2.0 * ky[2];
-            double num = qx * q1x + qy * q1y;
-            double den = (q1x * q1x + qx * q2x) + (q1y * q1y + qy * q2y);
-            double step = den > 0 ? num / den : 0.0;
-            un[j] = clip01(uj - step);
+            num[j] = qx * q1x + qy * q1y;
+            den[j] = (q1x * q1x + qx * q2x) + (q1y * q1y + qy * q2y);
+        }
+        for (int j = 0; j < k; j++) {
+            double step = den[j] > 0 ? num[j] / den[j] : 0.0;
+            un[j] = clip01(u[j] - step);
         }
         un[0] = 0.0;
         un[k - 1] = 1.0;
         int back = 0;
         for (int j = 0; j + 1 < k; j++)
             if (un[j + 1] - un[j] < 0) back = 1;
-        if (!back) memcpy(u, un, sizeof(double) * (size_t)k);
+        /* parameters kept or unchanged: c stays as it is, and so would every later round */
+        if (back || !memcmp(u, un, sizeof(double) * (size_t)k)) break;
+        memcpy(u, un, sizeof(double) * (size_t)k);
         handles(k, px, py, u, p0x, p0y, p3x, p3y, it->tax, it->tay, it->tbx, it->tby, arc, c);
     }
     /* every vertex's parameter, interpolated between the samples' */
@@ -257,8 +264,9 @@ static int fit_cubic(const data *d, const item *it, double c[4], int64_t *split)
     }
     if (ok) return 1;
     /* the interior vertex of largest error, within the middle half of the run */
-    int64_t lo = n / 4 > 1 ? n / 4 : 1;
-    int64_t hi = n - n / 4 < n - 1 ? n - n / 4 : n - 1;
+    int64_t keep = n / d->margin;
+    int64_t lo = keep > 1 ? keep : 1;
+    int64_t hi = n - keep < n - 1 ? n - keep : n - 1;
     double best = 0.0;
     int64_t at = lo;
     for (int64_t i = lo; i <= hi; i++) {
@@ -325,10 +333,12 @@ static int process(const data *d, item it, stack *st, segs *out) {
 static PyObject *fit_runs(PyObject *self, PyObject *args) {
     Py_buffer buf[NBUF];
     double tol;
+    int rounds, k_small, k_large, margin;
     memset(buf, 0, sizeof buf);
-    if (!PyArg_ParseTuple(args, "y*y*y*y*y*y*y*y*y*y*y*y*y*y*y*y*d", &buf[0], &buf[1], &buf[2],
-                          &buf[3], &buf[4], &buf[5], &buf[6], &buf[7], &buf[8], &buf[9],
-                          &buf[10], &buf[11], &buf[12], &buf[13], &buf[14], &buf[15], &tol))
+    if (!PyArg_ParseTuple(args, "y*y*y*y*y*y*y*y*y*y*y*y*y*y*y*y*diiii", &buf[0], &buf[1],
+                          &buf[2], &buf[3], &buf[4], &buf[5], &buf[6], &buf[7], &buf[8], &buf[9],
+                          &buf[10], &buf[11], &buf[12], &buf[13], &buf[14], &buf[15], &tol,
+                          &rounds, &k_small, &k_large, &margin))
         return NULL;
     PyObject *result = NULL;
     stack st = {NULL, 0, 0};
@@ -338,11 +348,13 @@ static PyObject *fit_runs(PyObject *self, PyObject *args) {
     memset(&d, 0, sizeof d);
     /* per vertex: 0-5 and 7-8 doubles, 6 int64; per run: 9-10 int64, 11 bytes, 12-15 doubles */
     Py_ssize_t m = buf[0].len / 8, r = buf[9].len / 8;
-    int sizes_ok = r == buf[10].len / 8 && buf[11].len == r && tol > 0;
+    int sizes_ok = r == buf[10].len / 8 && buf[11].len == r && tol > 0 && rounds >= 0 &&
+                   margin >= 2 && k_small >= 2 && k_small <= k_large && k_large <= KMAX &&
+                   (k_small & (k_small - 1)) == 0 && (k_large & (k_large - 1)) == 0;
     for (int i = 0; i < 9; i++) sizes_ok = sizes_ok && buf[i].len == m * 8;
     for (int i = 12; i < 16; i++) sizes_ok = sizes_ok && buf[i].len == r * 8;
     if (!sizes_ok) {
-        PyErr_SetString(PyExc_ValueError, "fit_runs: arrays of inconsistent sizes");
+        PyErr_SetString(PyExc_ValueError, "fit_runs: arrays of inconsistent sizes, or bad settings");
         goto done;
     }
     const int64_t *ra = buf[9].buf, *rb = buf[10].buf;
@@ -367,6 +379,10 @@ static PyObject *fit_runs(PyObject *self, PyObject *args) {
     d.tcx = buf[7].buf;
     d.tcy = buf[8].buf;
     d.tol = tol;
+    d.rounds = rounds;
+    d.k_small = k_small;
+    d.k_large = k_large;
+    d.margin = margin;
     size_t nd = (size_t)longest + 1;
     d.uv = malloc(3 * nd * sizeof(double));
     size_t cap = (size_t)edges + 1;
@@ -420,7 +436,7 @@ done:
 static PyMethodDef methods[] = {
     {"fit_runs", fit_runs, METH_VARARGS,
      "fit_runs(zx, zy, ux, uy, length, s, nm, tcx, tcy, a, b, straight, tax, tay, tbx, tby, "
-     "tol) -> (a, b, cubic, c1x, c1y, c2x, c2y) as bytes"},
+     "tol, rounds, k_small, k_large, margin) -> (a, b, cubic, c1x, c1y, c2x, c2y) as bytes"},
     {NULL, NULL, 0, NULL},
 };
 

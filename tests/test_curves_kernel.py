@@ -11,6 +11,7 @@ import pytest
 import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from shapely.geometry import box
 from test_curves import assert_within, circle, design, fourier_rings, random_polygons
 
 from papercut_compiler import curves
@@ -126,14 +127,20 @@ def test_the_kernel_refuses_arrays_of_inconsistent_sizes():
     a, b = np.array([0], dtype=np.int64), np.array([3], dtype=np.int64)
     one, flag = np.zeros(1), np.zeros(1, dtype=np.uint8)
     module = curves.kernel()
-    args = [z, z, z, z, z, z, nm, z, z, a, b, flag, one, one, one, one, 0.01]
+    args = [z, z, z, z, z, z, nm, z, z, a, b, flag, one, one, one, one, 0.01, 3, 8, 16, 4]
     module.fit_runs(*args)  # consistent: fine
     with pytest.raises(ValueError):
         module.fit_runs(*[np.zeros(3), *args[1:]])
     with pytest.raises(ValueError):
         module.fit_runs(*args[:10], np.array([4], dtype=np.int64), *args[11:])
     with pytest.raises(ValueError):
-        module.fit_runs(*args[:-1], 0.0)
+        module.fit_runs(*args[:16], 0.0, *args[17:])
+    # sample counts that are not powers of two, or beyond the kernel's arrays
+    for ks in ((12, 16), (8, 128), (16, 8)):
+        with pytest.raises(ValueError):
+            module.fit_runs(*args[:18], *ks, 4)
+    with pytest.raises(ValueError):  # a margin under 2 would leave no vertex to split at
+        module.fit_runs(*args[:20], 1)
 
 
 def test_without_the_kernel_the_numpy_fit_stands_in(monkeypatch):
@@ -150,3 +157,19 @@ def test_without_the_kernel_the_numpy_fit_stands_in(monkeypatch):
     sq = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], dtype=float)
     f = fit(sq)
     assert f.segments == 4 and not f.cubic.any()
+
+
+@needs_kernel
+@pytest.mark.parametrize("classes, rounds, margin", [((8, 16), 3, 4), ((4, 64), 0, 2), ((32,), 7, 16)])
+def test_the_kernel_follows_the_fits_settings(monkeypatch, classes, rounds, margin):
+    monkeypatch.setattr(curves, "SAMPLE_CLASSES", classes)
+    monkeypatch.setattr(curves, "NEWTON_ROUNDS", rounds)
+    monkeypatch.setattr(curves, "SPLIT_MARGIN", margin)
+    paths = [circle(n, r=r) for n, r in ((9, 2.0), (40, 5.0), (700, 30.0))]
+    paths.append(np.array(box(0, 0, 80, 40).buffer(3, quad_segs=32).exterior.coords)[:-1])
+    closed = [True, True, False, True]
+    compiled, plain = both(paths, closed, 0.002)
+    assert_same_bytes(compiled, plain)
+    # the settings were followed: the default ones fit otherwise
+    monkeypatch.undo()
+    assert compiled.ctrl.tobytes() != fit_paths(paths, closed, 0.002).ctrl.tobytes()

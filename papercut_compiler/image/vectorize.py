@@ -28,8 +28,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-MAX_SHIFT = 0.3
-"""How far (px) smoothing may move a vertex of the raw outline."""
+MAX_SHIFT = 0.25
+"""How far (px) smoothing may move a vertex of the raw outline. Not the most the bounds allow
+(0.3): a vertex moved less leaves the curve fit more room before it crosses a pixel centre, and
+on the camera masks of bench/trace.py the curves' IoU at a 0.2 px tolerance went from 0.9949
+to 0.9955 (the 1024² connected mask) for 1-2 % more segments."""
 
 MAX_SIMPLIFY = 0.05
 """The largest Douglas-Peucker tolerance (px); MAX_SHIFT + MAX_SIMPLIFY < 0.354. Small: it only
