@@ -318,6 +318,8 @@ static int process(const data *d, item it, stack *st, segs *out) {
     int64_t k;
     if (it.straight) {
         k = arg;
+        /* not reached with finite coordinates (curves._sequences refuses others) */
+        if (k <= a || k >= b) return push_seg(out, a, b, 0, 0.0, 0.0, 0.0, 0.0);
     } else {
         double c[4];
         if (fit_cubic(d, &it, c, &k)) return push_seg(out, a, b, 1, c[0], c[1], c[2], c[3]);

@@ -172,6 +172,8 @@ def _sequences(paths, closed) -> _Seq:
     if npath and not n.all():
         raise ValueError("a path without points")
     raw = np.concatenate(pts) if npath else np.zeros((0, 2))
+    if not np.isfinite(raw).all():
+        raise ValueError("a path with a coordinate that is not a finite number")
     zr = np.ascontiguousarray(raw, dtype=float).view(complex).ravel()  # x + iy, no copy
     pid = np.repeat(np.arange(npath), n)
     # drop repeated points, and a closed path's repeated start

@@ -168,6 +168,11 @@ def test_open_paths_and_degenerate_ones():
     assert f.segments == 0 and np.array_equal(f.starts[0], [1.0, 2.0])
     with pytest.raises(ValueError):
         fit(circle(10), tolerance=0)
+    for bad in (np.nan, np.inf):
+        pts = circle(10)
+        pts[3, 1] = bad
+        with pytest.raises(ValueError, match="finite"):
+            fit(pts)
 
 
 def test_fitting_is_deterministic_and_independent_of_the_batch():
@@ -219,7 +224,9 @@ def random_polygons(draw):
     return np.column_stack([50 + radii * np.cos(angles), 50 + radii * np.sin(angles)])
 
 
-PROPERTY = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+PROPERTY = settings(
+    derandomize=True, max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
 
 
 @PROPERTY
