@@ -70,7 +70,8 @@ def run_lsp(seed: int, pattern: str, chars: int, deletions: int, cache: Path, ti
                 kind, slow = r.slowest
                 print(
                     f"{name}: {r.events} changes, {len(r.sets)} sets published, {len(r.answers)} answers "
-                    f"(slowest {kind} {slow:.3f} s), {r.seconds:.1f} s, {len(r.failures)} failures",
+                    f"(slowest {kind} {slow:.3f} s), {r.seconds:.1f} s wall, server {r.server_cpu or 0:.2f} s CPU, "
+                    f"{len(r.failures)} failures",
                     flush=True,
                 )
                 for f in r.failures:
@@ -82,11 +83,13 @@ def run_lsp(seed: int, pattern: str, chars: int, deletions: int, cache: Path, ti
     results = asyncio.run(go())
     cases = sum(r.events for r in results)
     failures = sum(len(r.failures) for r in results)
+    server_cpu = sum(r.server_cpu or 0 for r in results)
     kind, slow, where = max(((*r.slowest, r.scene) for r in results), key=lambda a: a[1], default=("none", 0.0, "-"))
     print(
         f"lsp: {len(results)} scenes, {cases} cases (changes), {failures} failures, "
         f"{sum(len(r.answers) for r in results)} answers during the storms, slowest {kind} {slow:.3f} s "
-        f"({Path(where).name}); {time.monotonic() - t0:.0f} s wall, {time.process_time() - cpu0:.1f} s CPU here"
+        f"({Path(where).name}); {time.monotonic() - t0:.0f} s wall, the server {server_cpu:.1f} s CPU, "
+        f"{time.process_time() - cpu0:.1f} s CPU here"
     )
     return 1 if failures else 0
 

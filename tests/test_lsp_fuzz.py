@@ -93,3 +93,15 @@ def test_a_change_during_the_check_of_the_one_before_logs_no_traceback(server, t
 def _drain(c, uri: str) -> list:
     queue = c._queue(c.diagnostics, uri)
     return [queue.get_nowait() for _ in range(queue.qsize())]
+
+
+def test_a_check_whose_text_went_stale_while_it_waited_is_skipped():
+    """In a burst of changes the checks wait for the one check thread; one whose text has
+    been replaced by then does no work (its diagnostics would be dropped anyway)."""
+    from papercut_compiler.lsp.server import _check
+
+    path = str(SCENES / "operators.yaml")
+    text = (SCENES / "operators.yaml").read_text(encoding="utf-8")
+    assert _check(path, text, (), lambda: False) is None
+    found, index = _check(path, text, (), lambda: True)
+    assert found == [] and index is not None and index.definitions

@@ -27,6 +27,7 @@ import contextlib
 import os
 import re
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -113,6 +114,10 @@ def build_server(
     from .. import __version__
 
     server = LanguageServer("papercut", __version__)
+    # Checks run one at a time in a thread of their own: a check is Python that holds the
+    # GIL, so several at once would not finish sooner, and would take the event loop's turns
+    # away from the requests (completion, hover) the editor is waiting for.
+    checks = ThreadPoolExecutor(max_workers=1, thread_name_prefix="papercut-check")
     evaluator = Evaluator(cache)
     previews = Previews(cache, allow_dirs)
     options: dict[str, Any] = {"preview": preview}  # and the client's initialization options
@@ -170,10 +175,8 @@ def build_server(
             state.scene, state.design, state.index = [], [], None
             publish(uri)
             return
-        checked = asyncio.ensure_future(
-            asyncio.to_thread(
-                _check, doc_path(doc), text, allow_dirs, lambda: state.version == version
-            )
+        checked = asyncio.get_running_loop().run_in_executor(
+            checks, _check, doc_path(doc), text, allow_dirs, lambda: state.version == version
         )
         now = time.monotonic()
         paused = now - state.changed >= DEBOUNCE and evaluator.running is None
@@ -297,7 +300,9 @@ def build_server(
     @server.feature(types.INITIALIZED)
     async def initialized(params: types.InitializedParams) -> None:
         evaluator.start()
-        await asyncio.to_thread(_check, "warm.yaml", "version: 1\n", ())  # build the models once
+        await asyncio.get_running_loop().run_in_executor(  # build the models once
+            checks, _check, "warm.yaml", "version: 1\n", ()
+        )
 
     @server.feature(types.SHUTDOWN)
     async def shutdown(params: None) -> None:
@@ -306,6 +311,7 @@ def build_server(
                 state.pending.cancel()
         await evaluator.close()
         await asyncio.to_thread(previews.close)
+        checks.shutdown(wait=False, cancel_futures=True)
 
     @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
     async def did_open(params: types.DidOpenTextDocumentParams) -> None:

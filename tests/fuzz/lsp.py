@@ -137,6 +137,7 @@ class Replay:
     answers: list[tuple[str, float]] = field(default_factory=list)  # (request, seconds)
     failures: list[str] = field(default_factory=list)
     seconds: float = 0.0
+    server_cpu: float | None = None  # CPU seconds of the server process (not its workers)
 
     @property
     def slowest(self) -> tuple[str, float]:
@@ -171,6 +172,7 @@ async def replay(
     rng = random.Random(seed + ":asks")
     out = Replay(str(path))
     start = time.perf_counter()
+    cpu = _cpu(c.client._server)
     logged = len(c.log)
     uri = path.resolve().as_uri()
     doc = types.TextDocumentIdentifier(uri=uri)
@@ -223,8 +225,22 @@ async def replay(
         out.sets.append((p.version, published(list(p.diagnostics))))
     c.client.text_document_did_close(types.DidCloseTextDocumentParams(doc))
     out.seconds = time.perf_counter() - start
+    if cpu is not None:
+        out.server_cpu = _cpu(c.client._server) - cpu
     _judge(out, path, sent, last, want, c.log[logged:], c.client._server)
     return out
+
+
+def _cpu(proc: Any) -> float | None:
+    """The CPU seconds a process has used (Linux's /proc; None elsewhere)."""
+    import os
+
+    try:
+        with open(f"/proc/{proc.pid}/stat") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+    except (OSError, AttributeError, IndexError):
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def _judge(out: Replay, path: Path, sent: dict, last: int, want: Found, log: list[str], proc: Any) -> None:
