@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import pytest
 from conftest import SCENES
+from lsprotocol import types
 from test_lsp import Session
 
 from tests.fuzz.lsp import renamed_by_hand, replay, storm
@@ -105,3 +106,42 @@ def test_a_check_whose_text_went_stale_while_it_waited_is_skipped():
     assert _check(path, text, (), lambda: False) is None
     found, index = _check(path, text, (), lambda: True)
     assert found == [] and index is not None and index.definitions
+
+
+def test_a_document_closed_while_it_is_checked_and_opened_again(server, tmp_path):
+    """Closing a document whose check or evaluation is running, then opening it again with
+    another text: nothing of the closed one is published or logged as a traceback; the
+    reopened text gets its own diagnostics. (The server went by the document's URI and
+    version, which start again at 1 when it is opened again: the closed text's check
+    published an empty set as version 1 of the reopened, broken one.)"""
+    import asyncio
+
+    path = tmp_path / "closed.yaml"
+    text = (SCENES / "operators.yaml").read_text(encoding="utf-8")
+    path.write_text(text)
+    broken = text.replace("kind: circle", "kind: circel", 1)
+    c = server.client
+
+    async def go():
+        for pause in (0.0, 0.05, 0.5):
+            logged = len(c.log)
+            uri = c.open(path, text=broken)
+            c.change(uri, text)
+            await asyncio.sleep(pause)  # the check, or the evaluation, is running
+            c.client.text_document_did_close(
+                types.DidCloseTextDocumentParams(types.TextDocumentIdentifier(uri))
+            )
+            _drain(c, uri)
+            uri = c.open(path, text=broken)
+            found = await c.diagnostics_for(uri, 1)
+            assert [d.message for d in found] and all("circel" in d.message for d in found), found
+            await asyncio.sleep(1.0)  # what the closed document's work would publish, if any
+            for p in _drain(c, uri):
+                assert p.version == 1 and all("circel" in d.message for d in p.diagnostics), p
+            assert not [line for line in c.log[logged:] if "Traceback" in line]
+            c.client.text_document_did_close(
+                types.DidCloseTextDocumentParams(types.TextDocumentIdentifier(uri))
+            )
+            _drain(c, uri)
+
+    server.run(go())

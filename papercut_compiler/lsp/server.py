@@ -176,7 +176,7 @@ def build_server(
             publish(uri)
             return
         checked = asyncio.get_running_loop().run_in_executor(
-            checks, _check, doc_path(doc), text, allow_dirs, lambda: state.version == version
+            checks, _check, doc_path(doc), text, allow_dirs, lambda: current(uri, state, version)
         )
         now = time.monotonic()
         paused = now - state.changed >= DEBOUNCE and evaluator.running is None
@@ -185,45 +185,54 @@ def build_server(
             state.evaluating = version
             # the pause, if any, runs while the text is checked
             state.pending = asyncio.ensure_future(
-                evaluate_later(uri, version, doc_path(doc), text, checked, 0 if paused else DEBOUNCE)
+                evaluate_later(
+                    uri, state, version, doc_path(doc), text, checked, 0 if paused else DEBOUNCE
+                )
             )
         result = await checked
-        if result is None or state.version != version:
-            return  # a newer text is being checked
+        if result is None or not current(uri, state, version):
+            return  # a newer text is being checked, or the document was closed
         found, index = result
         state.scene = found
         if index is not None:
             state.index = index
         publish(uri)  # the design's diagnostics of an older text go with it
 
+    def current(uri: str, state: Document, version: int) -> bool:
+        """Whether `state` is still that of the open document `uri` at `version` (not of a
+        newer text, nor of a document closed since, perhaps opened again)."""
+        return docs.get(uri) is state and state.version == version
+
     async def evaluate_later(
-        uri: str, version: int, path: str, text: str, checked: asyncio.Future, pause: float
+        uri: str,
+        state: Document,
+        version: int,
+        path: str,
+        text: str,
+        checked: asyncio.Future,
+        pause: float,
     ) -> None:
-        state = docs.get(uri)
-        if state is None:
-            return  # closed already
         try:
             await asyncio.sleep(pause)
-            await evaluate(uri, version, path, text, checked)
+            await evaluate(uri, state, version, path, text, checked)
         finally:
             if state.evaluating == version:
                 state.evaluating = None
 
     async def evaluate(
-        uri: str, version: int, path: str, text: str, checked: asyncio.Future
+        uri: str, state: Document, version: int, path: str, text: str, checked: asyncio.Future
     ) -> None:
         # shielded: this task is cancelled when the text changes, which must not cancel the
         # check that `refresh` of this version awaits too
         result = await asyncio.shield(checked)
-        state = docs.get(uri)
-        if result is None or state is None or state.version != version:
-            return  # a newer text
+        if result is None or not current(uri, state, version):
+            return  # a newer text, or the document was closed
         if any(d.severity == "error" for d in result[0]):
             return  # a text that cannot be evaluated
         state.pending = None  # from here on, a newer text stops the worker, not this task
 
         def on_answer(answer: dict) -> None:
-            if state.version != version or uri not in docs:
+            if not current(uri, state, version):
                 return
             if "figures" in answer:
                 state.figures = answer["figures"]
@@ -258,7 +267,7 @@ def build_server(
 
         job = {"path": path, "text": text, "allow_dirs": list(allow_dirs), "checked": True}
         await evaluator.evaluate(
-            uri, version, job, on_answer, lambda: uri in docs and state.version == version
+            uri, version, job, on_answer, lambda: current(uri, state, version)
         )
 
     @server.feature(types.INITIALIZE)
