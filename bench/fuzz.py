@@ -69,7 +69,8 @@ def run_lsp(seed: int, pattern: str, chars: int, deletions: int, cache: Path, ti
                 r = await replay(c, path, texts, f"{seed}:{name}", timeout=timeout)
                 kind, slow = r.slowest
                 print(
-                    f"{name}: {r.events} changes, {len(r.sets)} sets published, {len(r.answers)} answers "
+                    f"{name}: {r.events} changes, {r.saved} saves, {r.reopened} reopens, "
+                    f"{len(r.sets)} sets published, {len(r.answers)} answers "
                     f"(slowest {kind} {slow:.3f} s), {r.seconds:.1f} s wall, server {r.server_cpu or 0:.2f} s CPU, "
                     f"{len(r.failures)} failures",
                     flush=True,

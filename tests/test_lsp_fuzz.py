@@ -31,7 +31,7 @@ def test_typing_a_scene_never_confuses_the_server(server, name):
     texts = storm(text, f"1:{name}", chars=12, deletions=4)
     result = server.run(replay(server.client, path, texts, f"1:{name}", timeout=240))
     assert result.failures == [], result.failures
-    assert result.events == len(texts)
+    assert result.events == len(texts) and result.reopened >= 1
     assert result.answers  # completion, hover and definition answered during the storm
     assert len({v for v, _ in result.sets}) > 1
 

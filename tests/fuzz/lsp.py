@@ -12,7 +12,7 @@ definition during the storm, then waits for the last version's full check. The o
 - the server never dies nor logs a traceback, and no diagnostic says "internal error";
 - every request of the storm is answered, without an error;
 - the versions of the published sets never go back (no set of an older text after a newer
-  one's);
+  one's, nor of a closed document after it was opened again);
 - a published set of a text that `check` refuses is exactly what `check` says of that text;
 - the last set published is the last version's and holds what `check_scene` and then
   `check_design` (without a cache) find in the final text.
@@ -133,11 +133,13 @@ class Replay:
 
     scene: str
     events: int = 0
-    sets: list[tuple[int | None, Found]] = field(default_factory=list)  # published, in order
+    sets: list[tuple[tuple[int, int], Found]] = field(default_factory=list)  # ((session, version), found)
     answers: list[tuple[str, float]] = field(default_factory=list)  # (request, seconds)
     failures: list[str] = field(default_factory=list)
     seconds: float = 0.0
     server_cpu: float | None = None  # CPU seconds of the server process (not its workers)
+    saved: int = 0  # saves sent
+    reopened: int = 0  # times the document was closed and opened again
 
     @property
     def slowest(self) -> tuple[str, float]:
@@ -163,10 +165,13 @@ async def replay(
     ask_every: int = 4,
     timeout: float = 300,
     saves: float = 0.05,
+    reopens: float = 0.02,
 ) -> Replay:
     """Send `texts` to the server of the client `c` (a SceneClient keeping its log) as
     changes of the document at `path`, each (seeded) the whole text or the range that
-    changed, as editors send them, a save after a `saves` fraction of them; ask for
+    changed, as editors send them, a save after a `saves` fraction of them, and after a
+    `reopens` fraction (and once halfway) the document closed and opened again (its versions
+    start again at 1); ask for
     completion, hover, definition, references and quick fixes after every `ask_every` of
     them; then judge what the server published (see the module's docstring)."""
     rng = random.Random(seed + ":asks")
@@ -177,16 +182,24 @@ async def replay(
     uri = path.resolve().as_uri()
     doc = types.TextDocumentIdentifier(uri=uri)
     c.open(path, text="")
-    sent = {1: ""}
+    session = 0  # how many times the document was closed and opened again
+    sent = {(0, 1): ""}  # (session, version) -> text
     asks: list[tuple[str, float, asyncio.Future]] = []
     answered: dict[int, float] = {}  # id of a request's future -> when its answer came
     before = ""
     for i, (_, text) in enumerate(texts):
-        sent[c.change(uri, text) if rng.random() < 0.5 else c.edit(uri, before, text)] = text
+        sent[session, c.change(uri, text) if rng.random() < 0.5 else c.edit(uri, before, text)] = text
         before = text
         out.events += 1
         if rng.random() < saves:
             c.save(uri)
+            out.saved += 1
+        if (rng.random() < reopens or i == len(texts) // 2) and i < len(texts) - 1:
+            out.reopened += 1
+            c.client.text_document_did_close(types.DidCloseTextDocumentParams(doc))
+            session += 1
+            c.open(path, text=text)  # version 1 again
+            sent[session, 1] = text
         if i % ask_every == 0:
             everywhere = types.Range(types.Position(0, 0), types.Position(text.count("\n"), 0))
             for kind, call in (
@@ -202,7 +215,7 @@ async def replay(
                 future.add_done_callback(lambda f: answered.setdefault(id(f), time.perf_counter()))
                 asks.append((kind, time.perf_counter(), future))
         await asyncio.sleep(0)  # let the client read what came in meanwhile; no waiting
-    last = max(sent)
+    last = max(sent)  # (the last session, its last version)
     for kind, t0, future in asks:
         try:
             await asyncio.wait_for(future, timeout)
@@ -214,15 +227,19 @@ async def replay(
     want, refused = await asyncio.to_thread(expected, path, final_text)
     try:
         if refused:
-            await c.diagnostics_for(uri, last, timeout)
+            await c.diagnostics_for(uri, last[1], timeout)
         else:
-            await c.evaluated_for(uri, last, timeout)
+            await c.evaluated_for(uri, last[1], timeout)
     except TimeoutError:
         out.failures.append(f"no {'diagnostics' if refused else 'full check'} of the last version in {timeout:.0f} s")
     queue = c._queue(c.diagnostics, uri)
+    at = 0
     while not queue.empty():
         p = queue.get_nowait()
-        out.sets.append((p.version, published(list(p.diagnostics))))
+        if p.version is None:  # what a close publishes: the next session's sets follow
+            at += 1
+            continue
+        out.sets.append(((at, p.version), published(list(p.diagnostics))))
     c.client.text_document_did_close(types.DidCloseTextDocumentParams(doc))
     out.seconds = time.perf_counter() - start
     if cpu is not None:
@@ -243,7 +260,8 @@ def _cpu(proc: Any) -> float | None:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _judge(out: Replay, path: Path, sent: dict, last: int, want: Found, log: list[str], proc: Any) -> None:
+def _judge(out: Replay, path: Path, sent: dict, last: tuple, want: Found, log: list[str], proc: Any) -> None:
+    """The oracle; versions are (session, version): a document opened again counts from 1."""
     if proc is not None and proc.returncode is not None:
         out.failures.append(f"the server ended (exit {proc.returncode})")
     if any("Traceback (most recent call last)" in line for line in log):
@@ -254,7 +272,7 @@ def _judge(out: Replay, path: Path, sent: dict, last: int, want: Found, log: lis
     for v, found in out.sets:
         if any("internal error" in m for _, m, _ in found):
             out.failures.append(f"version {v}: an internal error: {found}")
-    refused: dict[int, Found | None] = {}
+    refused: dict[tuple, Found | None] = {}
     for v, found in out.sets:
         if v not in refused:
             refused[v] = refused_by_check(path, sent[v])
