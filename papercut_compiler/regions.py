@@ -329,8 +329,8 @@ def union_parts(geoms) -> BaseGeometry:
     """
     import numpy as np
     import shapely
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+
+    from .components import components
 
     parts = [p for g in geoms for p in polygons_of(g)]
     if len(parts) <= 1:
@@ -338,7 +338,7 @@ def union_parts(geoms) -> BaseGeometry:
     parts = np.asarray([_clean(p) for p in parts], dtype=object)
     i, j = shapely.STRtree(parts).query(parts, predicate="intersects")
     n = len(parts)
-    _, labels = connected_components(coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)), directed=False)
+    _, labels = components(n, i, j)
     out = []
     for label in np.unique(labels):
         members = parts[labels == label]

@@ -46,8 +46,8 @@ def pair_lines(index: PaperIndex, width: float) -> tuple[np.ndarray, np.ndarray,
     i to j) and the rings of i and j it joins (m x 2): each piece to every piece within twice
     its nearest neighbour's distance (plus two widths), widened until the pairs connect all."""
     import shapely
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+
+    from ..components import components
 
     pieces = index.pieces_array
     n = len(pieces)
@@ -69,8 +69,7 @@ def pair_lines(index: PaperIndex, width: float) -> tuple[np.ndarray, np.ndarray,
         first = np.r_[True, key[1:] != key[:-1]] if len(key) else np.zeros(0, bool)
         r, s = r[first], s[first]
         pairs = np.stack([owner[r], owner[s]], axis=1)
-        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-        count, labels = connected_components(graph, directed=False)
+        count, labels = components(n, pairs[:, 0], pairs[:, 1])
         if count == 1 or reach.min() > diagonal:
             break
         reach = np.where(labels != labels[0], reach * 2, reach)  # widen the stranded pieces'

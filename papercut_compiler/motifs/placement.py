@@ -323,8 +323,7 @@ def merge_overlapping(polys: list[Polygon]) -> BaseGeometry:
 def clusters(polys: list[Polygon], near: float = 0.0) -> list[list[Polygon]]:
     """`polys` in groups that touch (or, with `near` > 0, come closer than `near`), each group
     in input order, the groups in the order of their first member."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    from ..components import components
 
     if not polys:
         return []
@@ -334,9 +333,7 @@ def clusters(polys: list[Polygon], near: float = 0.0) -> list[list[Polygon]]:
     else:
         i, j = tree.query(polys, predicate="intersects")
     n = len(polys)
-    _, label = connected_components(
-        coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)), directed=False
-    )
+    _, label = components(n, i, j)
     groups: dict[int, list[Polygon]] = {}
     for k, g in zip(label.tolist(), polys, strict=True):
         groups.setdefault(k, []).append(g)
