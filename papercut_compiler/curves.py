@@ -26,9 +26,11 @@ of chords. A path is fitted in four steps:
    against the curve's bend costs nothing more).
 
 Each segment covers at least one edge, so a fitted path never has more segments than the
-polyline had edges. All of it is vectorised over every run of every path at once (one round per
-level of splitting), and deterministic: plain numpy, no randomness, nothing depends on the order
-of a dict or on the other paths in the batch.
+polyline had edges. Corners and runs are found in numpy over every path at once; steps 2-4 run
+in a compiled kernel (`_curvefit.c`, built at install by setup.py), run by run, or where it was
+not built in numpy, one round per level of splitting over every run at once. The two give the
+same bytes (tests/test_curves_kernel.py). Deterministic: no randomness, nothing depends on the
+order of a dict or on the other paths in the batch.
 """
 
 from __future__ import annotations
