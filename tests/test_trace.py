@@ -191,3 +191,27 @@ def test_a_mask_of_specks_is_not_rounded_beyond_twice_its_outline():
     parts = shapely.get_parts(rounded)
     dots = parts[shapely.bounds(parts)[:, 2] < 40]
     assert len(dots) == 400 and (shapely.get_num_coordinates(dots) == 17).all()
+
+
+def test_the_connected_camera_traced_and_fitted_keeps_its_pixels(camera_1024):
+    """The curves the PDF gets of the one-piece 1024² camera (bench/trace.py's hardest mask) at
+    a 0.2 px tolerance, fitted at twice it as the emitters do, rasterised at the pixel centres:
+    IoU at least 0.995 against the mask (potrace's is 0.9924), and fewer segments than the
+    outline has vertices by far."""
+    from papercut_compiler.curves import fit_paths
+
+    paper = camera_1024 < 100
+    connected = connect_components(paper, camera_1024.astype(np.int64)).paper
+    place = Placement(0.0, 0.0, 1.0, connected.shape[0])
+    shape = vectorize(connected, place, tolerance=0.2, smoothing=1.0)
+    assert shape.geom_type == "Polygon" and shape.is_valid
+    rings = [r[:-1] for r in map(shapely.get_coordinates, shapely.get_rings(shape))]
+    fitted = fit_paths(rings, [True] * len(rings), 0.4)
+    curves = []
+    for p in range(len(fitted)):
+        s = fitted.sample(p, 16)
+        curves.append(np.column_stack([s[:, 0] - 0.5, place.rows - s[:, 1] - 0.5]))
+    got = inside(curves, connected.shape)
+    iou = (got & connected).sum() / (got | connected).sum()
+    assert iou >= 0.995, iou
+    assert fitted.segments < sum(map(len, rings)) / 3
