@@ -57,4 +57,17 @@ class CutPlan:
 
     @property
     def cut_length(self) -> float:
-        return float(sum(c.length for c in self.cuts))
+        return float(sum(cut_lengths(self.cuts)))
+
+
+def cut_lengths(cuts) -> list[float]:
+    """`Cut.length` of every cut: the segment lengths of all of them in one array, each cut's
+    summed over its own slice (the same numbers, added in the same order, as one by one)."""
+    if not cuts:
+        return []
+    blocks = [part for c in cuts for part in ((c.points, c.points[:1]) if c.closed else (c.points,))]
+    pts = np.concatenate(blocks)
+    steps = np.hypot(*np.diff(pts, axis=0).T)
+    sizes = [len(c.points) + (min(1, len(c.points)) if c.closed else 0) for c in cuts]
+    ends = np.cumsum(sizes).tolist()
+    return [float(steps[e - m : max(e - 1, e - m)].sum()) for e, m in zip(ends, sizes, strict=True)]

@@ -162,7 +162,8 @@ in the order the search visits them."""
 
 def _two_opt(t, E, X, parent, home, rounds=6, k=6):
     """2-opt over the tour `t` (cut ids), neighbour lists with the gain criterion; a move that
-    would put a parent before its child is refused, so inner first is kept."""
+    would put a parent before its child is refused, so inner first is kept. The gain of a
+    move is checked inline; only a move that gains is checked against inner first and made."""
     from scipy.spatial import cKDTree
 
     n = len(t)
@@ -179,17 +180,27 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
     Ex, Ey, Xx, Xy = E[:, 0].tolist(), E[:, 1].tolist(), X[:, 0].tolist(), X[:, 1].tolist()
     hx, hy = float(home[0]), float(home[1])
 
-    def move(lo: int, hi: int) -> bool:
-        """Reverse t[lo+1..hi] if that shortens the tour and keeps every child first."""
+    def gains(lo: int, hi: int) -> bool:
+        """Whether reversing t[lo+1..hi] shortens the tour."""
         if hi <= lo + 1:
             return False
-        a, b, c, d = (t[lo] if lo >= 0 else -1), t[lo + 1], t[hi], (t[hi + 1] if hi + 1 < n else -1)
-        ax, ay = (Xx[a], Xy[a]) if a >= 0 else (hx, hy)
-        dx, dy = (Ex[d], Ey[d]) if d >= 0 else (hx, hy)
+        b, c = t[lo + 1], t[hi]
+        if lo >= 0:
+            a = t[lo]
+            ax, ay = Xx[a], Xy[a]
+        else:
+            ax, ay = hx, hy
+        if hi + 1 < n:
+            d = t[hi + 1]
+            dx, dy = Ex[d], Ey[d]
+        else:
+            dx, dy = hx, hy
         old = hyp(ax - Ex[b], ay - Ey[b]) + hyp(Xx[c] - dx, Xy[c] - dy)
         new = hyp(ax - Xx[c], ay - Xy[c]) + hyp(Xx[b] - dx, Xy[b] - dy)
-        if new >= old - 1e-9:
-            return False
+        return new < old - 1e-9
+
+    def reverse(lo: int, hi: int) -> bool:
+        """Reverse t[lo+1..hi] unless that puts a parent before its child."""
         seg = t[lo + 1 : hi + 1]
         for s in seg:
             if par[s] >= 0 and lo < pos[par[s]] <= hi:
@@ -205,28 +216,27 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
         improved = 0
         for a in range(n):
             i = pos[a]
-            succ = t[i + 1] if i + 1 < n else -1
-            pred = t[i - 1] if i > 0 else -1
-            d_succ = (
-                hyp(Xx[a] - Ex[succ], Xy[a] - Ey[succ])
-                if succ >= 0
-                else hyp(Xx[a] - hx, Xy[a] - hy)
-            )
-            d_pred = (
-                hyp(Ex[a] - Xx[pred], Ey[a] - Xy[pred])
-                if pred >= 0
-                else hyp(Ex[a] - hx, Ey[a] - hy)
-            )
+            xa, ya = Xx[a], Xy[a]
+            if i + 1 < n:
+                succ = t[i + 1]
+                d_succ = hyp(xa - Ex[succ], ya - Ey[succ])
+            else:
+                d_succ = hyp(xa - hx, ya - hy)
+            if i > 0:
+                pred = t[i - 1]
+                d_pred = hyp(Ex[a] - Xx[pred], Ey[a] - Xy[pred])
+            else:
+                d_pred = hyp(Ex[a] - hx, Ey[a] - hy)
             for c in neigh[a]:
-                g = hyp(Xx[a] - Xx[c], Xy[a] - Xy[c])
+                g = hyp(xa - Xx[c], ya - Xy[c])
                 if g >= d_succ and g >= d_pred:
                     break
-                i, j = pos[a], pos[c]
-                if g < d_succ and move(min(i, j), max(i, j)):
+                j = pos[c]
+                lo, hi = (i, j) if i < j else (j, i)
+                if g < d_succ and gains(lo, hi) and reverse(lo, hi):
                     improved += 1
                     break
-                i, j = pos[a], pos[c]
-                if g < d_pred and move(min(i, j) - 1, max(i, j) - 1):
+                if g < d_pred and gains(lo - 1, hi - 1) and reverse(lo - 1, hi - 1):
                     improved += 1
                     break
         if not improved:
@@ -354,7 +364,7 @@ def plan_paths(
         for i, a in zip(closed_idx, area.tolist(), strict=True):
             # paper on the blade's left: outlines counterclockwise, holes clockwise
             if (a > 0) != (depth[i] % 2 == 0):
-                rings[i] = np.vstack([rings[i][:1], rings[i][:0:-1]])  # same start
+                rings[i] = np.concatenate((rings[i][:1], rings[i][:0:-1]))  # same start
     for i, c in enumerate(closed):
         if not c:
             perimeter[i] = float(np.hypot(*np.diff(rings[i], axis=0).T).sum())

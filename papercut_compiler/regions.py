@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    import numpy as np
     from shapely.geometry import MultiPolygon, Polygon
     from shapely.geometry.base import BaseGeometry
 
@@ -169,6 +170,23 @@ def _clean(geom: BaseGeometry) -> BaseGeometry:
         geom = polygonal(shapely.make_valid(geom))
     rounded = shapely.set_precision(geom, GRID, mode="pointwise")
     return polygonal(rounded if rounded.is_valid else shapely.set_precision(geom, GRID))
+
+
+def _clean_polygons(polys: list) -> np.ndarray:
+    """`_clean` of every polygon in `polys`, as an array: the validity checks and the rounding
+    to the grid in bulk, the rebuilds one by one where they are needed."""
+    import numpy as np
+    import shapely
+
+    parts = np.asarray(polys, dtype=object)
+    bad = ~shapely.is_valid(parts)
+    for k in np.flatnonzero(bad).tolist():
+        parts[k] = polygonal(shapely.make_valid(parts[k]))
+    rounded = shapely.set_precision(parts, GRID, mode="pointwise")
+    broken = ~shapely.is_valid(rounded)
+    for k in np.flatnonzero(broken).tolist():
+        rounded[k] = shapely.set_precision(parts[k], GRID)
+    return np.asarray([polygonal(g) for g in rounded], dtype=object)
 
 
 # --- dust -----------------------------------------------------------------------------------
@@ -335,7 +353,7 @@ def union_parts(geoms) -> BaseGeometry:
     parts = [p for g in geoms for p in polygons_of(g)]
     if len(parts) <= 1:
         return _clean(parts[0]) if parts else shapely.MultiPolygon()
-    parts = np.asarray([_clean(p) for p in parts], dtype=object)
+    parts = _clean_polygons(parts)
     i, j = shapely.STRtree(parts).query(parts, predicate="intersects")
     n = len(parts)
     _, labels = components(n, i, j)
