@@ -3,9 +3,9 @@
 Inner first (CUTTERS.md): a closed cut enclosed by another is made before it, at any depth, so
 the paper is still held when a cut frees a part; the outline is last. Within that order the
 travel with the tool up is minimised: greedy nearest neighbour over every vertex (so each closed
-path is entered at its best vertex; a grid of cells finds the neighbour), then 2-opt over
-cKDTree neighbour lists, a re-pick of start vertices, and each cut's direction chosen for where
-the knife comes up after its overcut (devices/knife.py).
+path is entered at its best vertex; a grid of cells finds the neighbour), then 2-opt and Or-opt
+over cKDTree neighbour lists, a re-pick of start vertices, and each cut's direction chosen for
+where the knife comes up after its overcut (devices/knife.py).
 """
 
 from __future__ import annotations
@@ -245,6 +245,116 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
     return np.array(t, dtype=np.int64)
 
 
+def _or_opt(t, E, X, parent, closed, home, rounds=1, k=8, longest=3):
+    """Or-opt over the tour `t`: a run of up to `longest` consecutive cuts taken out and put
+    back, either way round (closed cuts only), next to one of the k nearest cuts of its first
+    or last, where that shortens the tour most. Neighbours are tried nearest first and only
+    while one is nearer than what taking the run out saves. A move that would put a parent
+    before its child is refused (a cut enclosing more than MANY_CHILDREN others is never moved
+    earlier, which bounds that check), so inner first is kept."""
+    from scipy.spatial import cKDTree
+
+    n = len(t)
+    if n < 5:
+        return t
+    hyp = math.hypot
+    t = t.tolist()
+    pos = [0] * n
+    for p, c in enumerate(t):
+        pos[c] = p
+    par = parent.tolist()
+    children: list[list[int]] = [[] for _ in range(n)]
+    for c, p in enumerate(par):
+        if p >= 0:
+            children[p].append(c)
+    shut = closed.tolist()
+    _, neigh = cKDTree(E).query(E, k=min(k + 1, n))
+    neigh = neigh[:, 1:].tolist()
+    Ex, Ey, Xx, Xy = E[:, 0].tolist(), E[:, 1].tolist(), X[:, 0].tolist(), X[:, 1].tolist()
+    hx, hy = float(home[0]), float(home[1])
+
+    def leave(p: int) -> tuple[float, float]:
+        """Where the tool comes up after the cut at position p (home before the first)."""
+        if p < 0:
+            return hx, hy
+        c = t[p]
+        return Xx[c], Xy[c]
+
+    def enter(p: int) -> tuple[float, float]:
+        """Where the tool goes down for the cut at position p (home after the last)."""
+        if p >= n:
+            return hx, hy
+        c = t[p]
+        return Ex[c], Ey[c]
+
+    def allowed(run: list[int], i: int, gap: int) -> bool:
+        """Whether moving t[i..i+len(run)-1] to just after position `gap` keeps inner first."""
+        if gap >= i + len(run):  # later: past t[i+len..gap], which must hold no parent of it
+            return not any(par[s] >= 0 and i + len(run) <= pos[par[s]] <= gap for s in run)
+        for s in run:  # earlier: before t[gap+1..i-1], which must hold no child of it
+            if len(children[s]) > MANY_CHILDREN or any(gap < pos[x] < i for x in children[s]):
+                return False
+        return True
+
+    for _ in range(rounds):
+        improved = 0
+        for i in range(n):
+            for size in range(1, longest + 1):
+                if i + size > n:
+                    break
+                run = t[i : i + size]
+                f, last = run[0], run[-1]
+                px, py = leave(i - 1)
+                nx, ny = enter(i + size)
+                fx, fy, lx, ly = Ex[f], Ey[f], Xx[last], Xy[last]
+                saved = hyp(px - fx, py - fy) + hyp(lx - nx, ly - ny) - hyp(px - nx, py - ny)
+                if saved <= 1e-9:
+                    continue
+                turnable = all(shut[s] for s in run) and not any(par[s] in run for s in run)
+                best = None
+                for qx, qy, near in ((fx, fy, neigh[f]), (lx, ly, neigh[last])):
+                    for c in near:
+                        if hyp(qx - Ex[c], qy - Ey[c]) >= saved:
+                            break
+                        j = pos[c]
+                        if i <= j < i + size:
+                            continue
+                        for gap in (j, j - 1):  # just after c, or just before it
+                            if i - 1 <= gap < i + size:
+                                continue
+                            ax, ay = leave(gap)
+                            bx, by = enter(gap + 1)
+                            there = hyp(ax - bx, ay - by)
+                            cost = hyp(ax - fx, ay - fy) + hyp(lx - bx, ly - by) - there
+                            if cost < saved - 1e-9 and (best is None or cost < best[0]):
+                                best = (cost, gap, False)
+                            if turnable:
+                                cost = hyp(ax - lx, ay - ly) + hyp(fx - bx, fy - by) - there
+                                if cost < saved - 1e-9 and (best is None or cost < best[0]):
+                                    best = (cost, gap, True)
+                if best is None or not allowed(run, i, best[1]):
+                    continue
+                _, gap, turn = best
+                moved = run[::-1] if turn else run
+                if gap >= i + size:
+                    t[i : gap + 1] = t[i + size : gap + 1] + moved
+                    lo, hi = i, gap
+                else:
+                    t[gap + 1 : i + size] = moved + t[gap + 1 : i]
+                    lo, hi = gap + 1, i + size - 1
+                for p in range(lo, hi + 1):
+                    pos[t[p]] = p
+                improved += 1
+                break
+        if not improved:
+            break
+    return np.array(t, dtype=np.int64)
+
+
+MANY_CHILDREN = 64
+"""Or-opt never moves a cut enclosing more than this many others earlier in the order."""
+
+
 def _repick(t, cand, owner, off, closed, E, X, entry, home):
     """Re-choose every closed cut's start vertex between its tour neighbours (even positions,
     then odd, so each choice sees its neighbours' latest)."""
@@ -283,8 +393,9 @@ def order_paths(rings, closed, parent, home, scale):
     t, entry = _greedy(cand, owner, off, parent, closed, home_s)
     E = cand[off[:-1] + entry]
     X = np.where(closed[:, None], E, cand[off[1:] - 1 - entry])
-    for rounds in (6, 3):
+    for rounds in (4, 2):
         t = _two_opt(t, E, X, parent, home_s, rounds=rounds)
+        t = _or_opt(t, E, X, parent, closed, home_s)
         _repick(t, cand, owner, off, closed, E, X, entry, home_s)
     flipped = ~closed & np.all(E != cand[off[:-1]], axis=1)
     starts = np.where(closed, entry, 0)
