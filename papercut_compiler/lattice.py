@@ -54,10 +54,11 @@ def cell_holes(
     clipped = shapely.intersection(shrunk[crossing], inner, grid_size=GRID)
     for i, g in zip(np.nonzero(crossing)[0], clipped, strict=True):
         per_cell[i] = polygons_of(g)
+    known: dict[int, tuple[Polygon, bool]] = {}
     if rim and min_hole > 0:
-        per_cell = _join_slivers(cells, per_cell, inner, line, min_hole)
+        per_cell = _join_slivers(cells, per_cell, inner, line, min_hole, known)
         per_cell = _join_corners(cells, per_cell, inner, line, min_hole)
-    return wide_enough([h for holes in per_cell for h in holes], min_hole)
+    return wide_enough([h for holes in per_cell for h in holes], min_hole, known)
 
 
 def _cell_hole(cell: BaseGeometry, inner: BaseGeometry, line: float) -> list[Polygon]:
@@ -70,22 +71,24 @@ def _cell_hole(cell: BaseGeometry, inner: BaseGeometry, line: float) -> list[Pol
     return polygons_of(shapely.intersection(shrunk, inner, grid_size=GRID))
 
 
-def _any_wide(per_cell: list, min_hole: float) -> list[bool]:
+def _any_wide(per_cell: list, min_hole: float, known: dict) -> list[bool]:
     """Whether each cell has a hole at least `min_hole` wide: one erosion of every hole at
-    once, instead of one buffer call per hole."""
+    once, instead of one buffer call per hole. Each hole's answer goes into `known` (by id,
+    with the hole, which keeps the id from being reused) for wide_enough."""
     flat = [h for holes in per_cell for h in holes]
     if not flat:
         return [False] * len(per_cell)
     owner = np.repeat(np.arange(len(per_cell)), [len(h) for h in per_cell])
     wide = ~shapely.is_empty(shapely.buffer(np.asarray(flat, dtype=object), -min_hole / 2.0, quad_segs=2))
+    known.update((id(h), (h, w)) for h, w in zip(flat, wide.tolist(), strict=True))
     return (np.bincount(owner, weights=wide, minlength=len(per_cell)) > 0).tolist()
 
 
-def _join_slivers(cells, per_cell: list, inner, line: float, min_hole: float) -> list:
+def _join_slivers(cells, per_cell: list, inner, line: float, min_hole: float, known: dict) -> list:
     """Each cell whose holes are all too narrow joined to the neighbour (with a wide hole) it
     shares the longest edge with; the joined cells shrunk and clipped again."""
 
-    ok = _any_wide(per_cell, min_hole)
+    ok = _any_wide(per_cell, min_hole, known)
     narrow = [i for i, h in enumerate(per_cell) if h and not ok[i]]
     if not narrow:
         return per_cell
@@ -181,11 +184,16 @@ def _corners(inner: BaseGeometry) -> list:
     return out
 
 
-def wide_enough(holes: Sequence[Polygon], min_hole: float) -> list[Polygon]:
-    """The holes at least `min_hole` wide somewhere (the rest would be slivers a blade tears)."""
+def wide_enough(holes: Sequence[Polygon], min_hole: float, known: dict | None = None) -> list[Polygon]:
+    """The holes at least `min_hole` wide somewhere (the rest would be slivers a blade tears).
+    `known` maps id(hole) to (hole, wide) for holes already measured at this min_hole."""
     holes = np.asarray(holes, dtype=object)
     if min_hole > 0 and len(holes):
-        wide = ~shapely.is_empty(shapely.buffer(holes, -min_hole / 2.0, quad_segs=2))
+        known = known or {}
+        seen = [known.get(id(h), (None, False))[0] is h for h in holes]
+        wide = np.array([known[id(h)][1] if s else False for h, s in zip(holes, seen, strict=True)])
+        fresh = ~np.asarray(seen, dtype=bool)
+        wide[fresh] = ~shapely.is_empty(shapely.buffer(holes[fresh], -min_hole / 2.0, quad_segs=2))
         holes = holes[wide]
     return list(holes)
 

@@ -393,10 +393,12 @@ def order_paths(rings, closed, parent, home, scale):
     t, entry = _greedy(cand, owner, off, parent, closed, home_s)
     E = cand[off[:-1] + entry]
     X = np.where(closed[:, None], E, cand[off[1:] - 1 - entry])
-    for rounds in (4, 2):
+    for rounds in (6, 3):
         t = _two_opt(t, E, X, parent, home_s, rounds=rounds)
-        t = _or_opt(t, E, X, parent, closed, home_s)
         _repick(t, cand, owner, off, closed, E, X, entry, home_s)
+    # last, so that it can only shorten what 2-opt and the re-pick found
+    t = _or_opt(t, E, X, parent, closed, home_s, rounds=2)
+    _repick(t, cand, owner, off, closed, E, X, entry, home_s)
     flipped = ~closed & np.all(E != cand[off[:-1]], axis=1)
     starts = np.where(closed, entry, 0)
     return t.tolist(), starts.tolist(), flipped.tolist()

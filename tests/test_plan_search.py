@@ -1,0 +1,126 @@
+"""The cut order's search in plan.py. _greedy, the nearest-neighbour start: at every step the
+vertex it takes is the nearest vertex of any cut inner first allows (against a brute-force
+search). Then 2-opt, Or-opt and the re-pick of start vertices: none lengthens the tour, and
+after each every path is still there once, each child before its parent."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from papercut_compiler.plan import _greedy, _hops, _or_opt, _repick, _two_opt, nesting
+
+
+def _design(seed: int, n: int, spread: float):
+    """Random star-shaped rings at random centres (some holding a smaller one), and open paths."""
+    rng = np.random.default_rng(seed)
+    rings, closed = [np.array([[0.0, 0.0], [spread, 0.0], [spread, spread], [0.0, spread]])], [True]
+    for _ in range(n):
+        c = rng.uniform(0.1 * spread, 0.9 * spread, 2)
+        m = int(rng.integers(3, 12))
+        a = np.sort(rng.uniform(0, 2 * np.pi, m))
+        r = rng.uniform(0.3, 1.0, m) * spread / 40
+        rings.append(c + np.column_stack([r * np.cos(a), r * np.sin(a)]))
+        closed.append(True)
+        if rng.random() < 0.3:
+            rings.append(c + 0.2 * (rings[-1] - c))
+            closed.append(True)
+        if rng.random() < 0.2:
+            rings.append(rng.uniform(0, spread, (int(rng.integers(2, 5)), 2)))
+            closed.append(False)
+    return rings, np.array(closed)
+
+
+def _parents(rings, closed):
+    """Nesting among the closed rings (open paths have no parent); like plan_paths does."""
+    parent = np.full(len(rings), -1, dtype=np.int64)
+    ci = np.flatnonzero(closed)
+    par, _ = nesting([rings[i] for i in ci])
+    parent[ci] = np.where(par >= 0, ci[np.maximum(par, 0)], -1)
+    return parent
+
+
+@settings(derandomize=True, max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 120), st.sampled_from([10.0, 300.0, 5000.0]))
+def test_every_step_takes_the_nearest_allowed_vertex(seed, n, spread):
+    rings, closed = _design(seed, n, spread)
+    parent = _parents(rings, closed)
+    cand = np.vstack([r if closed[i] else r[[0, -1]] for i, r in enumerate(rings)])
+    sizes = np.array([len(r) if closed[i] else 2 for i, r in enumerate(rings)])
+    off = np.concatenate([[0], np.cumsum(sizes)])
+    owner = np.repeat(np.arange(len(rings)), sizes)
+    home = np.array([0.0, spread])
+    order, entry = _greedy(cand, owner, off, parent, closed, home)
+    assert sorted(order.tolist()) == list(range(len(rings)))
+    done = np.zeros(len(rings), dtype=bool)
+    cur = home
+    for c in order.tolist():
+        waiting = np.array([not done[k] for k in range(len(rings))])
+        blocked = np.zeros(len(rings), dtype=bool)
+        blocked[parent[waiting & (parent >= 0)]] = True
+        allowed = ~done & ~blocked
+        assert allowed[c], "a parent came before its child"
+        ids = np.flatnonzero(allowed[owner])
+        d = np.hypot(*(cand[ids] - cur).T)
+        took = off[c] + entry[c]
+        assert np.hypot(*(cand[took] - cur)) == d.min()
+        done[c] = True
+        cur = cand[took] if closed[c] else cand[off[c] + off[c + 1] - 1 - took]
+
+
+def _check_order(t, parent, n):
+    assert sorted(t.tolist()) == list(range(n))
+    pos = np.empty(n, dtype=np.int64)
+    pos[t] = np.arange(n)
+    assert all(pos[i] < pos[p] for i, p in enumerate(parent.tolist()) if p >= 0)
+
+
+@settings(derandomize=True, max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 150), st.sampled_from([10.0, 300.0]))
+def test_local_search_never_lengthens_and_keeps_inner_first(seed, n, spread):
+    rings, closed = _design(seed, n, spread)
+    parent = _parents(rings, closed)
+    cand = np.vstack([r if closed[i] else r[[0, -1]] for i, r in enumerate(rings)])
+    sizes = np.array([len(r) if closed[i] else 2 for i, r in enumerate(rings)])
+    off = np.concatenate([[0], np.cumsum(sizes)])
+    owner = np.repeat(np.arange(len(rings)), sizes)
+    home = np.array([0.0, spread])
+    t, entry = _greedy(cand, owner, off, parent, closed, home)
+    E = cand[off[:-1] + entry]
+    X = np.where(closed[:, None], E, cand[off[1:] - 1 - entry])
+    length = _hops(E[t], X[t], home)
+    for step in ("two_opt", "or_opt", "repick", "two_opt", "or_opt", "repick"):
+        if step == "two_opt":
+            t = _two_opt(t, E, X, parent, home, rounds=3)
+        elif step == "or_opt":
+            t = _or_opt(t, E, X, parent, closed, home)
+        else:
+            _repick(t, cand, owner, off, closed, E, X, entry, home)
+        _check_order(t, parent, len(rings))
+        now = _hops(E[t], X[t], home)
+        assert now <= length + 1e-9, step
+        length = now
+    # the entry and exit points are still each cut's own vertices (ends, for open paths)
+    for c in range(len(rings)):
+        pts = cand[off[c] : off[c + 1]]
+        assert (pts == E[c]).all(axis=1).any() and (pts == X[c]).all(axis=1).any()
+        if not closed[c]:
+            assert not np.array_equal(E[c], X[c]) or np.array_equal(pts[0], pts[-1])
+
+
+def test_or_opt_takes_a_stray_cut_back_into_its_row():
+    # a row of holes visited in order except one, left for the end: Or-opt makes the tour
+    # shorter, and the stray hole no longer comes last
+    holes = [np.array([[x, 0.0], [x + 1, 0.0], [x + 1, 1.0], [x, 1.0]]) for x in range(0, 40, 2)]
+    n = len(holes)
+    E = np.array([h[0] for h in holes])
+    X = E.copy()
+    order = np.array([k for k in range(n) if k != 3] + [3])
+    parent = np.full(n, -1, dtype=np.int64)
+    home = np.array([0.0, 30.0])
+    before = _hops(E[order], X[order], home)
+    t = _or_opt(order, E, X, parent, np.ones(n, dtype=bool), home)
+    _check_order(t, parent, n)
+    assert _hops(E[t], X[t], home) < before - 1
+    assert t[-1] != 3
