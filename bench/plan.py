@@ -1,14 +1,23 @@
-"""Cut planning on 5,000 closed paths: design order vs nearest neighbour on start points vs ours.
+"""Cut planning on 5,000 closed paths: design order vs nearest neighbour on start points vs
+vpype's `linesort` vs ours.
 
 The design: a 560 x 380 mm outline holding 4,600 small holes (polygons of 6..40 vertices, in
 random order, random start vertices), 200 of them large enough to hold two islands each.
 Target (issue 5): at least 15% less travel than nearest neighbour on start points, inner first
-kept, under 1.5 s.
+kept, under 1.5 s. The peer: vpype 1.15's `linesort` and `linesort --two-opt` on the same
+closed paths (each a polyline back to its start), run by a Python that has vpype (`--vpype
+PYTHON`, default this one; skipped, saying so, when it cannot import vpype). linesort knows
+nothing of nesting, so the bench counts the cuts it puts after the cut that encloses them.
+
+    python bench/plan.py [--vpype /path/to/venv/bin/python]
 """
 
 from __future__ import annotations
 
+import argparse
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -86,7 +95,64 @@ def nn_start_points(rings, parent):
     return travel(seq, np.zeros(2))
 
 
+VPYPE = """
+import sys, time
+import numpy as np
+import vpype, vpype_cli
+
+data = np.load(sys.argv[1])
+pts, offs = data["pts"], data["offs"]
+out = {}
+for name, cmd in (("plain", "linesort"), ("two_opt", "linesort --two-opt")):
+    lines = vpype.LineCollection()
+    for a, b in zip(offs[:-1], offs[1:]):
+        lines.append(pts[a:b])
+    doc = vpype.Document()
+    doc.add(lines, 1)
+    t = time.perf_counter()
+    done = vpype_cli.execute(cmd, document=doc)
+    out[name + "_seconds"] = np.array(time.perf_counter() - t)
+    got = list(done.layers[1])
+    out[name + "_first"] = np.array([line[0] for line in got])
+    out[name + "_last"] = np.array([line[-1] for line in got])
+np.savez(sys.argv[2], **out)
+"""
+
+
+def vpype_linesort(rings, parent, python: str) -> list[tuple[str, float, float, int]] | str:
+    """(command, travel mm, seconds, cuts after their parent) for vpype's linesort with and
+    without --two-opt on `rings` as closed polylines, or why it could not be run."""
+    with tempfile.TemporaryDirectory() as tmp:
+        src, dst = Path(tmp) / "in.npz", Path(tmp) / "out.npz"
+        closed = [np.vstack([r, r[:1]]) for r in rings]
+        pts = np.concatenate([c[:, 0] + 1j * c[:, 1] for c in closed])
+        offs = np.concatenate([[0], np.cumsum([len(c) for c in closed])])
+        np.savez(src, pts=pts, offs=offs)
+        done = subprocess.run(
+            [python, "-c", VPYPE, str(src), str(dst)], capture_output=True, text=True
+        )
+        if done.returncode:
+            return f"vpype not run ({done.stderr.strip().splitlines()[-1] if done.stderr else done.returncode})"
+        got = np.load(dst)
+        # each output polyline is an input ring, maybe reversed: same first point either way
+        key = {complex(r[0, 0], r[0, 1]): k for k, r in enumerate(rings)}
+        out = []
+        for name, label in (("plain", "linesort"), ("two_opt", "linesort --two-opt")):
+            first, last = got[name + "_first"], got[name + "_last"]
+            order = [key[complex(z)] for z in first]
+            assert sorted(order) == list(range(len(rings)))
+            hops = np.abs(np.r_[first, 0] - np.r_[0, last]).sum()
+            pos = np.empty(len(rings), dtype=np.int64)
+            pos[order] = np.arange(len(rings))
+            broken = int(sum(pos[i] > pos[p] for i, p in enumerate(parent) if p >= 0))
+            out.append((label, float(hops), float(got[name + "_seconds"]), broken))
+        return out
+
+
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--vpype", default=sys.executable, help="a Python that can import vpype")
+    ns = ap.parse_args()
     rings = design()
     parent, depth = nesting(rings)
     home = np.zeros(2)
@@ -96,25 +162,39 @@ def main() -> None:
     t_nn = time.perf_counter() - t0
     # Like for like with the baseline: the knife comes up where it went down (no overcut).
     settings = Machine(overcut=0, blade_offset=0).settings()
-    times = []
+    times, cpus = [], []
     for _ in range(3):  # best of three: the machine is shared
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         plan = plan_paths(rings, (600.0, 400.0), settings)
         times.append(time.perf_counter() - t0)
-    t_ours = min(times)
+        cpus.append(time.process_time() - c0)
+    t_ours, c_ours = min(times), min(cpus)
     pos = {c.source: k for k, c in enumerate(plan.cuts)}
     inner_first = all(pos[i] < pos[int(p)] for i, p in enumerate(parent) if p >= 0)
+    peers = vpype_linesort(rings, parent, ns.vpype)
     print(f"paths: {len(rings)} (depths: {np.bincount(depth).tolist()})")
     print(f"design order (inner first ignored):  {design_order:10.0f} mm")
     print(f"nearest neighbour on start points:   {nn:10.0f} mm  ({t_nn:.2f} s)")
+    if isinstance(peers, str):
+        print(peers)
+    else:
+        for label, mm, secs, broken in peers:
+            print(
+                f"vpype {label + ':':28s}{mm:10.0f} mm  ({secs:.2f} s wall; {broken} cuts after their "
+                f"parent); ours is {100 * (1 - plan.travel / mm):.1f}% less"
+            )
     print(
-        f"ours (NN on every vertex, 2-opt):    {plan.travel:10.0f} mm  ({t_ours:.2f} s best of 3, runs {', '.join(f'{t:.2f}' for t in times)})"
+        f"ours (NN on every vertex, 2-opt, Or-opt): {plan.travel:4.0f} mm  ({c_ours:.2f} s CPU, "
+        f"{t_ours:.2f} s wall, best of 3; wall runs {', '.join(f'{t:.2f}' for t in times)})"
     )
     print(
         f"ours vs NN on start points: {100 * (1 - plan.travel / nn):.1f}% less travel (target >= 15%)"
     )
     print(f"ours vs design order: {100 * (1 - plan.travel / design_order):.1f}% less travel")
-    print(f"inner first kept: {inner_first}; under 1.5 s: {t_ours < 1.5}")
+    print(
+        f"inner first kept: {inner_first}; {c_ours:.2f} s CPU = {c_ours / 1.5:.2f}x the 1.5 s "
+        f"target (under it: {c_ours < 1.5})"
+    )
     knife = plan_paths(rings, (600.0, 400.0), Machine(overcut=1).settings())
     print(
         f"with a 1 mm overcut (direction chosen for where the knife comes up): {knife.travel:.0f} mm"
