@@ -379,10 +379,12 @@ def _repick(t, cand, owner, off, closed, E, X, entry, home):
 
 
 def order_paths(rings, closed, parent, home, scale):
-    """(order, start vertex, reversed) per path: inner first, minimal travel in scaled space."""
+    """Candidate cut orders, each (order, start vertex, reversed) per path, inner first, with
+    minimal travel in scaled space: the one 2-opt and the re-pick find, then, if it differs,
+    that one shortened by Or-opt (plan_paths keeps the one the knife travels least)."""
     n = len(rings)
     if n == 0:
-        return [], [], []
+        return [([], [], [])]
     closed = np.asarray(closed, dtype=bool)
     rings_s = [np.asarray(r, dtype=float) * scale for r in rings]
     cand = np.vstack([r if closed[i] else r[[0, -1]] for i, r in enumerate(rings_s)])
@@ -396,12 +398,18 @@ def order_paths(rings, closed, parent, home, scale):
     for rounds in (6, 3):
         t = _two_opt(t, E, X, parent, home_s, rounds=rounds)
         _repick(t, cand, owner, off, closed, E, X, entry, home_s)
+
+    def found() -> tuple[list, list, list]:
+        flipped = ~closed & np.all(E != cand[off[:-1]], axis=1)
+        return t.tolist(), np.where(closed, entry, 0).tolist(), flipped.tolist()
+
+    out = [found()]
     # last, so that it can only shorten what 2-opt and the re-pick found
     t = _or_opt(t, E, X, parent, closed, home_s, rounds=2)
     _repick(t, cand, owner, off, closed, E, X, entry, home_s)
-    flipped = ~closed & np.all(E != cand[off[:-1]], axis=1)
-    starts = np.where(closed, entry, 0)
-    return t.tolist(), starts.tolist(), flipped.tolist()
+    if found() != out[0]:
+        out.append(found())
+    return out
 
 
 def _ring_sums(rings: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -488,10 +496,24 @@ def plan_paths(
         scale[0 if p.roller_axis == "x" else 1] = settings.roller_weight
     if settings.order == "design":
         order = _design_inner_first(parent)
-        starts = [0] * len(rings)
-        reverse = [False] * len(rings)
+        candidates = [(order, [0] * len(rings), [False] * len(rings))]
     else:
-        order, starts, reverse = order_paths(rings, closed, parent, home, scale)
+        candidates = order_paths(rings, closed, parent, home, scale)
+    best = None
+    for order, starts, reverse in candidates:  # the first unless a later one travels less
+        cuts = _cuts(rings, closed, parent, depth, order, starts, reverse)
+        cuts = orient_for_exits(cuts, settings, home)
+        travel = tool_travel(cuts, settings, home)
+        if best is None or travel < best[1]:
+            best = cuts, travel
+    cuts, travel = best
+    plan = CutPlan(sheet=tuple(sheet), cuts=tuple(cuts), travel=travel, home=tuple(home))
+    plan.notes.update(_notes(plan, settings, rings, closed, home, float(perimeter.sum())))
+    return plan
+
+
+def _cuts(rings, closed, parent, depth, order, starts, reverse) -> list[Cut]:
+    """The Cuts of `rings` in `order`, each from its start vertex, reversed where asked."""
     new_index = {old: k for k, old in enumerate(order)}
     cuts = []
     for old in order:
@@ -511,11 +533,7 @@ def plan_paths(
                 source=old,
             )
         )
-    cuts = orient_for_exits(cuts, settings, home)
-    travel = tool_travel(cuts, settings, home)
-    plan = CutPlan(sheet=tuple(sheet), cuts=tuple(cuts), travel=travel, home=tuple(home))
-    plan.notes.update(_notes(plan, settings, rings, closed, home, float(perimeter.sum())))
-    return plan
+    return cuts
 
 
 def _design_inner_first(parent: np.ndarray) -> list[int]:
