@@ -124,3 +124,36 @@ def test_or_opt_takes_a_stray_cut_back_into_its_row():
     _check_order(t, parent, n)
     assert _hops(E[t], X[t], home) < before - 1
     assert t[-1] != 3
+
+
+@settings(derandomize=True, max_examples=20, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 120), st.sampled_from([0.0, 1.0, 5.0]))
+def test_the_plan_travels_no_more_than_the_two_opt_order(seed, n, overcut):
+    from papercut_compiler.devices.knife import orient_for_exits, tool_travel
+    from papercut_compiler.devices.settings import Machine
+    from papercut_compiler.plan import _cuts, order_paths, plan_paths
+
+    rings, closed = _design(seed, n, 300.0)
+    parent = _parents(rings, closed)
+    depth = np.zeros(len(rings), dtype=np.int64)
+    for i in range(len(rings)):
+        p = parent[i]
+        while p >= 0:
+            depth[i] += 1
+            p = parent[p]
+    for i in np.flatnonzero(closed):  # as plan_paths turns them: paper on the blade's left
+        x, y = rings[i].T
+        ccw = (x * np.roll(y, -1) - np.roll(x, -1) * y).sum() > 0
+        if ccw != (depth[i] % 2 == 0):
+            rings[i] = np.vstack([rings[i][:1], rings[i][:0:-1]])
+    s = Machine(overcut=overcut).settings()
+    plan = plan_paths(rings, (300.0, 300.0), s, closed=closed.tolist())
+    home = np.array(plan.home)
+    candidates = order_paths(rings, closed, parent, home, np.ones(2))
+    assert 1 <= len(candidates) <= 2
+    first = orient_for_exits(_cuts(rings, closed, parent, depth, *candidates[0]), s, home)
+    assert [c.points.tolist() for c in plan.cuts] in (
+        [c.points.tolist() for c in first],
+        [c.points.tolist() for c in orient_for_exits(_cuts(rings, closed, parent, depth, *candidates[-1]), s, home)],
+    )
+    assert plan.travel <= tool_travel(first, s, home)
