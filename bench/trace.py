@@ -1,6 +1,6 @@
 """Tracing benchmark: our vectorisation against potrace on the same masks, side by side.
 
-    python bench/trace.py [--runs 5] [--tolerance 0.1] [--smoothing 1]
+    python bench/trace.py [--runs 5] [--tolerance 0.1] [--smoothing 1] [--numpy-fit]
 
 scikit-image's camera thresholded at 100 (paper = darker), upscaled to 1024² and 2048²
 (nearest), raw and made one piece by `connect_components`. For each mask: time (median of
@@ -158,7 +158,12 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--tolerance", type=float, default=0.1, help="px (the scene's, in pixels)")
     ap.add_argument("--smoothing", type=float, default=1.0, help="px")
+    ap.add_argument(
+        "--numpy-fit", action="store_true", help="fit without the compiled kernel, as an install without a C compiler"
+    )
     args = ap.parse_args()
+    if args.numpy_fit:
+        curve_fit.kernel = lambda: None
     if shutil.which("potrace") is None:
         sys.exit("bench/trace.py needs potrace: sudo apt-get install potrace")
 
