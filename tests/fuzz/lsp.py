@@ -31,6 +31,8 @@ from typing import Any
 
 from lsprotocol import types
 
+from papercut_compiler.lsp.server import DEBOUNCE
+
 Found = list[tuple[int, str, bool]]  # (0-based line, message with its notes, is an error)
 
 
@@ -166,15 +168,18 @@ async def replay(
     timeout: float = 300,
     saves: float = 0.05,
     reopens: float = 0.02,
+    pauses: float = 0.0,
 ) -> Replay:
     """Send `texts` to the server of the client `c` (a SceneClient keeping its log) as
     changes of the document at `path`, each (seeded) the whole text or the range that
     changed, as editors send them, a save after a `saves` fraction of them, and after a
     `reopens` fraction (and once halfway) the document closed and opened again (its versions
-    start again at 1); ask for
+    start again at 1), and after a `pauses` fraction a pause in typing long enough for the
+    server to evaluate the half-typed design; ask for
     completion, hover, definition, references and quick fixes after every `ask_every` of
     them; then judge what the server published (see the module's docstring)."""
     rng = random.Random(seed + ":asks")
+    paused = random.Random(seed + ":pauses")
     out = Replay(str(path))
     start = time.perf_counter()
     cpu = _cpu(c.client._server)
@@ -215,6 +220,8 @@ async def replay(
                 future.add_done_callback(lambda f: answered.setdefault(id(f), time.perf_counter()))
                 asks.append((kind, time.perf_counter(), future))
         await asyncio.sleep(0)  # let the client read what came in meanwhile; no waiting
+        if paused.random() < pauses:  # but a person stops typing now and then
+            await asyncio.sleep(DEBOUNCE + 0.1)
     last = max(sent)  # (the last session, its last version)
     for kind, t0, future in asks:
         try:
