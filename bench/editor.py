@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import os
 import statistics
 import sys
 import tempfile
@@ -34,10 +35,11 @@ from papercut_compiler.lsp.client import SceneClient  # noqa: E402
 
 async def timed_edits(
     c: SceneClient, scene: Path, old: str, news: list[str]
-) -> list[tuple[float, float, float]]:
+) -> list[tuple[float, float, float, float]]:
     """Open `scene`, wait for its first evaluation (warming the cache), then replace `old` by
     each of `news` in turn: the seconds from each change to its check's diagnostics, to the
-    verdict's, and to those of the whole check (manufacturability included)."""
+    verdict's, and to those of the whole check (manufacturability included); and the CPU
+    seconds the worker spent on the whole check."""
     text = scene.read_text(encoding="utf-8")
     assert old in text, old
     start = time.perf_counter()
@@ -54,11 +56,11 @@ async def timed_edits(
         t2 = time.perf_counter()
         final = first if first.final else await c.evaluated_for(uri, version, timeout=600)
         t3 = time.perf_counter()
-        times.append((t1 - t0, t2 - t0, t3 - t0))
+        times.append((t1 - t0, t2 - t0, t3 - t0, final.cpu or 0.0))
         print(
             f"  {old!r} -> {new!r}: first diagnostics {t1 - t0:.3f} s, verdict {t2 - t0:.3f} s, "
             f"full check {t3 - t0:.3f} s (worker {first.seconds:.3f} s and {final.seconds:.3f} s, "
-            f"code {final.code})"
+            f"{final.cpu or 0:.3f} s CPU; code {final.code})"
         )
         await asyncio.sleep(0.5)  # a pause, as between two edits of a person
     t0 = time.perf_counter()
@@ -92,7 +94,7 @@ async def responsiveness(c: SceneClient, scene: Path, old: str, new: str) -> flo
     return dt
 
 
-def report(name: str, times: list[tuple[float, float, float]], target: float) -> None:
+def report(name: str, times: list[tuple[float, float, float, float]], target: float) -> None:
     stages = (
         ("first diagnostics (check)", 0),
         ("verdict (one piece, on the sheet)", 1),
@@ -104,11 +106,19 @@ def report(name: str, times: list[tuple[float, float, float]], target: float) ->
         verdict = "ok" if med < target else "OVER"
         print(
             f"{name}, {label}: median {med:.3f} s over {len(t)} edits "
-            f"(min {min(t):.3f}, max {max(t):.3f}); target < {target} s: {verdict}"
+            f"(min {min(t):.3f}, max {max(t):.3f}); target < {target} s: {verdict}, "
+            f"{med / target:.2f}x the target"
         )
+    cpu = statistics.median(row[3] for row in times)
+    print(f"{name}, the worker's CPU for the full check: median {cpu:.3f} s ({cpu / target:.2f}x the target)")
+
+
+def load() -> str:
+    return "load average " + ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 async def main(edits: int, cache: str) -> None:
+    print(f"{load()} at the start")
     async with SceneClient("--cache", cache) as c:
         print("operators.yaml, a number in one cell:")
         ops = await timed_edits(
@@ -131,6 +141,7 @@ async def main(edits: int, cache: str) -> None:
         report("operators.yaml", ops, 0.5)
         report("rosette.yaml", ros, 2.0)
         print(f"completion while the rosette is evaluated: {busy * 1000:.1f} ms")
+    print(f"{load()} at the end")
 
 
 if __name__ == "__main__":

@@ -259,6 +259,7 @@ def build_server(
                     "stage": "final" if answer["final"] else "verdict",
                     "code": answer["code"],
                     "seconds": answer["seconds"],
+                    "cpu": answer.get("cpu"),
                     "reused": bool(answer.get("reused")),  # a recent check's outcome
                     "diagnostics": len(state.published),
                     "stopped": evaluator.cancelled,  # evaluations ended since the start

@@ -3,7 +3,7 @@
 It reads one JSON job a line on standard input (`{"id", "path", "text", "allow_dirs",
 "checked"}`: `checked` when the server's `check` has passed that text already) and
 answers each with lines on standard output: diagnostics (`{"id", "code", "final",
-"diagnostics", "seconds"}`: those of the evaluation first, then with `final` those of the
+"diagnostics", "seconds", "cpu"}`: those of the evaluation first, then with `final` those of the
 whole check), then the figures of every node for hover (`{"id", "figures"}`).
 A process, not a thread, so that the server can stop an evaluation the editor no longer
 wants (the text changed while a photograph was being connected) by ending it.
@@ -83,7 +83,7 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
     from .figures import figures
     from .memory import JobCache, decided_by
 
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     allow = tuple(job.get("allow_dirs", ()))
     remember = cache is not None
     if cache is None:
@@ -96,6 +96,7 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
             "final": final,
             "diagnostics": [_plain(d) for d in diagnostics],
             "seconds": round(time.perf_counter() - start, 4),
+            "cpu": round(time.process_time() - cpu, 4),  # the worker's CPU seconds
             "reused": reused,  # the outcome of a recent full check decided by the same things
         }
 
