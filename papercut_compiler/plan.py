@@ -175,6 +175,11 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
     for p, c in enumerate(t):
         pos[c] = p
     par = parent.tolist()
+    children: list[list[int]] = [[] for _ in range(n)]
+    for c, p in enumerate(par):
+        if p >= 0:
+            children[p].append(c)
+    hosts = [q for q in range(n) if children[q]]
     _, neigh = cKDTree(E).query(E, k=min(k + 1, n))
     neigh = neigh[:, 1:].tolist()
     Ex, Ey, Xx, Xy = E[:, 0].tolist(), E[:, 1].tolist(), X[:, 0].tolist(), X[:, 1].tolist()
@@ -200,11 +205,17 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
         return new < old - 1e-9
 
     def reverse(lo: int, hi: int) -> bool:
-        """Reverse t[lo+1..hi] unless that puts a parent before its child."""
+        """Reverse t[lo+1..hi] unless that puts a parent before its child. The check goes
+        over the segment's cuts or over the cuts that enclose others, whichever are fewer."""
         seg = t[lo + 1 : hi + 1]
-        for s in seg:
-            if par[s] >= 0 and lo < pos[par[s]] <= hi:
-                return False
+        if len(seg) > len(hosts):
+            for q in hosts:
+                if lo < pos[q] <= hi and any(lo < pos[x] <= hi for x in children[q]):
+                    return False
+        else:
+            for s in seg:
+                if par[s] >= 0 and lo < pos[par[s]] <= hi:
+                    return False
         seg.reverse()
         t[lo + 1 : hi + 1] = seg
         for p, s in enumerate(seg, lo + 1):

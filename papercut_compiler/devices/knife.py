@@ -112,7 +112,7 @@ def _along(points: np.ndarray, dist: float) -> np.ndarray:
 
 def _flip(points: np.ndarray) -> np.ndarray:
     """The same closed ring from the same start, the other way round."""
-    return np.vstack([points[:1], points[:0:-1]])
+    return np.concatenate((points[:1], points[:0:-1]))
 
 
 def exit_and_hops(cut: Cut, s: Settings) -> tuple[np.ndarray, float]:
