@@ -86,10 +86,7 @@ def resolve(
     state: dict[Loc, int] = {}  # 1 on the stack, 2 done
 
     def kids(loc: Loc) -> list[Loc]:
-        out: list[Loc] = []
-        for v in operands[loc].values():
-            out.extend(v if isinstance(v, list) else [v])
-        return out
+        return operand_locs(operands, loc)
 
     def dfs(loc: Loc, stack: list[Loc]) -> None:
         if state.get(loc) == 2:
@@ -115,16 +112,25 @@ def resolve(
     for loc in sorted(nodes, key=repr):
         dfs(loc, [])
     errors.raise_if_any()
-    reachable = _reachable(roots, kids)
+    reachable = reachable_from(roots, operands)
     order_ = tuple(loc for loc in order if loc in reachable)
     return Graph(nodes, operands, root, order_, roots if layers else ())
 
 
-def _reachable(roots, kids) -> set[Loc]:
+def operand_locs(operands: dict[Loc, dict], loc: Loc) -> list[Loc]:
+    """The nodes `loc` takes as operands, in field order."""
+    out: list[Loc] = []
+    for v in operands[loc].values():
+        out.extend(v if isinstance(v, list) else [v])
+    return out
+
+
+def reachable_from(roots, operands: dict[Loc, dict]) -> set[Loc]:
+    """Every node the `roots` use, directly or through other nodes (the roots included)."""
     seen = set(roots)
     todo = list(roots)
     while todo:
-        for k in kids(todo.pop()):
+        for k in operand_locs(operands, todo.pop()):
             if k not in seen:
                 seen.add(k)
                 todo.append(k)

@@ -106,7 +106,7 @@ def layer_views(loaded: Any, graph: Any, allow_dirs=(), limits: Any = None) -> l
     per band of the photograph (layers/depth.py), named after it: portrait-1, portrait-2, ..."""
     from ..context import Limits
     from ..pipeline import LoadedScene
-    from ..resolve import Graph
+    from ..resolve import Graph, reachable_from
 
     scene = loaded.scene
     limits = limits or Limits()
@@ -121,7 +121,7 @@ def layer_views(loaded: Any, graph: Any, allow_dirs=(), limits: Any = None) -> l
         if node.kind == "depth":
             parts = _depth_graphs(graph, root, node, scene, loaded, allow_dirs, limits, positions)
         else:
-            reach = _reachable(graph, root)
+            reach = reachable_from([root], graph.operands)
             order = tuple(loc for loc in graph.order if loc in reach)
             parts = [Graph(graph.nodes, graph.operands, root, order)]
         for j, sub in enumerate(parts):
@@ -159,14 +159,3 @@ def _depth_graphs(graph, root, node, scene, loaded, allow_dirs, limits, position
         out.append(Graph(nodes, operands, loc, (loc,)))
     return out
 
-
-def _reachable(graph: Any, root: tuple) -> set:
-    seen = {root}
-    todo = [root]
-    while todo:
-        for ref in graph.operands[todo.pop()].values():
-            for r in ref if isinstance(ref, list) else [ref]:
-                if r not in seen:
-                    seen.add(r)
-                    todo.append(r)
-    return seen
