@@ -428,9 +428,9 @@ def _yaml_error(exc: yaml.YAMLError, text: str, path: str) -> SceneError:
     if isinstance(exc, yaml.MarkedYAMLError):
         mark = exc.problem_mark or exc.context_mark
         where = _pos(path, mark) if mark else Position(path, 1, 1)
-        lines = split_lines(text)
-        if lines and where.line > len(lines):  # libyaml's end of a file without a last newline
-            where = Position(path, len(lines), len(lines[-1]) + 1)
+        count, width = last_line(text)
+        if count and where.line > count:  # libyaml's end of a file without a last newline
+            where = Position(path, count, width + 1)
         problem = exc.problem or "not valid YAML"
         if exc.context:
             problem = (
@@ -485,11 +485,28 @@ def read_yaml(
 def _inside(positions: PositionMap, text: str) -> None:
     """Positions past the text's end (libyaml marks a node at the end of a file without a last
     newline on the line after it) moved to the end of its last line, as an editor shows it."""
-    lines = split_lines(text)
-    if not lines:
+    count, width = last_line(text)
+    if not count:
         return
-    last = Position(positions.path, len(lines), len(lines[-1]) + 1)
+    last = Position(positions.path, count, width + 1)
     for table in (positions.values, positions.keys):
         for loc, pos in table.items():
-            if pos.line > len(lines):
+            if pos.line > count:
                 table[loc] = last
+
+
+def last_line(text: str) -> tuple[int, int]:
+    """The number of lines of `text` as `split_lines` counts them, and the length of the last
+    one, found by counting the line breaks instead of splitting the text (it is done on every
+    read, and an editor reads on every edit)."""
+    breaks = text.count("\n") + text.count("\r") - text.count("\r\n")
+    body = text
+    for end in ("\r\n", "\n", "\r"):
+        if body.endswith(end):
+            body = body[: -len(end)]
+            breaks -= 1
+            break
+    if not text:
+        return 0, 0
+    start = max(body.rfind("\n"), body.rfind("\r")) + 1
+    return breaks + 1, len(body) - start
