@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import DesignError, Diagnostic, SceneError
-from .views import LayerView, layer_views
+from .views import LayerErrors, LayerView, layer_views
 
 SPACER_COLOR = "#c9bfae"
 """Spacer card in the previews: a grey board, so spacers read apart from the layers."""
@@ -59,20 +59,12 @@ def check_layers(loaded, graph, allow_dirs=(), limits=None, cache=None, warn=())
     from ..pipeline import check_design
 
     views = layer_views(loaded, graph, allow_dirs, limits)
-    checked: list[Any] = []
-    scene_errors: list[Diagnostic] = []
-    design_errors: list[Diagnostic] = []
-    for view in views:
-        try:
-            checked.append(check_design(view.loaded, view.graph, allow_dirs, limits, cache, warn))
-        except SceneError as exc:
-            scene_errors.extend(view.said(d) for d in exc.diagnostics)
-        except DesignError as exc:
-            design_errors.extend(view.said(d) for d in exc.diagnostics)
-    if scene_errors:
-        raise SceneError(scene_errors + design_errors)
-    if design_errors:
-        raise DesignError(design_errors)
+    errors = LayerErrors()
+    checked = [
+        errors.run(v, lambda v=v: check_design(v.loaded, v.graph, allow_dirs, limits, cache, warn))
+        for v in views
+    ]
+    errors.raise_if_any()
     diagnostics = [v.said(d) for v, c in zip(views, checked, strict=True) for d in c.diagnostics]
     result = CheckedLayers(views, checked, [c.region for c in checked], diagnostics=diagnostics)
     _register(loaded, result)
@@ -88,26 +80,20 @@ def evaluate_layers(loaded, graph, allow_dirs=(), limits=None, cache=None, every
     from ..pipeline import evaluate_scene
 
     regions, values, inputs = [], {}, {}
-    scene_errors: list[Diagnostic] = []
-    design_errors: list[Diagnostic] = []
+    errors = LayerErrors()
     for view in layer_views(loaded, graph, allow_dirs, limits):
-        try:
-            region, own, read = evaluate_scene(
-                view.loaded, view.graph, allow_dirs, limits, cache, everything, None, notes
-            )
-        except SceneError as exc:
-            scene_errors.extend(view.said(d) for d in exc.diagnostics)
-            continue
-        except DesignError as exc:
-            design_errors.extend(view.said(d) for d in exc.diagnostics)
-            continue
-        regions.append(region)
-        values.update(own)
-        inputs.update(read)
-    if scene_errors:
-        raise SceneError(scene_errors + design_errors)
-    if design_errors:
-        raise DesignError(design_errors)
+        got = errors.run(
+            view,
+            lambda v=view: evaluate_scene(
+                v.loaded, v.graph, allow_dirs, limits, cache, everything, None, notes
+            ),
+        )
+        if got is not None:
+            region, own, read = got
+            regions.append(region)
+            values.update(own)
+            inputs.update(read)
+    errors.raise_if_any()
     return regions[0], values, dict(sorted(inputs.items()))
 
 

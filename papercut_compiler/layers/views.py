@@ -6,10 +6,11 @@ design is: its design the root, its material the scene's with its own keys, the 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import Diagnostic, SceneError
+from ..errors import DesignError, Diagnostic, SceneError
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,36 @@ class LayerView:
     def said(self, diagnostic: Diagnostic) -> Diagnostic:
         """A diagnostic about this layer, its message starting with the layer's label."""
         return dataclasses.replace(diagnostic, message=f"{self.label}: {diagnostic.message}")
+
+
+class LayerErrors:
+    """Every layer's errors, collected so that all of them are reported at once, each naming
+    its layer: scene errors first (a layer that cannot be read), then the design errors."""
+
+    def __init__(self) -> None:
+        self.scene: list[Diagnostic] = []
+        self.design: list[Diagnostic] = []
+
+    def run(self, view: LayerView, work: Callable[[], Any], on_design_error=None) -> Any:
+        """work(), or None after its SceneError or DesignError is collected for `view`
+        (`on_design_error(exc)` is called first with the DesignError)."""
+        try:
+            return work()
+        except SceneError as exc:
+            self.scene.extend(view.said(d) for d in exc.diagnostics)
+        except DesignError as exc:
+            if on_design_error is not None:
+                on_design_error(exc)
+            self.design.extend(view.said(d) for d in exc.diagnostics)
+        return None
+
+    def raise_if_any(self, said: list[Diagnostic] = ()) -> None:
+        """SceneError with every error when a layer had a scene error, else DesignError with
+        `said` (the layers' notes and warnings) and the design errors when there are any."""
+        if self.scene:
+            raise SceneError(self.scene + self.design)
+        if self.design:
+            raise DesignError(list(said) + self.design)
 
 
 class LayerPositions:
