@@ -236,8 +236,10 @@ def check_manufacturable(
     return region, diagnostics, made
 
 
-def _manufacturable(loaded, root, values, all_values, markup, warn, bridges=()):
-    """check_manufacturable, and the Manufacturability it found."""
+def _manufacturable(loaded, root, values, all_values, markup, warn, bridges=(), title=None):
+    """check_manufacturable, and the Manufacturability it found. `markup` may also be a
+    function, given the markup page's bytes (a layered scene's markup joins its layers' pages);
+    `title` is the page's (default: the scene's name)."""
     from .manufacture.stage import manufacturability
 
     scene = loaded.scene
@@ -250,11 +252,12 @@ def _manufacturable(loaded, root, values, all_values, markup, warn, bridges=()):
     if markup is not None:
         from .manufacture.markup import markup_pdf
 
-        target = Path(markup)
-        write_outputs(
-            target.parent,
-            {target.name: markup_pdf(m.region, m.violations, sheet, scene.name, bridges)},
-        )
+        page = markup_pdf(m.region, m.violations, sheet, title or scene.name, bridges)
+        if callable(markup):
+            markup(page)
+        else:
+            target = Path(markup)
+            write_outputs(target.parent, {target.name: page})
     if m.has_errors:
         raise DesignError(diagnostics)
     _check_on_sheet(m.region, scene, loaded.positions)  # a repair may have grown the outline

@@ -8,61 +8,55 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
-from ..errors import DesignError, Diagnostic, SceneError
+from ..errors import DesignError, Diagnostic
 
 
 def markup_layers(loaded, graph, allow_dirs=(), markup: str | None = None, warn=()) -> list[Diagnostic]:
-    """Check every layer (evaluation, then manufacturability) and write their markup pages to
-    `markup`; the notes and warnings of every layer, or DesignError/SceneError with all their
-    errors, each naming its layer."""
+    """Check every layer (evaluation, then manufacturability, as pipeline._manufacturable
+    checks a design) and write their markup pages to `markup`; the notes and warnings of every
+    layer, or DesignError/SceneError with all their errors, each naming its layer."""
     from ..context import Sheet
-    from ..manufacture.markup import markup_pdf, pieces_pdf
-    from ..manufacture.settings import effective_material
-    from ..manufacture.stage import manufacturability
-    from ..pipeline import evaluate_scene, write_outputs
-    from .views import layer_views
+    from ..manufacture.markup import pieces_pdf
+    from ..pipeline import _manufacturable, evaluate_scene, write_outputs
+    from .views import LayerErrors, layer_views
 
     s = loaded.scene.sheet
     sheet = Sheet(s.width, s.height, s.margin)
     pages: list[bytes] = []
     said: list[Diagnostic] = []
-    scene_errors: list[Diagnostic] = []
-    design_errors: list[Diagnostic] = []
+    errors = LayerErrors()
     for view in layer_views(loaded, graph, allow_dirs):
         title = f"{loaded.scene.name}: {view.label}"
         notes: list = []
-        try:
-            region, values, _ = evaluate_scene(view.loaded, view.graph, allow_dirs, notes=notes)
-        except SceneError as exc:
-            scene_errors.extend(view.said(d) for d in exc.diagnostics)
-            continue
-        except DesignError as exc:
-            design_errors.extend(view.said(d) for d in exc.diagnostics)
+
+        def draw_pieces(exc: DesignError, view=view, title=title) -> None:
             apart = [d for d in exc.diagnostics if d.pieces]
             if apart:
                 pages.append(pieces_pdf(apart[0].pieces, sheet, view.said(apart[0]).format(), title))
+
+        evaluated = errors.run(
+            view,
+            lambda v=view, n=notes: evaluate_scene(v.loaded, v.graph, allow_dirs, notes=n),
+            draw_pieces,
+        )
+        if evaluated is None:
             continue
+        region, values, _ = evaluated
         positions = view.loaded.positions
         said.extend(view.said(Diagnostic(positions.lookup(n), t, "note")) for n, t, _ in notes)
         bridges = [d for _, _, d in notes if isinstance(d, dict) and "from_mm" in d]
-        material = effective_material(view.loaded.scene, warn)
-        m = manufacturability(region, material, sheet, values, positions, view.loaded.scene.tolerance)
-        if m.violations or m.changes:
-            m = m.attributed(values, positions)
-        found = [view.said(d) for d in m.diagnostics(positions.lookup(("design",)))]
-        pages.append(markup_pdf(m.region, m.violations, sheet, title, bridges))
-        if m.has_errors:
-            design_errors.extend(d for d in found if d.severity == "error")
-            said.extend(d for d in found if d.severity != "error")
-        else:
-            said.extend(found)
+        try:
+            found = _manufacturable(
+                view.loaded, region, values, lambda v=values: v, pages.append, warn, bridges, title
+            )[1]
+        except DesignError as exc:
+            found = exc.diagnostics
+        for d in found:
+            (errors.design if d.severity == "error" else said).append(view.said(d))
     if markup is not None and pages:
         target = Path(markup)
         write_outputs(target.parent, {target.name: _joined(pages)})
-    if scene_errors:
-        raise SceneError(scene_errors + design_errors)
-    if design_errors:
-        raise DesignError(said + design_errors)
+    errors.raise_if_any(said)
     return said
 
 
