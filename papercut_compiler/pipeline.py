@@ -409,7 +409,8 @@ def compile_scene(
     warnings, made = checked.diagnostics, checked.report
     sheet = (scene.sheet.width, scene.sheet.height)
     stem = loaded.path.stem
-    files, plans = emit_design(loaded, region, stem, formats or scene.outputs)
+    files, jobs = emit_design(loaded, region, stem, formats or scene.outputs)
+    plans = [j.plan for j in jobs]
     plan = plans[0]
     inputs = {loaded.path.name: sha256(loaded.path.read_bytes()), **inputs}
     extra = {"plan": dict(sorted(plan.notes.items())), "manufacturability": made}
@@ -423,9 +424,10 @@ def compile_scene(
 
 
 def emit_design(loaded: LoadedScene, region, stem: str, formats) -> tuple[dict[str, bytes], list]:
-    """The cut plan of a checked region (on overlapping sheets when the machine splits it) and
-    the bytes of each format in `formats` that a cut job is written as, named `stem` + suffix;
-    SceneError at `machine:` when the sheet does not fit the cutter."""
+    """The bytes of each format in `formats` that a cut job is written as, named `stem` +
+    suffix, and the emit.Job of each sheet (its cut plan, on overlapping sheets when the
+    machine splits it, and its fitted curves); SceneError at `machine:` when the sheet does
+    not fit the cutter."""
     from .emit import Job, curve_tolerance
     from .plan import CutAreaError, plan_cuts
     from .registry import EMITTERS
@@ -442,6 +444,7 @@ def emit_design(loaded: LoadedScene, region, stem: str, formats) -> tuple[dict[s
     except CutAreaError as exc:
         raise SceneError([Diagnostic(loaded.positions.lookup(("machine",)), str(exc))]) from None
     files: dict[str, bytes] = {}
+    jobs = []
     for plan in plans:
         job = Job(
             scene.name,
@@ -456,7 +459,8 @@ def emit_design(loaded: LoadedScene, region, stem: str, formats) -> tuple[dict[s
             if fmt in EMITTERS:
                 module, suffix = EMITTERS[fmt]
                 files[name + suffix] = _emitter(module)(job)
-    return files, plans
+        jobs.append(job)
+    return files, jobs
 
 
 def _emitter(module: str):

@@ -249,12 +249,11 @@ def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cac
     pages: list[tuple[str, str, Any]] = []
     entries: list[dict] = []
     z = depths(result, scene.stack.paper_thickness)
-    fit = curve_tolerance(scene.tolerance)  # the pages' curves as the layers' own PDFs fit them
     for view, checked, region in zip(result.views, result.checked, result.regions, strict=True):
-        own, plans = emit_design(view.loaded, region, f"{stem}.{view.stem}", formats)
+        own, jobs = emit_design(view.loaded, region, f"{stem}.{view.stem}", formats)
         files.update(own)
-        plan = plans[0]
-        pages.append((view.label, view.color, Job(scene.name, region, plan, sheet, scene.machine, curve_tolerance=fit)))
+        plan = jobs[0].plan
+        pages.append((view.label, view.color, jobs[0]))  # its curves as its own PDF fitted them
         poly = region.polygon
         entry = {
             "layer": view.index + 1,
@@ -276,9 +275,9 @@ def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cac
         entries.append(entry)
     spacer_entries = []
     for k, (gap, region) in enumerate(result.spacers):
-        own, plans = emit_design(loaded, region, f"{stem}.spacer{k + 1}", formats)
+        own, jobs = emit_design(loaded, region, f"{stem}.spacer{k + 1}", formats)
         files.update(own)
-        pages.append((f"spacer {k + 1}", SPACER_COLOR, Job(scene.name, region, plans[0], sheet, scene.machine, curve_tolerance=fit)))
+        pages.append((f"spacer {k + 1}", SPACER_COLOR, jobs[0]))
         spacer_entries.append(
             {"spacer": k + 1, "thickness_mm": round(gap, 6), "outputs": sorted(own)}
         )
@@ -295,7 +294,8 @@ def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cac
             )
     design = result.design()
     inputs = {loaded.path.name: sha256(loaded.path.read_bytes()), **design.inputs}
-    front = pages[0][2]
+    fit = curve_tolerance(scene.tolerance)
+    front = Job(scene.name, result.regions[0], pages[0][2].plan, sheet, scene.machine, curve_tolerance=fit)
     extra: dict[str, Any] = {
         "plan": dict(sorted(front.plan.notes.items())),
         "manufacturability": design.report,

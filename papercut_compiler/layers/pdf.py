@@ -8,7 +8,8 @@ import io
 
 
 def combined_pdf(name: str, pages: list[tuple[str, str, object]], sheet: tuple[float, float]) -> bytes:
-    """`pages`: (label, colour #rrggbb, emit.Job) for each page, in order."""
+    """`pages`: (label, colour #rrggbb, emit.Job) for each page, in order: the Job each layer's
+    and spacer's own outputs were written from, so its curves are fitted once for both."""
     from reportlab import rl_config
     from reportlab.lib.colors import CMYKColorSep, HexColor
     from reportlab.pdfgen.canvas import Canvas
