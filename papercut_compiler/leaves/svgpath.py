@@ -38,65 +38,74 @@ def _parse(d: str):
         return None, lo
 
 
-def _flatten_segment(seg, tolerance: float, out: list, depth_limit: int = 16) -> None:
-    """Append points of `seg` after its start, subdividing until each chord is within tolerance."""
+_MAX_SPLITS = 12
+"""A curve piece is sampled at most 2**12 + 1 times: enough for any sheet at 0.01 mm."""
+
+
+def flatten_curve(fn, tolerance: float):
+    """Sample t -> point on [0, 1] (`fn` takes an array of t, gives an (n, 2) array) at 4, 8,
+    16, ... even steps until every chord's midpoint is within `tolerance` of the curve's."""
     import numpy as np
 
-    def point(t):
-        p = seg.point(t)
-        return (float(p[0]), float(p[1]))
-
-    def recurse(t0, p0, t1, p1, depth):
-        tm = (t0 + t1) / 2
-        pm = point(tm)
-        # deviation of the curve's midpoint (and quarter points) from the chord
-        chord = np.subtract(p1, p0)
-        length = float(np.hypot(*chord))
-
-        def dev(p):
-            if length == 0:
-                return float(np.hypot(p[0] - p0[0], p[1] - p0[1]))
-            return abs(chord[0] * (p[1] - p0[1]) - chord[1] * (p[0] - p0[0])) / length
-
-        q1, q3 = point((t0 + tm) / 2), point((tm + t1) / 2)
-        if depth < depth_limit and max(dev(pm), dev(q1), dev(q3)) > tolerance:
-            recurse(t0, p0, tm, pm, depth + 1)
-            recurse(tm, pm, t1, p1, depth + 1)
-        else:
-            out.append(p1)
-
-    p0 = point(0.0)
-    # start from a few pieces so that S-shaped curves whose midpoint lies on the chord are seen
-    ts = [0.0, 0.25, 0.5, 0.75, 1.0]
-    pts = [p0] + [point(t) for t in ts[1:]]
-    for i in range(4):
-        recurse(ts[i], pts[i], ts[i + 1], pts[i + 1], 0)
+    n = 4
+    for _ in range(_MAX_SPLITS):
+        t = np.linspace(0.0, 1.0, n + 1)
+        pts = fn(t)
+        mids = fn((t[:-1] + t[1:]) / 2)
+        err = np.hypot(*(mids - (pts[:-1] + pts[1:]) / 2).T)
+        if err.max(initial=0.0) <= tolerance:
+            return pts
+        n *= 2
+    return pts
 
 
-def flatten_path(path, tolerance: float) -> list[list[tuple[float, float]]]:
-    """Subpaths of an svgelements Path as closed point lists (open subpaths are closed)."""
-    from svgelements import Close, Line, Move
+def flatten_path(d: object, tolerance: float) -> list:
+    """SVG path data (a string or an svgelements Path) as polylines: (points, closed) per
+    subpath, the points an (n, 2) array without repeats in a row. Coordinates stay as written
+    (an SVG's y down); the caller flips or scales them. A path leaf fills the subpaths (open
+    ones closed, as SVG fills them); a motif's stroke follows them."""
+    import numpy as np
+    from svgelements import Close, Line, Move, Path
 
-    rings: list[list[tuple[float, float]]] = []
-    current: list[tuple[float, float]] = []
-    for seg in path:
+    path = d if isinstance(d, Path) else Path(str(d))
+    subpaths: list = []
+    current: list = []
+    closed = False
+
+    def finish() -> None:
+        if current:
+            pts = dedupe(np.concatenate(current))
+            if len(pts) >= 2:
+                subpaths.append((pts, closed))
+
+    for seg in path.segments():
         if isinstance(seg, Move):
-            if len(current) >= 3:
-                rings.append(current)
-            current = [(float(seg.end[0]), float(seg.end[1]))]
-        elif isinstance(seg, Close):
-            if len(current) >= 3:
-                rings.append(current)
-            current = []
-        elif isinstance(seg, Line):
-            current.append((float(seg.end[0]), float(seg.end[1])))
+            finish()
+            current, closed = [np.array([[seg.end.x, seg.end.y]], dtype=float)], False
+        elif isinstance(seg, (Line, Close)):
+            if seg.start is None or seg.end is None:
+                continue
+            if not current:
+                current = [np.array([[seg.start.x, seg.start.y]], dtype=float)]
+            current.append(np.array([[seg.end.x, seg.end.y]], dtype=float))
+            closed = closed or isinstance(seg, Close)
         else:
             if not current:
-                current = [(float(seg.start[0]), float(seg.start[1]))]
-            _flatten_segment(seg, tolerance, current)
-    if len(current) >= 3:
-        rings.append(current)
-    return rings
+                current = [np.array([[seg.start.x, seg.start.y]], dtype=float)]
+            current.append(
+                flatten_curve(lambda t, s=seg: np.asarray(s.npoint(t), float), tolerance)[1:]
+            )
+    finish()
+    return subpaths
+
+
+def dedupe(pts, eps: float = 1e-9):
+    """`pts` (an (n, 2) array) without the points that repeat the one before them."""
+    import numpy as np
+
+    keep = np.ones(len(pts), bool)
+    keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > eps
+    return pts[keep]
 
 
 def fill_rings(rings: list, rule: str):
@@ -199,7 +208,7 @@ def path(node: SvgPath, ctx: EvalContext):
     if parsed is None:
         near = node.d[offset : offset + 12]
         ctx.fail(f"invalid SVG path data at character {offset + 1} (near '{near}')", "d")
-    rings = flatten_path(parsed, ctx.tolerance / node.scale)
+    rings = [pts for pts, _ in flatten_path(parsed, ctx.tolerance / node.scale) if len(pts) >= 3]
     if not rings:
         ctx.fail("the path data draws no closed area", "d")
     ctx.check_vertices(sum(len(r) for r in rings), "d")

@@ -18,9 +18,10 @@ import shapely.affinity
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
+from ..leaves.svgpath import flatten_path
 from ..regions import GRID
 from .library import unit_frame
-from .stroke import Stroke, flatten_path
+from .stroke import Stroke
 
 
 @dataclass(frozen=True)

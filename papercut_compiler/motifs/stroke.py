@@ -13,66 +13,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-_MAX_SPLITS = 12
-"""A curve piece is sampled at most 2**12 + 1 times: enough for any sheet at 0.01 mm."""
-
-
-def flatten_curve(fn: Callable[[np.ndarray], np.ndarray], tolerance: float) -> np.ndarray:
-    """Sample t -> point on [0, 1] until every chord is within `tolerance` of the curve."""
-    n = 4
-    for _ in range(_MAX_SPLITS):
-        t = np.linspace(0.0, 1.0, n + 1)
-        pts = fn(t)
-        mids = fn((t[:-1] + t[1:]) / 2)
-        err = np.hypot(*(mids - (pts[:-1] + pts[1:]) / 2).T)
-        if err.max(initial=0.0) <= tolerance:
-            return pts
-        n *= 2
-    return pts
-
-
-def flatten_path(d: object, tolerance: float) -> list[tuple[np.ndarray, bool]]:
-    """SVG path data (a string or an svgelements Path) as polylines: (points, closed) per subpath.
-
-    Coordinates stay as written (SVG y down); the caller flips or scales them.
-    """
-    from svgelements import Close, Line, Move, Path
-
-    path = d if isinstance(d, Path) else Path(str(d))
-    subpaths: list[tuple[np.ndarray, bool]] = []
-    current: list[np.ndarray] = []
-    closed = False
-
-    def finish() -> None:
-        if current:
-            pts = _dedupe(np.concatenate(current))
-            if len(pts) >= 2:
-                subpaths.append((pts, closed))
-
-    for seg in path.segments():
-        if isinstance(seg, Move):
-            finish()
-            current, closed = [np.array([[seg.end.x, seg.end.y]], dtype=float)], False
-        elif isinstance(seg, (Line, Close)):
-            if seg.start is None or seg.end is None:
-                continue
-            if not current:
-                current = [np.array([[seg.start.x, seg.start.y]], dtype=float)]
-            current.append(np.array([[seg.end.x, seg.end.y]], dtype=float))
-            closed = closed or isinstance(seg, Close)
-        else:
-            if not current:
-                current = [np.array([[seg.start.x, seg.start.y]], dtype=float)]
-            current.append(
-                flatten_curve(lambda t, s=seg: np.asarray(s.npoint(t), float), tolerance)[1:]
-            )
-    finish()
-    return subpaths
+from ..leaves.svgpath import dedupe, flatten_curve, flatten_path
 
 
 def catmull_rom(points: Sequence[Sequence[float]], closed: bool, tolerance: float) -> np.ndarray:
     """A centripetal Catmull-Rom spline through `points` (no cusps or self-loops within a span)."""
-    p = _dedupe(np.asarray(points, dtype=float))
+    p = dedupe(np.asarray(points, dtype=float))
     if len(p) < 3:
         return p
     if closed:
@@ -104,12 +50,6 @@ def _cr_span(p0, p1, p2, p3) -> Callable[[np.ndarray], np.ndarray]:
     return fn
 
 
-def _dedupe(pts: np.ndarray, eps: float = 1e-9) -> np.ndarray:
-    keep = np.ones(len(pts), bool)
-    keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > eps
-    return pts[keep]
-
-
 @dataclass(frozen=True, eq=False)
 class Stroke:
     """A polyline fine enough to stand for a smooth curve, with arc length s at each vertex."""
@@ -120,7 +60,7 @@ class Stroke:
     normals: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        pts = _dedupe(np.asarray(self.points, dtype=float))
+        pts = dedupe(np.asarray(self.points, dtype=float))
         if self.closed and len(pts) > 2 and np.hypot(*(pts[-1] - pts[0])) > 1e-9:
             pts = np.vstack([pts, pts[:1]])
         if len(pts) < 2:
