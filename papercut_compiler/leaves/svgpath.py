@@ -109,12 +109,21 @@ def dedupe(pts, eps: float = 1e-9):
 
 
 def fill_rings(rings: list, rule: str):
-    """The area the rings enclose under the SVG fill rule, as shapely geometry."""
+    """The area the rings (point lists or arrays) enclose under the SVG fill rule, as shapely
+    geometry: for "evenodd" the area inside an odd number of them (the rings' interiors
+    XORed in turn), for "nonzero" the faces of their arrangement whose winding number is not
+    0. Path leaves, motifs drawn as paths and glyph outlines are filled here."""
     import shapely
     from shapely.geometry import LinearRing, Polygon
 
     from ..regions import GRID
 
+    if rule == "evenodd":
+        out = Polygon()
+        for r in rings:
+            if len(r) >= 3:
+                out = shapely.symmetric_difference(out, shapely.make_valid(Polygon(r)))
+        return out
     closed = [LinearRing(r) for r in rings if len(r) >= 3]
     if not closed:
         return Polygon()
@@ -125,8 +134,7 @@ def fill_rings(rings: list, rule: str):
     for face in shapely.get_parts(faces):
         p = face.representative_point()
         inside = [s for s, sub in zip(signs, subpaths, strict=True) if sub.contains(p)]
-        winding = sum(inside) if rule == "nonzero" else len(inside) % 2
-        if winding != 0:
+        if sum(inside) != 0:
             keep.append(face)
     return shapely.union_all(keep, grid_size=GRID)
 

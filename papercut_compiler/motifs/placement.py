@@ -18,7 +18,7 @@ import shapely.affinity
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
-from ..leaves.svgpath import flatten_path
+from ..leaves.svgpath import fill_rings, flatten_path
 from ..regions import GRID
 from .library import unit_frame
 from .stroke import Stroke
@@ -341,15 +341,6 @@ def clusters(polys: list[Polygon], near: float = 0.0) -> list[list[Polygon]]:
     return list(groups.values())
 
 
-def fill_even_odd(rings: list[np.ndarray]) -> BaseGeometry:
-    """The area inside an odd number of closed rings (SVG's even-odd fill rule)."""
-    polys = [shapely.make_valid(Polygon(r)) for r in rings if len(r) >= 3]
-    out = shapely.Polygon()
-    for q in polys:
-        out = shapely.symmetric_difference(out, q)
-    return out
-
-
 def motif_from_path(d: str, size: float, tolerance: float) -> BaseGeometry:
     """A user motif from SVG path data (y up, as in the scene), in the unit frame."""
     return _path_motif(d, size, tolerance, flip=False)
@@ -382,7 +373,7 @@ def _path_motif(
     rings = [
         pts * (1, -1) if flip else pts for pts, _ in flatten_path(path, tolerance * height / size)
     ]
-    geom = fill_even_odd(rings)
+    geom = fill_rings(rings, "evenodd")
     if geom.is_empty:
         raise ValueError("the motif path encloses no area")
     return unit_frame(geom) if frame else geom

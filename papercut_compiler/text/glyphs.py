@@ -18,7 +18,7 @@ from fontTools.pens.basePen import BasePen
 from fontTools.ttLib import TTFont
 from shapely.geometry.base import BaseGeometry
 
-from ..motifs.placement import fill_even_odd
+from ..leaves.svgpath import fill_rings
 from ..regions import GRID
 from .node import BUNDLED_FILES as BUNDLED
 
@@ -120,7 +120,7 @@ def text_outline(text: str, font_file: Path, layout: Layout, tolerance: float) -
         if name not in cache:
             pen = FlattenPen(glyphs, tolerance / scale)
             glyphs[name].draw(pen)
-            cache[name] = fill_even_odd(pen.contours)
+            cache[name] = fill_rings(pen.contours, "evenodd")
         return cache[name]
 
     placed: list[BaseGeometry] = []
