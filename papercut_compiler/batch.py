@@ -16,6 +16,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,6 +52,7 @@ class SceneResult:
     reason: str = ""
     traceback: str = ""  # an internal error's, printed once by the caller
     seconds: float | None = None  # CPU seconds of its build (kept in shard records, not here)
+    printed_warnings: int = 0  # warning lines its build printed itself (_printed_warnings)
 
 
 def _stale_reason(spec: tuple[Path, Path], entry: dict | None, out: Path, want: dict) -> str:
@@ -114,6 +116,7 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     _warm_imports()  # once per process, so that the first scene's time is its own
     cache = open_cache(options.cache_dir, options.cache_max, options.cache_remote) if options.cache_dir else None
     start = time.process_time()
+    printed = _printed_warnings()
     try:
         build = compile_scene(scene, options.allow_dirs, None, options.formats, cache, options.warn)
         _refuse_reserved_names(scene, sub, build.files)
@@ -121,6 +124,7 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     except PapercutError as exc:
         failed = SceneResult(scene, sub, "failed", exc.exit_code, list(exc.diagnostics))
         failed.seconds = time.process_time() - start
+        failed.printed_warnings = _printed_warnings() - printed
         return failed
     except Exception:  # noqa: BLE001 - a bug, reported as this scene's exit 3
         return SceneResult(scene, sub, "failed", EXIT_BUG, traceback=traceback.format_exc())
@@ -132,7 +136,16 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     }
     built = SceneResult(scene, sub, "built", 0, list(build.warnings), [p.name for p in written], entry)
     built.seconds = seconds
+    built.printed_warnings = _printed_warnings() - printed
     return built
+
+
+def _printed_warnings() -> int:
+    """How many warnings this process has printed outside any scene's diagnostics: the
+    connectivity kernel's absence (image/connect.py says it once per process, in whichever
+    worker first connects an image), so that the build's summary counts it."""
+    connect = sys.modules.get("papercut_compiler.image.connect")
+    return int(bool(getattr(connect, "_WARNED", False)))
 
 
 _WARM = (

@@ -320,8 +320,14 @@ class _Progress:
 
 
 class _Tally:
-    """What a build did, for its one closing line: scenes by outcome, diagnostics by severity
-    (with the run's own warnings, such as the remote cache's, added by cmd_build)."""
+    """What a build did, for its one closing line: scenes by outcome, and what this run said
+    by severity: each scene's diagnostics, the warnings its build printed itself (the missing
+    connectivity kernel's), and the run's own (the remote cache's, added by cmd_build).
+
+    A scene that is up to date is not built, so nothing is said about it: its notes and
+    warnings are those of the build that made its outputs. The line says so rather than
+    count them as none: `papercut: 30 up to date` or `...; 0 errors, 1 warning, 3 notes
+    (the 28 up to date not rechecked)`."""
 
     ORDER = ("built", "up to date", "stale", "failed")
 
@@ -333,14 +339,22 @@ class _Tally:
         self.scenes[r.status] = self.scenes.get(r.status, 0) + 1
         for d in dict.fromkeys(r.diagnostics):
             self.said[d.severity] = self.said.get(d.severity, 0) + 1
+        if r.printed_warnings:
+            self.said["warning"] = self.said.get("warning", 0) + r.printed_warnings
 
     def line(self) -> str:
         parts = [f"{self.scenes[s]} {'out of date' if s == 'stale' else s}" for s in self.ORDER if s in self.scenes]
+        head = f"papercut: {', '.join(parts) or 'nothing to do'}"
+        built = self.scenes.get("built", 0) + self.scenes.get("failed", 0)
+        if not built and not any(self.said.values()):
+            return head  # nothing was built, so nothing was said (see the class's docstring)
         said = [
             f"{self.said.get(k, 0)} {k}{'s' if self.said.get(k, 0) != 1 else ''}"
             for k in ("error", "warning", "note")
         ]
-        return f"papercut: {', '.join(parts) or 'nothing to do'}; {', '.join(said)}"
+        fresh = self.scenes.get("up to date", 0)
+        aside = f" (the {fresh} up to date not rechecked)" if fresh else ""
+        return f"{head}; {', '.join(said)}{aside}"
 
     @property
     def troubled(self) -> bool:

@@ -275,7 +275,7 @@ def test_warm_builds_are_numbered_in_order(tmp_path):
     warm = run_cli(*args)
     lines = warm.stdout.splitlines()
     assert [line.split("]")[0] for line in lines[:-1]] == ["[1/3", "[2/3", "[3/3"]
-    assert lines[-1] == "papercut: 3 up to date; 0 errors, 0 warnings, 0 notes"
+    assert lines[-1] == "papercut: 3 up to date"
 
 
 def test_a_tab_in_the_indentation_says_so(tmp_path):

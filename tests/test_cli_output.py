@@ -43,7 +43,13 @@ def test_build_ends_with_one_summary_line(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stdout.splitlines()[-1] == "papercut: 1 built; 0 errors, 0 warnings, 2 notes"
     again = run_cli("build", str(scene), "-o", str(tmp_path / "out"), "--no-cache")
-    assert again.stdout.splitlines()[-1] == "papercut: 1 up to date; 0 errors, 0 warnings, 0 notes"
+    assert again.stdout.splitlines()[-1] == "papercut: 1 up to date"  # not rechecked: no count
+    touched = tmp_path / "second.yaml"
+    touched.write_text(scene.read_text())
+    both = run_cli("build", str(scene), str(touched), "-o", str(tmp_path / "out"), "--no-cache")
+    assert both.stdout.splitlines()[-1] == (
+        "papercut: 1 built, 1 up to date; 0 errors, 0 warnings, 2 notes (the 1 up to date not rechecked)"
+    )
 
 
 def test_quiet_prints_only_errors(tmp_path):
@@ -112,3 +118,33 @@ def test_a_reader_that_goes_away_is_no_traceback():
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 141
     assert "Traceback" not in err and "BrokenPipeError" not in err
+
+
+def test_the_missing_kernel_warning_is_counted_once(tmp_path, monkeypatch, capsys):
+    """Without the compiled connectivity kernel, the first image connected in a process says
+    so once (on stderr, outside any scene's diagnostics); the summary counts that warning."""
+    import numpy as np
+    from PIL import Image
+
+    from papercut_compiler.cli import main
+    from papercut_compiler.image import connect, connect_fast
+
+    dots = np.full((40, 40), 255, np.uint8)
+    for y in (8, 28):
+        for x in (8, 28):
+            dots[y - 4 : y + 4, x - 4 : x + 4] = 0  # four dark squares: paper in four pieces
+    Image.fromarray(dots).save(tmp_path / "dots.png")
+    for name in ("a", "b"):
+        (tmp_path / f"{name}.yaml").write_text(
+            f"version: 1\nname: {name}\nsheet: {{width: 60mm, height: 60mm, margin: 5mm}}\n"
+            "outputs: [svg]\n"
+            "design: {kind: image, src: dots.png, at: [10, 10], width: 40mm,"
+            " layers: [{kind: threshold, interval: [0, 100]}]}\n"
+        )
+    monkeypatch.setattr(connect_fast, "kernel", lambda: None)
+    monkeypatch.setattr(connect, "_WARNED", False)
+    args = ["build", str(tmp_path / "a.yaml"), str(tmp_path / "b.yaml"), "-o", str(tmp_path / "out")]
+    assert main([*args, "--no-cache", "-j", "1"]) == 0
+    out, err = capsys.readouterr()
+    assert err.count("kernel was not built") == 1  # two images connected, said once
+    assert out.splitlines()[-1] == "papercut: 2 built; 0 errors, 1 warning, 0 notes"

@@ -17,8 +17,8 @@ REFUSAL_MB = 500.0
 
 TALLY = re.compile(
     r"^papercut: (nothing to do|\d+ (built|up to date|out of date|failed)(, \d+ (built|up to date|out of date|failed))*)"
-    r"; \d+ errors?, \d+ warnings?, \d+ notes?$"
-)  # the closing line of a build
+    r"(; \d+ errors?, \d+ warnings?, \d+ notes?( \(the \d+ up to date not rechecked\))?)?$"
+)  # the closing line of a build (no counts when nothing was built or said)
 COUNTS = re.compile(r"^\d+ (error|warning|note)s?(, \d+ (error|warning|note)s?)*$")
 MORE = re.compile(r"^\.\.\. and \d+ more \(the report lists every one\)$")
 CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f\x85\u2028\u2029]")
