@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import json
 import math
-import textwrap
 
 import numpy as np
 import pytest
 import shapely
 from conftest import need_tool, run_cli
+from helpers import bridge_widths_ok, raster_pieces, write_scene
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Point, box
@@ -23,27 +23,6 @@ from papercut_compiler.regions import as_region, polygons_of
 
 WIDTH = 1.2
 OPTIONS = Options(width=WIDTH, clearance=0.6)
-
-
-def raster_pieces(geom, px_per_mm: float = 5.0) -> int:
-    """Pieces of paper counted on a raster (4-connected), independently of shapely's topology:
-    each pixel centre is tested inside the geometry, then the pixels are labelled."""
-    from scipy import ndimage
-
-    x0, y0, x1, y1 = geom.bounds
-    xs = np.arange(x0, x1, 1 / px_per_mm) + 0.5 / px_per_mm
-    ys = np.arange(y0, y1, 1 / px_per_mm) + 0.5 / px_per_mm
-    gx, gy = np.meshgrid(xs, ys)
-    inside = shapely.contains_xy(geom, gx, gy)
-    _, count = ndimage.label(inside)
-    return int(count)
-
-
-def bridge_widths_ok(geom, width: float) -> bool:
-    """No neck narrower than just under `width`, as the manufacturability code measures it."""
-    material = Material(min_bridge=0.98 * width, min_strip=0, min_hole=0, min_web=0)
-    found = check_manufacturable(as_region(geom), material, Sheet(1000, 1000, 0))
-    return not [v for v in found if v.rule == "bridge"]
 
 
 def ring_with_island(cx, cy, outer, gap):
@@ -254,14 +233,8 @@ design: card
 """
 
 
-def write(tmp_path, text: str):
-    path = tmp_path / "scene.yaml"
-    path.write_text(textwrap.dedent(text))
-    return path
-
-
 def test_a_failing_intersect_wrapped_in_bridge_builds(tmp_path):
-    path = write(tmp_path, SCENE.format(extra=", width: 1.2mm"))
+    path = write_scene(tmp_path, SCENE.format(extra=", width: 1.2mm"))
     out = tmp_path / "out"
     r = run_cli("build", str(path), "-o", str(out), "--no-cache", "--format", "png")
     assert r.returncode == 0, r.stderr
@@ -274,7 +247,7 @@ def test_a_failing_intersect_wrapped_in_bridge_builds(tmp_path):
 
 
 def test_bridge_notes_survive_the_cache(tmp_path):
-    path = write(tmp_path, SCENE.format(extra=""))
+    path = write_scene(tmp_path, SCENE.format(extra=""))
     cache = tmp_path / "cache"
     first = run_cli("build", str(path), "-o", str(tmp_path / "a"), "--cache", str(cache))
     second = run_cli("build", str(path), "-o", str(tmp_path / "b"), "--cache", str(cache))
@@ -284,13 +257,13 @@ def test_bridge_notes_survive_the_cache(tmp_path):
 
 
 def test_without_bridge_the_same_design_falls_apart(tmp_path):
-    path = write(tmp_path, SCENE.format(extra="").replace("design: card", "design: {kind: intersect, a: panel, b: word}"))
+    path = write_scene(tmp_path, SCENE.format(extra="").replace("design: card", "design: {kind: intersect, a: panel, b: word}"))
     r = run_cli("check", "--design", str(path))
     assert r.returncode == 1 and "falls apart into 2 pieces" in r.stderr
 
 
 def test_an_island_too_narrow_is_named(tmp_path):
-    path = write(
+    path = write_scene(
         tmp_path,
         """\
         version: 1
@@ -313,7 +286,7 @@ def test_an_island_too_narrow_is_named(tmp_path):
 
 
 def test_stencil_text_is_cut_as_holes(tmp_path):
-    path = write(
+    path = write_scene(
         tmp_path,
         """\
         version: 1
@@ -331,7 +304,7 @@ def test_stencil_text_is_cut_as_holes(tmp_path):
 
 
 def test_stencil_on_paper_text_is_a_scene_error(tmp_path):
-    path = write(
+    path = write_scene(
         tmp_path,
         """\
         version: 1
@@ -405,7 +378,7 @@ def test_symmetric_falls_back_to_a_subgroup_whose_bridges_stay_clear():
 
 
 def test_symmetric_round_scene_is_bridged(tmp_path):
-    path = write(
+    path = write_scene(
         tmp_path,
         """\
         version: 1
@@ -431,7 +404,7 @@ def test_symmetric_on_an_asymmetric_design_finds_none():
 
 
 def test_specks_are_dropped_when_asked(tmp_path):
-    path = write(
+    path = write_scene(
         tmp_path,
         """\
         version: 1
@@ -452,7 +425,7 @@ def test_specks_are_dropped_when_asked(tmp_path):
 
 
 def test_check_markup_draws_the_bridges_and_says_them(tmp_path):
-    path = write(tmp_path, SCENE.format(extra=""))
+    path = write_scene(tmp_path, SCENE.format(extra=""))
     marked = tmp_path / "marked.pdf"
     r = run_cli("check", "--design", "--markup", str(marked), str(path))
     assert r.returncode == 0, r.stderr
@@ -474,7 +447,7 @@ def test_too_many_islands_are_refused_before_the_work(tmp_path, monkeypatch):
     from papercut_compiler.errors import SceneError
     from papercut_compiler.pipeline import check_scene, evaluate_scene
 
-    path = write(tmp_path, SCENE.format(extra=""))
+    path = write_scene(tmp_path, SCENE.format(extra=""))
     monkeypatch.setattr(node, "MAX_ISLANDS", 0)
     with pytest.raises(SceneError, match="1 islands to join, over the limit of 0"):
         evaluate_scene(*check_scene(path))

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
+from helpers import bridge_widths_ok, raster_pieces
 from shapely.geometry import Point, box
-from test_bridges import bridge_widths_ok, raster_pieces
 
 from papercut_compiler.bridge.bulk import build_many
 from papercut_compiler.bridge.candidates import Candidate, nearest_pairs

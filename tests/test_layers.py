@@ -12,47 +12,11 @@ from pathlib import Path
 
 import pytest
 from conftest import ROOT, need_tool, run_cli
+from helpers import STACK_HEAD, STACK_LAYERS, STACK_NODES, stack_scene, write_scene
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from papercut_compiler.errors import DesignError, SceneError
-
-HEAD = """\
-version: 1
-name: test stack
-sheet: {width: 120mm, height: 100mm, margin: 5mm}
-"""
-
-NODES = """\
-nodes:
-  frame: {kind: frame, border: 8}
-  panel: {kind: rectangle, center: [60, 50], size: [110, 90]}
-  window: {kind: rectangle, center: [60, 50], size: [90, 70], corner_radius: 5}
-  front: {kind: difference, a: panel, b: window}
-  hill: {kind: ellipse, center: [60, 15], radii: [54, 25]}
-  hills: {kind: union, a: frame, b: {kind: intersect, a: panel, b: hill}}
-  bar: {kind: rectangle, center: [60, 50], size: [110, 3]}
-  moon: {kind: union, a: frame, b: bar}
-  disc: {kind: circle, radius: 20, center: [60, 55]}
-"""
-
-LAYERS = """\
-layers:
-  - {design: front, material: {color: "#1b1b1b"}}
-  - {design: hills}
-  - {design: moon, spacer: 5mm}
-  - {design: {kind: union, a: frame, b: {kind: union, a: disc, b: bar}}, name: back}
-"""
-
-
-def _scene(tmp_path: Path, text: str, name: str = "stack.yaml") -> Path:
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
-def _stack(tmp_path: Path, stack: str = "stack: {spacing: 3mm, spacers: true}\n", outputs="[pdf, hpgl, svg]"):
-    return _scene(tmp_path, HEAD + f"outputs: {outputs}\n" + NODES + LAYERS + stack)
 
 
 def _checked(path: Path):
@@ -68,7 +32,7 @@ def built(tmp_path_factory):
     from papercut_compiler.pipeline import compile_scene
 
     tmp = tmp_path_factory.mktemp("stack")
-    path = _stack(tmp)
+    path = stack_scene(tmp)
     return path, compile_scene(path)
 
 
@@ -174,7 +138,7 @@ def _ring_centres(region, size):
 
 @pytest.mark.parametrize("kind", ["holes", "marks"])
 def test_the_registration_is_the_same_in_every_layer(tmp_path, kind):
-    path = _stack(tmp_path, f"stack: {{registration: {kind}, spacers: true}}\n")
+    path = stack_scene(tmp_path, f"stack: {{registration: {kind}, spacers: true}}\n")
     result = _checked(path)
     first = _ring_centres(result.regions[0], 3.0)
     assert len(first) == 4
@@ -188,15 +152,15 @@ def test_the_registration_is_the_same_in_every_layer(tmp_path, kind):
 
 
 def test_no_registration_leaves_the_layers_as_designed(tmp_path):
-    path = _stack(tmp_path, "stack: {registration: none}\n")
+    path = stack_scene(tmp_path, "stack: {registration: none}\n")
     result = _checked(path)
     assert result.registration is None
     assert all(_ring_centres(r, 3.0) == [] for r in result.regions)
 
 
 def test_registration_without_paper_at_the_corners_is_refused_at_the_layer(tmp_path):
-    text = HEAD + NODES + "layers:\n  - {design: front}\n  - {design: disc, name: sun}\nstack: {registration: holes}\n"
-    path = _scene(tmp_path, text)
+    text = STACK_HEAD + STACK_NODES + "layers:\n  - {design: front}\n  - {design: disc, name: sun}\nstack: {registration: holes}\n"
+    path = write_scene(tmp_path, text, "stack.yaml")
     from papercut_compiler.pipeline import compile_scene
 
     with pytest.raises(SceneError) as info:
@@ -208,8 +172,8 @@ def test_registration_without_paper_at_the_corners_is_refused_at_the_layer(tmp_p
 
 def test_registration_by_default_without_paper_at_the_corners_is_refused_at_the_layer(tmp_path):
     # no `stack:` written: the message is at the layer's design, not at the scene's first line
-    text = HEAD + NODES + "layers:\n  - {design: front}\n  - {design: disc, name: sun}\n"
-    path = _scene(tmp_path, text)
+    text = STACK_HEAD + STACK_NODES + "layers:\n  - {design: front}\n  - {design: disc, name: sun}\n"
+    path = write_scene(tmp_path, text, "stack.yaml")
     from papercut_compiler.pipeline import compile_scene
 
     with pytest.raises(SceneError) as info:
@@ -224,8 +188,8 @@ def test_registration_by_default_without_paper_at_the_corners_is_refused_at_the_
 
 def test_errors_of_every_layer_are_reported_at_once_naming_the_layer(tmp_path):
     text = (
-        HEAD
-        + NODES
+        STACK_HEAD
+        + STACK_NODES
         + "  apart: {kind: union, a: frame, b: disc}\n"
         + "  big: {kind: circle, radius: 70, center: [60, 50]}\n"
         + "layers:\n"
@@ -233,7 +197,7 @@ def test_errors_of_every_layer_are_reported_at_once_naming_the_layer(tmp_path):
         + "  - {design: apart, name: trees}\n"
         + "  - {design: big}\n"
     )
-    path = _scene(tmp_path, text)
+    path = write_scene(tmp_path, text, "stack.yaml")
     from papercut_compiler.pipeline import compile_scene
 
     with pytest.raises(DesignError) as info:
@@ -251,8 +215,8 @@ def test_errors_of_every_layer_are_reported_at_once_naming_the_layer(tmp_path):
 def test_a_layer_with_its_own_material_is_checked_with_it(tmp_path):
     """A 1.5 mm slit passes the scene's min_hole but not the layer's 2 mm."""
     slit = "  slit: {kind: difference, a: front, b: {kind: rectangle, center: [60, 9], size: [20, 1.5]}}\n"
-    text = HEAD + NODES + slit + "layers:\n  - {design: front}\n  - {design: slit, material: {min_hole: 2mm}}\n"
-    path = _scene(tmp_path, text)
+    text = STACK_HEAD + STACK_NODES + slit + "layers:\n  - {design: front}\n  - {design: slit, material: {min_hole: 2mm}}\n"
+    path = write_scene(tmp_path, text, "stack.yaml")
     from papercut_compiler.pipeline import compile_scene
 
     with pytest.raises(DesignError) as info:
@@ -260,37 +224,37 @@ def test_a_layer_with_its_own_material_is_checked_with_it(tmp_path):
     assert all(d.message.startswith("layer 2 (slit): ") for d in info.value.diagnostics)
     assert any("min_hole 2 mm" in d.message for d in info.value.diagnostics)
     ok = text.replace("material: {min_hole: 2mm}", "material: {min_hole: 1mm}")
-    compile_scene(_scene(tmp_path, ok, "ok.yaml"))
+    compile_scene(write_scene(tmp_path, ok, "ok.yaml"))
 
 
 def test_design_and_layers_together_or_neither_is_a_scene_error(tmp_path):
-    both = _scene(tmp_path, HEAD + NODES + "design: front\n" + LAYERS, "both.yaml")
+    both = write_scene(tmp_path, STACK_HEAD + STACK_NODES + "design: front\n" + STACK_LAYERS, "both.yaml")
     result = run_cli("check", str(both))
     assert result.returncode == 2
-    line = (HEAD + NODES + "design: front\n").count("\n") + 1
+    line = (STACK_HEAD + STACK_NODES + "design: front\n").count("\n") + 1
     assert f"both.yaml:{line}:1: error: a scene has either 'design' or 'layers', not both" in result.stderr
-    neither = _scene(tmp_path, HEAD + NODES, "neither.yaml")
+    neither = write_scene(tmp_path, STACK_HEAD + STACK_NODES, "neither.yaml")
     result = run_cli("check", str(neither))
     assert result.returncode == 2
     assert "error: the scene needs 'design' (or 'layers' for a shadow box)" in result.stderr
 
 
 def test_unknown_references_in_layers_are_found_by_check(tmp_path):
-    text = HEAD + NODES + "layers:\n  - {design: front}\n  - {design: hils}\n"
-    result = run_cli("check", str(_scene(tmp_path, text)))
+    text = STACK_HEAD + STACK_NODES + "layers:\n  - {design: front}\n  - {design: hils}\n"
+    result = run_cli("check", str(write_scene(tmp_path, text, "stack.yaml")))
     assert result.returncode == 2
     assert ":9:14: error: no node named 'hils' (did you mean 'hills'?)".replace(":9:", f":{text.count(chr(10))}:") in result.stderr
 
 
 def test_stack_outputs_belong_to_layered_scenes(tmp_path):
-    text = HEAD + "outputs: [pdf, lightbox]\n" + NODES + "design: front\n"
-    result = run_cli("check", str(_scene(tmp_path, text)))
+    text = STACK_HEAD + "outputs: [pdf, lightbox]\n" + STACK_NODES + "design: front\n"
+    result = run_cli("check", str(write_scene(tmp_path, text, "stack.yaml")))
     assert result.returncode == 2
     assert ":4:16: error: output 'lightbox' is made from the layers of a shadow box" in result.stderr
 
 
 def test_check_of_a_layered_scene_imports_nothing_heavy(tmp_path):
-    path = _stack(tmp_path)
+    path = stack_scene(tmp_path)
     code = (
         "import sys\n"
         "from papercut_compiler.pipeline import check_scene\n"
@@ -306,35 +270,35 @@ def test_check_of_a_layered_scene_imports_nothing_heavy(tmp_path):
 
 
 def test_paper_hidden_entirely_behind_the_front_is_a_warning(tmp_path):
-    text = HEAD + NODES + "layers:\n  - {design: hills}\n  - {design: frame, name: hidden}\n"
-    result = _checked(_scene(tmp_path, text))
+    text = STACK_HEAD + STACK_NODES + "layers:\n  - {design: hills}\n  - {design: frame, name: hidden}\n"
+    result = _checked(write_scene(tmp_path, text, "stack.yaml"))
     warnings = [d for d in result.diagnostics if d.severity == "warning"]
     assert [d.message for d in warnings] == [
         "layer 2 (hidden): its paper is hidden entirely by the layers in front of it (cutting it is wasted)"
     ]
     assert warnings[0].position.line == text.count("\n")
     # the other way round, the hills show through the frame's window: no warning
-    text = HEAD + NODES + "layers:\n  - {design: frame}\n  - {design: hills}\n"
-    assert not [d for d in _checked(_scene(tmp_path, text, "b.yaml")).diagnostics if d.severity == "warning"]
+    text = STACK_HEAD + STACK_NODES + "layers:\n  - {design: frame}\n  - {design: hills}\n"
+    assert not [d for d in _checked(write_scene(tmp_path, text, "b.yaml")).diagnostics if d.severity == "warning"]
 
 
 def test_paper_seen_only_through_a_narrow_gap_is_a_warning(tmp_path):
     """The hills behind reach 0.3 mm past the front hills' outline: a sliver that would not read."""
     text = (
-        HEAD
-        + NODES
+        STACK_HEAD
+        + STACK_NODES
         + "  hill2: {kind: ellipse, center: [60, 15], radii: [54.3, 25.3]}\n"
         + "  hills2: {kind: union, a: frame, b: {kind: intersect, a: panel, b: hill2}}\n"
         + "layers:\n  - {design: hills}\n  - {design: hills2, name: behind}\n"
     )
-    result = _checked(_scene(tmp_path, text))
+    result = _checked(write_scene(tmp_path, text, "stack.yaml"))
     warnings = [d for d in result.diagnostics if d.severity == "warning"]
     assert len(warnings) == 1
     assert warnings[0].message.startswith(
         "layer 2 (behind): a part of its paper is seen only through gaps narrower than min_hole 0.6 mm"
     )
     wide = text.replace("radii: [54.3, 25.3]", "radii: [54.3, 28]")
-    result = _checked(_scene(tmp_path, wide, "wide.yaml"))
+    result = _checked(write_scene(tmp_path, wide, "wide.yaml"))
     assert not [d for d in result.diagnostics if d.severity == "warning"]
 
 
@@ -355,11 +319,11 @@ def test_spacers_frame_the_front_layers_window(built):
 
 
 def test_spacers_need_a_window_in_the_front_layer(tmp_path):
-    text = HEAD + NODES + "layers:\n  - {design: panel}\n  - {design: hills}\nstack: {spacers: true}\n"
+    text = STACK_HEAD + STACK_NODES + "layers:\n  - {design: panel}\n  - {design: hills}\nstack: {spacers: true}\n"
     from papercut_compiler.pipeline import compile_scene
 
     with pytest.raises(SceneError) as info:
-        compile_scene(_scene(tmp_path, text))
+        compile_scene(write_scene(tmp_path, text, "stack.yaml"))
     (d,) = info.value.diagnostics
     assert d.message == "spacers: the front layer has no window (no hole) for the spacers to frame"
     assert d.position.line == text.count("\n")
@@ -372,7 +336,7 @@ def test_a_cached_build_equals_a_cold_one(tmp_path):
     from papercut_compiler.cache import NodeCache
     from papercut_compiler.pipeline import compile_scene
 
-    path = _stack(tmp_path)
+    path = stack_scene(tmp_path)
     cold = compile_scene(path).files
     cache = NodeCache(tmp_path / "cache")
     first = compile_scene(path, cache=cache).files
@@ -382,7 +346,7 @@ def test_a_cached_build_equals_a_cold_one(tmp_path):
 
 
 def test_a_batch_build_lists_every_output_and_check_finds_them_current(tmp_path):
-    path = _stack(tmp_path)
+    path = stack_scene(tmp_path)
     out = tmp_path / "out"
     result = run_cli("build", str(path), "-o", str(out), "--no-cache")
     assert result.returncode == 0, result.stderr
@@ -418,7 +382,7 @@ def _depth_scene(tmp_path: Path, order: str) -> Path:
     from conftest import SCENES
 
     shutil.copy(SCENES / "images" / "camera.png", tmp_path / "camera.png")
-    return _scene(tmp_path, DEPTH.replace("ORDER", order), f"{order}.yaml")
+    return write_scene(tmp_path, DEPTH.replace("ORDER", order), f"{order}.yaml")
 
 
 @pytest.mark.slow
@@ -442,9 +406,9 @@ def test_depth_splits_a_photograph_into_one_piece_layers_by_intensity(tmp_path):
 
 
 def test_depth_names_an_image_node_and_stands_as_a_layer(tmp_path):
-    text = HEAD + NODES + "  d: {kind: depth, of: frame, layers: 3}\n  e: {kind: depth, of: phot, layers: 2}\n"
+    text = STACK_HEAD + STACK_NODES + "  d: {kind: depth, of: frame, layers: 3}\n  e: {kind: depth, of: phot, layers: 2}\n"
     text += "  u: {kind: union, a: frame, b: e}\nlayers:\n  - {design: d}\n  - {design: u}\n"
-    path = _scene(tmp_path, text)
+    path = write_scene(tmp_path, text, "stack.yaml")
     from papercut_compiler.pipeline import check_scene
 
     with pytest.raises(SceneError) as info:
@@ -461,8 +425,8 @@ def test_depth_names_an_image_node_and_stands_as_a_layer(tmp_path):
 
 
 def test_depth_thresholds_are_one_per_layer_and_increase(tmp_path):
-    text = HEAD + NODES + "  d: {kind: depth, of: frame, layers: 3, thresholds: [40, 30]}\nlayers:\n  - {design: d}\n"
-    result = run_cli("check", str(_scene(tmp_path, text)))
+    text = STACK_HEAD + STACK_NODES + "  d: {kind: depth, of: frame, layers: 3, thresholds: [40, 30]}\nlayers:\n  - {design: d}\n"
+    result = run_cli("check", str(write_scene(tmp_path, text, "stack.yaml")))
     assert result.returncode == 2
     assert "thresholds: give 3 levels, one per layer (got 2)" in result.stderr
 
@@ -479,7 +443,7 @@ def test_the_stack_previews_are_written_from_the_checked_layers(tmp_path):
     from papercut_compiler.layers.build import stack_of
     from papercut_compiler.pipeline import check_scene, compile_scene
 
-    path = _stack(tmp_path, outputs="[pdf, glb, 3mf, lightbox]")
+    path = stack_scene(tmp_path, outputs="[pdf, glb, 3mf, lightbox]")
     build = compile_scene(path)
     assert build.files["stack.glb"][:4] == b"glTF"
     assert build.files["stack.3mf"][:2] == b"PK"
@@ -504,7 +468,7 @@ def test_the_stack_previews_are_written_from_the_checked_layers(tmp_path):
 def test_check_design_and_evaluate_see_every_layer(tmp_path):
     from papercut_compiler.pipeline import check_design, check_scene, evaluate_scene
 
-    path = _stack(tmp_path)
+    path = stack_scene(tmp_path)
     loaded, graph = check_scene(path)
     region, values, _ = evaluate_scene(loaded, graph)
     assert ("nodes", "hills") in values and ("nodes", "front") in values
@@ -512,7 +476,7 @@ def test_check_design_and_evaluate_see_every_layer(tmp_path):
     checked = check_design(loaded, graph)
     assert checked.region.polygon.area < region.polygon.area  # the registration holes are cut
     broken = path.read_text().replace("- {design: hills}", "- {design: {kind: union, a: frame, b: disc}}")
-    loaded, graph = check_scene(_scene(tmp_path, broken, "broken.yaml"))
+    loaded, graph = check_scene(write_scene(tmp_path, broken, "broken.yaml"))
     with pytest.raises(DesignError) as info:
         evaluate_scene(loaded, graph)
     assert info.value.diagnostics[0].message.startswith("layer 2: union: the result falls apart")
@@ -522,7 +486,7 @@ def test_markup_of_a_layered_scene_has_every_layers_pages(tmp_path):
     """Each layer's markup: its sheet and list of violations, or its pieces when it falls
     apart; every layer's errors are said, each naming its layer."""
     pdfinfo, pdftotext = need_tool("pdfinfo"), need_tool("pdftotext")
-    good = _stack(tmp_path)
+    good = stack_scene(tmp_path)
     markup = tmp_path / "m.pdf"
     result = run_cli("check", "--design", "--markup", str(markup), str(good))
     assert result.returncode == 0, result.stderr
@@ -530,8 +494,8 @@ def test_markup_of_a_layered_scene_has_every_layers_pages(tmp_path):
     assert re.search(r"^Pages:\s+8$", info.stdout, re.M)  # a sheet and a list per layer
     slit = "  slit: {kind: difference, a: front, b: {kind: rectangle, center: [60, 9], size: [20, 0.3]}}\n"
     apart = "  apart: {kind: union, a: frame, b: disc}\n"
-    text = HEAD + NODES + slit + apart + "layers:\n  - {design: slit}\n  - {design: hills}\n  - {design: apart}\n"
-    bad = _scene(tmp_path, text, "bad.yaml")
+    text = STACK_HEAD + STACK_NODES + slit + apart + "layers:\n  - {design: slit}\n  - {design: hills}\n  - {design: apart}\n"
+    bad = write_scene(tmp_path, text, "bad.yaml")
     result = run_cli("check", "--design", "--markup", str(markup), str(bad))
     assert result.returncode == 1
     assert "error: layer 1 (slit): hole 0.30 mm wide is too small to cut" in result.stderr
@@ -548,7 +512,7 @@ def test_a_cached_parallel_build_in_another_folder_equals_a_cold_one(tmp_path):
     cold, warm = tmp_path / "a", tmp_path / "b"
     for root in (cold, warm):
         (root / "scenes").mkdir(parents=True)
-        _stack(root / "scenes")
+        stack_scene(root / "scenes")
         shutil.copy(root / "scenes" / "stack.yaml", root / "scenes" / "second.yaml")
     result = run_cli("build", "scenes", "-o", "out", "--no-cache", "-j", "1", cwd=cold)
     assert result.returncode == 0, result.stderr
@@ -569,7 +533,7 @@ def test_the_editor_completes_and_finds_names_in_layers(tmp_path):
     from papercut_compiler.lsp.completion import complete
     from papercut_compiler.lsp.symbols import index
 
-    text = HEAD + NODES + LAYERS
+    text = STACK_HEAD + STACK_NODES + STACK_LAYERS
     found = index(text, str(tmp_path / "stack.yaml"))
     refs = {(r.name, r.loc) for r in found.references}
     assert ("hills", ("layers", 1, "design")) in refs
@@ -582,16 +546,16 @@ def test_the_editor_completes_and_finds_names_in_layers(tmp_path):
 
 
 def test_the_number_of_layers_is_bounded_before_any_work(tmp_path):
-    many = HEAD + NODES + "layers:\n" + "  - {design: front}\n" * 33
-    result = run_cli("check", str(_scene(tmp_path, many, "many.yaml")))
+    many = STACK_HEAD + STACK_NODES + "layers:\n" + "  - {design: front}\n" * 33
+    result = run_cli("check", str(write_scene(tmp_path, many, "many.yaml")))
     assert result.returncode == 2 and "at most 32 items" in result.stderr, result.stderr
     photo = "  photo: {kind: image, src: p.png, at: [10, 10], width: 50mm}\n"
     bands = "  d: {kind: depth, of: photo, layers: 12}\n"
-    deep = HEAD + NODES + photo + bands + "layers:\n" + "  - {design: d}\n" * 3
+    deep = STACK_HEAD + STACK_NODES + photo + bands + "layers:\n" + "  - {design: d}\n" * 3
     from papercut_compiler.pipeline import check_scene
 
     with pytest.raises(SceneError) as info:
-        check_scene(_scene(tmp_path, deep, "deep.yaml"))
+        check_scene(write_scene(tmp_path, deep, "deep.yaml"))
     messages = [d.message for d in info.value.diagnostics]
     assert "the stack has 36 layers with its depth helpers' bands, over the limit of 32" in messages
 
@@ -638,7 +602,7 @@ def test_a_strip_seen_beside_the_front_warns_iff_narrower_than_min_hole(strip, m
 
 
 def test_format_picks_the_stacks_previews_too(tmp_path):
-    path = _stack(tmp_path)
+    path = stack_scene(tmp_path)
     result = run_cli("build", str(path), "-o", str(tmp_path / "out"), "--no-cache", "--format", "lightbox")
     assert result.returncode == 0, result.stderr
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [

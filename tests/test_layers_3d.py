@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 import shapely
 from conftest import ROOT
+from helpers import STACK_HEAD, STACK_NODES
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import MultiPolygon, Point, Polygon, box
@@ -434,25 +435,17 @@ def test_lightbox_spacer_glued_behind_a_layer_keeps_its_shadow():
 
 # --- the live preview of a layered scene -----------------------------------------------------------
 
-LAYERED = """\
-version: 1
-name: preview stack
-sheet: {width: 120mm, height: 100mm, margin: 5mm}
-nodes:
-  frame: {kind: frame, border: 8}
-  panel: {kind: rectangle, center: [60, 50], size: [110, 90]}
-  window: {kind: rectangle, center: [60, 50], size: [90, 70], corner_radius: 5}
-  front: {kind: difference, a: panel, b: window}
-  hill: {kind: ellipse, center: [60, 15], radii: [54, 25]}
-  hills: {kind: union, a: frame, b: {kind: intersect, a: panel, b: hill}}
-  disc: {kind: circle, radius: 20, center: [60, 55]}
-  bar: {kind: rectangle, center: [60, 50], size: [110, 3]}
+LAYERED = (
+    STACK_HEAD.replace("name: test stack", "name: preview stack")
+    + STACK_NODES
+    + """\
 layers:
   - {design: front, material: {color: "#1b1b1b"}}
   - {design: hills, material: {color: "#2f6d3f"}}
   - {design: {kind: union, a: frame, b: {kind: union, a: disc, b: bar}}, name: back, material: {color: "#f4e3b1"}}
 stack: {spacing: 3mm, spacers: true}
 """
+)
 
 
 def test_preview_shows_the_layers_side_by_side_and_the_light_box(tmp_path):

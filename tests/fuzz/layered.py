@@ -28,6 +28,7 @@ from .mutate import (
     _get,
     _node_names,
     _node_places,
+    apply,
     m_material,
     m_scale,
     v_rotate,
@@ -379,16 +380,6 @@ LAYERED_MILD: tuple[Callable, ...] = (lm_spacing, lm_spacing, lm_bridge, lm_brid
 BUILD_HOSTILE: tuple[Callable, ...] = (l_registration, l_registration, l_outputs, l_outputs, l_spacer, l_depth, b_field, b_field, b_stencil, l_material)
 
 
-def _expand_layers(text: str) -> str:
-    import re
-
-    def many(m: re.Match) -> str:
-        n = int(m.group(1))
-        return "[" + ", ".join("{design: {kind: circle, radius: 5}}" for _ in range(n)) + "]"
-
-    return re.sub(rf"'?{HUGE}layers_(\d+)'?", many, text)
-
-
 def make_layered_case(seed: int, index: int, build: bool = False) -> Case:
     """The layered case (seed, index): a layered or bridged base, one to three layered or
     bridge mutations, sometimes a general value or text mutation on top."""
@@ -402,22 +393,12 @@ def make_layered_case(seed: int, index: int, build: bool = False) -> Case:
     # sheet's glb, a depth node's bands)
     table = LAYERED_MILD if build and rng.random() < 0.6 else (BUILD_HOSTILE if build else LAYERED_MUTATIONS)
     for _ in range(rng.choice((1, 1, 2, 2, 3))):
-        fn = rng.choice(table)
-        try:
-            data, what = fn(rng, data)
-        except (KeyError, IndexError, TypeError, AttributeError) as exc:
-            what = f"{fn.__name__}: skipped ({type(exc).__name__})"
+        data, what = apply(rng.choice(table), rng, data)
         done.append(what[:120])
     if not build and rng.random() < 0.15:
-        fn = rng.choice(VALUE_MUTATIONS)
-        try:
-            data, what = fn(rng, data)
-        except (KeyError, IndexError, TypeError, AttributeError) as exc:
-            what = f"{fn.__name__}: skipped ({type(exc).__name__})"
+        data, what = apply(rng.choice(VALUE_MUTATIONS), rng, data)
         done.append(what[:120])
-    text = _finite_dump(data) or text
-    if HUGE in text:
-        text = _expand_layers(text)
+    text = _finite_dump(data) or text  # the dump expands the HUGE placeholders, layers too
     if not build and rng.random() < 0.15:
         fn = rng.choice(TEXT_MUTATIONS)
         text, what = fn(rng, text)

@@ -300,7 +300,11 @@ def _expand_huge(text: str) -> str:
         indent, n = m.group(1), int(m.group(2))
         return "\n".join(f"{indent}n{i}: {{kind: circle, center: [50, 50], radius: 1}}" for i in range(n))
 
+    def layers(m: re.Match) -> str:
+        return "[" + ", ".join("{design: {kind: circle, radius: 5}}" for _ in range(int(m.group(1)))) + "]"
+
     text = re.sub(rf"^( *){HUGE}nodes_(\d+): 1$", nodes, text, flags=re.M)
+    text = re.sub(rf"'?{HUGE}layers_(\d+)'?", layers, text)  # layered.l_count's many layers
     return re.sub(rf"{HUGE}(text|path|points|group)_(\d+)", lambda m: _huge_text(m.group(1), int(m.group(2))), text)
 
 
@@ -524,6 +528,15 @@ def _finite_dump(data: Any) -> str:
         return ""
 
 
+def apply(fn: Callable, rng: random.Random, data: Any) -> tuple[Any, str]:
+    """fn(rng, data), or the data unchanged and why, when the mutation does not fit the data
+    (a mutation may assume a shape the scene no longer has after the one before)."""
+    try:
+        return fn(rng, data)
+    except (KeyError, IndexError, TypeError, AttributeError) as exc:
+        return data, f"{fn.__name__}: skipped ({type(exc).__name__})"
+
+
 def make_case(seed: int, index: int, build: bool = False) -> Case:
     """The case (seed, index). Build cases lean on value mutations, which reach evaluation;
     check cases mix both levels."""
@@ -539,11 +552,7 @@ def make_case(seed: int, index: int, build: bool = False) -> Case:
         data = copy.deepcopy(parsed)
         table = MILD_MUTATIONS if build and rng.random() < 0.7 else VALUE_MUTATIONS
         for _ in range(sum(values)):
-            fn = rng.choice(table)
-            try:
-                data, what = fn(rng, data)
-            except (KeyError, IndexError, TypeError, AttributeError) as exc:
-                what = f"{fn.__name__}: skipped ({type(exc).__name__})"
+            data, what = apply(rng.choice(table), rng, data)
             done.append(what[:120])
         text = _finite_dump(data) or text
     for _ in range(n - sum(values)):
