@@ -2,7 +2,9 @@
 
 Each page shows the design (its SVG cut file drawn as paper, inline), the scene source with
 its syntax highlighted, the report's figures, links to the PDF and cutter files, and the
-paper's figure it reproduces where its opening comment names one. Plain HTML and one CSS file,
+paper's figure it reproduces where its opening comment names one. A layered scene (a shadow
+box) shows its light box, when the build made one, and every layer's and spacer's sheet in
+its card's colour; its thumbnail is the light box (or, without one, the front layer). Plain HTML and one CSS file,
 no script: it works offline and from `file://`. Everything comes from the outputs and the
 scene files, in a fixed order, so the same catalogue gives the same bytes.
 """
@@ -20,6 +22,9 @@ from .highlight import highlight_yaml
 
 PAPER = "#c8102e"
 """The paper's colour, as in the PDF preview."""
+
+SPACER = "#c9bfae"
+"""A spacer frame's card, as the layered previews draw it (layers/build.SPACER_COLOR)."""
 
 CUTTER_FILES = (".pdf", ".plt", ".gpgl", ".svg", ".dxf", ".png", ".json")
 _D = re.compile(r'<path id="cut\d+"[^>]* d="([^"]*)"')
@@ -41,23 +46,48 @@ class Design:
     def title(self) -> str:
         return self.report.get("name", self.stem)
 
+    @property
+    def sheets(self) -> list[tuple[str, str, Path]]:
+        """(label, colour, SVG file) of each sheet drawn: the design's own, or a layered
+        scene's layers front to back and then its spacers (those whose SVG was written)."""
+        if "layers" not in self.report:
+            return [(self.title, PAPER, self.out / f"{self.stem}.svg")]
+        out = []
+        for layer in self.report["layers"]:
+            k = layer["layer"]
+            label = f"layer {k}" + (f" ({layer['name']})" if layer.get("name") else "")
+            out.append((label, layer.get("color", PAPER), self.out / f"{self.stem}.layer{k}.svg"))
+        for spacer in self.report.get("spacers", []):
+            k = spacer["spacer"]
+            out.append((f"spacer {k}", SPACER, self.out / f"{self.stem}.spacer{k}.svg"))
+        return [s for s in out if s[2].is_file()]
+
+    @property
+    def lightbox(self) -> Path | None:
+        """A layered scene's light box preview, when the build wrote it."""
+        path = self.out / f"{self.stem}.lightbox.png"
+        return path if "layers" in self.report and path.is_file() else None
+
 
 def designs_for(results, out: Path) -> list[Design]:
-    """The built (or up-to-date) scenes of a build that have an SVG and a report, in order."""
+    """The built (or up-to-date) scenes of a build that have a report and something to show
+    (an SVG; for a layered scene, a layer's SVG or the light box), in order."""
     found = []
     for r in results:
         if r.status not in ("built", "up to date"):
             continue
         stem = Path(r.scene).stem
         folder = out / r.sub
-        svg, report = folder / f"{stem}.svg", folder / f"{stem}.json"
-        if svg.is_file() and report.is_file():
-            slug = (Path(r.sub) / stem).as_posix()
-            found.append(Design(slug, Path(r.scene), folder, stem, json.loads(report.read_text())))
+        report = folder / f"{stem}.json"
+        if not report.is_file():
+            continue
+        design = Design((Path(r.sub) / stem).as_posix(), Path(r.scene), folder, stem, json.loads(report.read_text()))
+        if design.sheets or design.lightbox:
+            found.append(design)
     return sorted(found, key=lambda d: d.slug)
 
 
-def paper_svg(svg_text: str, css_class: str = "design") -> str:
+def paper_svg(svg_text: str, css_class: str = "design", color: str = PAPER) -> str:
     """The cut file's paths as one filled shape (even-odd: holes in paper, islands in holes)."""
     box = _VIEWBOX.search(svg_text)
     d = " ".join(_D.findall(svg_text))
@@ -65,8 +95,36 @@ def paper_svg(svg_text: str, css_class: str = "design") -> str:
     return (
         f'<svg class="{css_class}" xmlns="http://www.w3.org/2000/svg" viewBox="{escape(view)}" '
         f'role="img"><rect class="sheet" x="0" y="0" width="100%" height="100%"/>'
-        f'<path fill="{PAPER}" fill-rule="evenodd" d="{escape(d)}"/></svg>'
+        f'<path fill="{escape(color)}" fill-rule="evenodd" d="{escape(d)}"/></svg>'
     )
+
+
+def _view(design: Design, page_dir: Path) -> str:
+    """The page's picture: the design as paper; for a layered scene, its light box and then
+    each sheet in its colour, labelled, as they are cut and stacked."""
+    if "layers" not in design.report:
+        return paper_svg(design.sheets[0][2].read_text(encoding="utf-8"))
+    out = []
+    if design.lightbox is not None:
+        src = escape(_rel(design.lightbox, page_dir))
+        out.append(
+            f'<img class="design" src="{src}" alt="the stack in its light box, lit from behind '
+            'and from the front">'
+        )
+    cards = "".join(
+        f"<figure>{paper_svg(path.read_text(encoding='utf-8'), 'layer', color)}"
+        f"<figcaption>{escape(label)}</figcaption></figure>"
+        for label, color, path in design.sheets
+    )
+    out.append(f'<div class="sheets">{cards}</div>')
+    return "".join(out)
+
+
+def _thumb(design: Design, site: Path) -> str:
+    if design.lightbox is not None:
+        return f'<img class="thumb" src="{escape(_rel(design.lightbox, site))}" alt="">'
+    _, color, path = design.sheets[0]
+    return paper_svg(path.read_text(encoding="utf-8"), "thumb", color)
 
 
 def figure_of(scene_text: str) -> str:
@@ -103,6 +161,10 @@ def _page(design: Design, site: Path) -> str:
         ("sheet", "{:g} × {:g} mm".format(*r.get("sheet_mm", (0, 0)))),
         ("manufacturability", _made(made)),
     ]
+    if "layers" in r:  # the report's own figures are the front layer's
+        front = [(f"{k} (front layer)", v) for k, v in figures[:6]]
+        stack = [("layers", len(r["layers"])), ("spacers", len(r.get("spacers", [])))]
+        figures = stack + front + figures[6:]
     rows = "".join(f"<tr><th>{escape(k)}</th><td>{escape(str(v))}</td></tr>" for k, v in figures)
     files = [
         f'<li><a href="{escape(_rel(design.out / name, page_dir))}">{escape(name)}</a></li>'
@@ -112,7 +174,7 @@ def _page(design: Design, site: Path) -> str:
     report_name = f"{design.stem}.json"
     files.append(f'<li><a href="{escape(_rel(design.out / report_name, page_dir))}">{report_name}</a></li>')
     figure = figure_of(scene_text)
-    svg = paper_svg((design.out / f"{design.stem}.svg").read_text(encoding="utf-8"))
+    svg = _view(design, page_dir)
     home = _rel(site / "index.html", page_dir)
     style = _rel(site / "style.css", page_dir)
     return _html(
@@ -143,7 +205,7 @@ def _file_order(name: str) -> tuple[int, str]:
 def _index(designs: list[Design], site: Path) -> str:
     cards = []
     for d in designs:
-        svg = paper_svg((d.out / f"{d.stem}.svg").read_text(encoding="utf-8"), "thumb")
+        svg = _thumb(d, site)
         figure = figure_of(d.scene.read_text(encoding="utf-8"))
         label = _FIGURE.search(figure).group(0) if figure else ""
         cards.append(
@@ -154,7 +216,7 @@ def _index(designs: list[Design], site: Path) -> str:
     return _html(
         "Gallery",
         "style.css",
-        f"<h1>Gallery</h1><p>{len(designs)} designs, each one piece of paper.</p>"
+        f"<h1>Gallery</h1><p>{len(designs)} designs, every sheet one piece of paper.</p>"
         f'<div class="grid">{"".join(cards)}</div>',
     )
 

@@ -3,6 +3,7 @@ the same designs give the same bytes, and the index shows every thumbnail."""
 
 from __future__ import annotations
 
+import re
 import shutil
 from html.parser import HTMLParser
 from pathlib import Path
@@ -133,3 +134,27 @@ def test_every_page_loads_in_chromium_without_errors_and_the_index_shows_every_t
         page.screenshot(path=str(tmp_path / "index.png"), full_page=True)
         browser.close()
     assert (tmp_path / "index.png").stat().st_size > 10_000
+
+
+def test_a_layered_scene_has_a_page_with_its_light_box_and_every_sheet(tmp_path):
+    from helpers import stack_scene
+
+    (tmp_path / "scenes").mkdir()
+    stack_scene(tmp_path / "scenes", outputs="[pdf, svg, lightbox]")
+    result = run_cli("build", "scenes", "-o", "out", "--site", "out/site", "--no-cache", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "site: 1 design -> out/site/index.html" in result.stdout
+    site = tmp_path / "out" / "site"
+    page = (site / "stack.html").read_text()
+    assert '<img class="design" src="../stack.lightbox.png"' in page
+    labels = re.findall(r"<figcaption>([^<]*)</figcaption>", page)
+    assert labels == ["layer 1 (front)", "layer 2 (hills)", "layer 3 (moon)", "layer 4 (back)", "spacer 1", "spacer 2", "spacer 3"]
+    assert page.count('<path fill="#1b1b1b"') == 1  # the front layer in its card's colour
+    assert "<th>layers</th><td>4</td>" in page and "<th>spacers</th><td>3</td>" in page
+    assert 'href="../stack.pdf"' in page and 'href="../stack.layer2.svg"' in page
+    index = (site / "index.html").read_text()
+    assert '<img class="thumb" src="../stack.lightbox.png"' in index
+    for html_page in (site / "stack.html", site / "index.html"):  # every link resolves
+        parser = _Links()
+        parser.feed(html_page.read_text())
+        assert all((html_page.parent / unquote(urlparse(u).path)).is_file() for u in parser.links)
