@@ -59,7 +59,8 @@ class Design:
             out.append((label, layer.get("color", PAPER), self.out / f"{self.stem}.layer{k}.svg"))
         for spacer in self.report.get("spacers", []):
             k = spacer["spacer"]
-            out.append((f"spacer {k}", SPACER, self.out / f"{self.stem}.spacer{k}.svg"))
+            label = f"spacer {k}: cut {spacer.get('count', 1)} from {spacer['thickness_mm']:g} mm card"
+            out.append((label, SPACER, self.out / f"{self.stem}.spacer{k}.svg"))
         return [s for s in out if s[2].is_file()]
 
     @property
@@ -163,7 +164,8 @@ def _page(design: Design, site: Path) -> str:
     ]
     if "layers" in r:  # the report's own figures are the front layer's
         front = [(f"{k} (front layer)", v) for k, v in figures[:6]]
-        stack = [("layers", len(r["layers"])), ("spacers", len(r.get("spacers", [])))]
+        spacers = sum(s.get("count", 1) for s in r.get("spacers", []))
+        stack = [("layers", len(r["layers"])), ("spacers", spacers)]
         figures = stack + front + figures[6:]
     rows = "".join(f"<tr><th>{escape(k)}</th><td>{escape(str(v))}</td></tr>" for k, v in figures)
     files = [

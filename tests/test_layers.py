@@ -59,8 +59,14 @@ def test_files_per_layer_and_spacer_and_one_combined_pdf(built):
     names = set(build.files)
     for k in range(1, 5):
         assert {f"stack.layer{k}.pdf", f"stack.layer{k}.plt", f"stack.layer{k}.svg"} <= names
-    for k in range(1, 4):  # one spacer in each of the three gaps
-        assert {f"stack.spacer{k}.pdf", f"stack.spacer{k}.plt"} <= names
+    # the gaps are 3, 3 and 5 mm: one spacer file per card thickness, with its count
+    assert {n for n in names if ".spacer" in n} == {f"stack.spacer{k}.{e}" for k in (1, 2) for e in ("pdf", "plt", "svg")}
+    report = json.loads(build.files["stack.json"])
+    assert [(s["thickness_mm"], s["count"], s["between_layers"]) for s in report["spacers"]] == [
+        (3.0, 2, [[1, 2], [2, 3]]),
+        (5.0, 1, [[3, 4]]),
+    ]
+    assert build.files["stack.spacer1.plt"] == build.files["stack.spacer2.plt"]  # one shape
     assert "stack.pdf" in names and "stack.json" in names
     assert "stack.plt" not in names  # the cut files are the layers'
 
@@ -88,7 +94,11 @@ def test_the_pdfs_pass_qpdf_and_the_combined_one_has_a_page_per_sheet(built, tmp
         check = subprocess.run([qpdf, "--check", str(tmp_path / name)], capture_output=True, text=True)
         assert check.returncode == 0, check.stdout + check.stderr
     info = subprocess.run([pdfinfo, str(tmp_path / "stack.pdf")], capture_output=True, text=True, check=True)
-    assert re.search(r"^Pages:\s+7$", info.stdout, re.M), info.stdout  # 4 layers, 3 spacers
+    assert re.search(r"^Pages:\s+6$", info.stdout, re.M), info.stdout  # 4 layers, 2 spacer files
+    pdftotext = need_tool("pdftotext")
+    words = subprocess.run([pdftotext, str(tmp_path / "stack.pdf"), "-"], capture_output=True, text=True, check=True)
+    assert "spacer 1: cut 2 from 3 mm card (between layers 1-2, 2-3)" in words.stdout
+    assert "spacer 2: cut 1 from 5 mm card (between layers 3-4)" in words.stdout
 
 
 def test_the_combined_pdf_pages_show_each_layer(built, tmp_path):
@@ -142,7 +152,7 @@ def test_the_registration_is_the_same_in_every_layer(tmp_path, kind):
     result = _checked(path)
     first = _ring_centres(result.regions[0], 3.0)
     assert len(first) == 4
-    for region in result.regions[1:] + [s for _, s in result.spacers]:
+    for region in result.regions[1:] + [s for _, _, s in result.spacers]:
         assert _ring_centres(region, 3.0) == first
     xs = sorted({x for x, _, _ in first})
     ys = sorted({y for _, y, _ in first})
@@ -311,8 +321,8 @@ def test_spacers_frame_the_front_layers_window(built):
     path, _ = built
     result = _checked(path)
     window = max((Polygon(r) for r in result.regions[0].polygon.interiors), key=lambda p: p.area)
-    assert [gap for gap, _ in result.spacers] == [3.0, 3.0, 5.0]
-    for _, spacer in result.spacers:
+    assert [(front, gap) for front, gap, _ in result.spacers] == [(0, 3.0), (1, 3.0), (2, 5.0)]
+    for _, _, spacer in result.spacers:
         inner = max((Polygon(r) for r in spacer.polygon.interiors), key=lambda p: p.area)
         assert inner.symmetric_difference(window).area < 1e-6
         assert spacer.polygon.exterior.bounds == (5.0, 5.0, 115.0, 95.0)
@@ -352,7 +362,7 @@ def test_a_batch_build_lists_every_output_and_check_finds_them_current(tmp_path)
     assert result.returncode == 0, result.stderr
     manifest = json.loads((out / "manifest.json").read_text())
     (entry,) = manifest["scenes"].values()
-    assert "stack.layer4.svg" in entry["outputs"] and "stack.spacer3.plt" in entry["outputs"]
+    assert "stack.layer4.svg" in entry["outputs"] and "stack.spacer2.plt" in entry["outputs"]
     assert set(entry["outputs"]) == {p.name for p in out.iterdir()} - {"manifest.json"}
     check = run_cli("build", str(path), "-o", str(out), "--check", "--no-cache")
     assert check.returncode == 0, check.stderr

@@ -556,7 +556,8 @@ def test_a_layered_build_writes_models_that_match_its_report(tmp_path):
     t = report["stack"]["paper_thickness_mm"]
     meshes = scene_meshes(trimesh.load(io.BytesIO(build.files["stack.glb"]), file_type="glb"))
     names = [layer["name"] for layer in report["layers"]]
-    assert set(names) <= set(meshes) and len(meshes) == len(names) + len(report["spacers"])
+    gaps = {pair[0] - 1: s["thickness_mm"] for s in report["spacers"] for pair in s["between_layers"]}
+    assert set(names) <= set(meshes) and len(meshes) == len(names) + len(gaps)
     for layer in report["layers"]:
         mesh = meshes[layer["name"]]
         assert mesh.is_watertight and mesh.is_volume
@@ -565,11 +566,12 @@ def test_a_layered_build_writes_models_that_match_its_report(tmp_path):
         assert mesh.volume / model3d.MM_TO_M**3 == pytest.approx(layer["paper_area_mm2"] * t, rel=1e-5)
         assert [lo[0], lo[1], hi[0], hi[1]] == pytest.approx(layer["bounds_mm"], abs=2e-3)
     spacers = sorted((m for name, m in meshes.items() if name not in names), key=lambda m: -m.bounds[1][2])
-    for spacer, entry, layer in zip(spacers, report["spacers"], report["layers"], strict=False):
+    for spacer, front in zip(spacers, sorted(gaps), strict=True):
         assert spacer.is_watertight and spacer.is_volume
         lo, hi = spacer.bounds / model3d.MM_TO_M
         # glued to the back of the layer in front, as thick as the gap
-        assert [lo[2], hi[2]] == pytest.approx([-(layer["z_mm"] + t + entry["thickness_mm"]), -(layer["z_mm"] + t)], abs=1e-4)
+        z = report["layers"][front]["z_mm"]
+        assert [lo[2], hi[2]] == pytest.approx([-(z + t + gaps[front]), -(z + t)], abs=1e-4)
     decode(build.files["stack.lightbox.png"])
     again = compile_scene(path)
     for name in ("stack.glb", "stack.3mf", "stack.lightbox.png"):

@@ -4,8 +4,9 @@ Every layer is checked as a design is (pipeline.check_design on its own view: on
 the sheet, manufacturable with its own material), and all layers' errors are reported at once,
 each naming its layer. Then the stack's own steps: the registration holes cut in every layer,
 the spacer frames, the stack's warnings, and the outputs: each layer's cut files
-(`NAME.layer1.pdf`, ...), the spacers' (`NAME.spacer1.pdf`, ...), one PDF with a page per
-sheet (`NAME.pdf`), the previews of the whole stack and the report (`NAME.json`).
+(`NAME.layer1.pdf`, ...), the spacers' (`NAME.spacer1.pdf`, ..., one per card thickness, cut
+as many times as there are gaps that thick), one PDF with a page per file (`NAME.pdf`), the
+previews of the whole stack and the report (`NAME.json`).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ class CheckedLayers:
     views: list[LayerView]
     checked: list[Any]  # pipeline.CheckedDesign per layer
     regions: list[Any]  # regions.Region per layer, registration holes cut
-    spacers: list[tuple[float, Any]] = field(default_factory=list)  # (gap, Region) per gap
+    spacers: list[tuple[int, float, Any]] = field(default_factory=list)  # (layer in front, gap, Region) per gap
     registration: Any = None
     diagnostics: list[Diagnostic] = field(default_factory=list)
 
@@ -186,7 +187,7 @@ def _spacers(loaded, result: CheckedLayers) -> None:
         raise DesignError(
             [Diagnostic(where, f"spacers: the frame around the front layer's window is not one piece: {exc}")]
         ) from None
-    result.spacers = [(v.gap, region) for v in result.views[:-1] if v.gap > 0]
+    result.spacers = [(v.index, v.gap, region) for v in result.views[:-1] if v.gap > 0]
 
 
 def _stack_warnings(loaded, result: CheckedLayers) -> None:
@@ -217,7 +218,7 @@ def stack_of(loaded, result: CheckedLayers):
         out.append(StackLayer(view.name or view.stem, region.polygon, view.color, z, t, view.opacity))
         z += t
         if result.spacers and view.index < len(result.views) - 1 and view.gap > 0:
-            k, (gap, spacer) = next(spacers)  # NAME.spacerK.* is cut from the same paper
+            k, (_, gap, spacer) = next(spacers)  # the k-th in the stack; its file: cut_groups
             out.append(StackLayer(f"spacer{k}", spacer.polygon, SPACER_COLOR, z, gap, 1.0))
         z += view.gap
     return Stack(tuple(out), scene.sheet.width, scene.sheet.height, scene.stack.light)
@@ -239,6 +240,7 @@ def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cac
     from ..pipeline import Build, emit_design
     from .model import STACK_SUFFIXES
     from .pdf import combined_pdf
+    from .spacers import cut_groups
 
     result = check_layers(loaded, graph, allow_dirs, limits, cache, warn)
     scene = loaded.scene
@@ -274,12 +276,21 @@ def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cac
             entry["bridges"] = checked.bridges
         entries.append(entry)
     spacer_entries = []
-    for k, (gap, region) in enumerate(result.spacers):
-        own, jobs = emit_design(loaded, region, f"{stem}.spacer{k + 1}", formats)
+    for k, (gap, region, fronts) in enumerate(cut_groups(result.spacers), 1):
+        own, jobs = emit_design(loaded, region, f"{stem}.spacer{k}", formats)
         files.update(own)
-        pages.append((f"spacer {k + 1}", SPACER_COLOR, jobs[0]))
+        between = [[i + 1, i + 2] for i in fronts]
+        where = ", ".join(f"{a}-{b}" for a, b in between)
+        label = f"spacer {k}: cut {len(fronts)} from {gap:g} mm card (between layers {where})"
+        pages.append((label, SPACER_COLOR, jobs[0]))
         spacer_entries.append(
-            {"spacer": k + 1, "thickness_mm": round(gap, 6), "outputs": sorted(own)}
+            {
+                "spacer": k,
+                "thickness_mm": round(gap, 6),
+                "count": len(fronts),
+                "between_layers": between,
+                "outputs": sorted(own),
+            }
         )
     if "pdf" in formats:
         files[stem + ".pdf"] = combined_pdf(scene.name, pages, sheet)

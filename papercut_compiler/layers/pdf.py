@@ -1,5 +1,5 @@
-"""The combined PDF of a layered scene: one page per sheet (the layers front to back, then the
-spacer frames), each filled with its card's colour and its cuts stroked as hairlines in the
+"""The combined PDF of a layered scene: one page per cut file (the layers front to back, then
+the spacer frames, one per card thickness, labelled with how many to cut), each filled with its card's colour and its cuts stroked as hairlines in the
 `CutContour` spot colour, as the single-design PDF does (emit/pdf.py)."""
 
 from __future__ import annotations
