@@ -175,6 +175,12 @@ def _field(node: Tiling, field: str) -> str:
     return field if field in node.model_fields_set or node.preset is None else "preset"
 
 
+def _vertex_estimate(area: float, cell: float, per_tile: int) -> int:
+    """The vertices of the tiles covering `area` (mm²): a fifth more tiles than fit, to count
+    those the edge cuts, and 50 more for a small area, each with `per_tile` vertices."""
+    return int(area / cell**2 * 1.2 + 50) * per_tile
+
+
 @node_precheck(Tiling)
 def _tiling_check(node: Tiling, pctx: PrecheckContext) -> list[Diagnostic]:
     from tactile import IsohedralTiling
@@ -203,7 +209,7 @@ def _tiling_check(node: Tiling, pctx: PrecheckContext) -> list[Diagnostic]:
     sheet = pctx.sheet
     area = max(0.0, sheet.width - 2 * sheet.margin) * max(0.0, sheet.height - 2 * sheet.margin)
     # the build's estimate, with the fewest vertices a tile has (curved edges have more)
-    return pctx.vertices(int(area / node.cell**2 * 1.2 + 50) * len(tiling.vertices), "cell")
+    return pctx.vertices(_vertex_estimate(area, node.cell, len(tiling.vertices)), "cell")
 
 
 @node_kind(Tiling, operands=("clip",))
@@ -219,12 +225,10 @@ def tiling(node: Tiling, ctx: EvalContext, clip: Value | None = None) -> Value:
         scale = ih.scale_for(t, node.cell)
         outline = ih.prototile(t, s["edges"], scale, ctx.tolerance)
     except ih.TilingProblem as exc:
-        field = exc.field if exc.field in node.model_fields_set or node.preset is None else "preset"
-        ctx.fail(str(exc), field)
+        ctx.fail(str(exc), _field(node, exc.field))
     x0, y0, x1, y1 = area.bounds
     origin = ((x0 + x1) / 2 + node.offset[0], (y0 + y1) / 2 + node.offset[1])
-    estimate = int(area.area / node.cell**2 * 1.2 + 50) * len(outline)
-    ctx.check_vertices(estimate, "cell")
+    ctx.check_vertices(_vertex_estimate(area.area, node.cell, len(outline)), "cell")
     cells = ih.tiles(t, outline, ih.placement(scale, s["rotation"], origin), area.bounds)
     line = node.line
     border = line if node.border is None else node.border
