@@ -145,3 +145,45 @@ def test_a_document_closed_while_it_is_checked_and_opened_again(server, tmp_path
             _drain(c, uri)
 
     server.run(go())
+
+
+def test_requests_about_a_document_that_is_not_open_get_empty_answers(server, tmp_path):
+    """Found by sending the storm's requests about a closed document whose file is gone (an
+    editor's request can race its didClose): pygls read the file from disk, and the server
+    answered each with an internal error and logged a traceback."""
+    import asyncio
+
+    path = tmp_path / "gone.yaml"
+    path.write_text((SCENES / "operators.yaml").read_text(encoding="utf-8"))
+    c = server.client
+
+    async def go():
+        uri = c.open(path)
+        await c.evaluated_for(uri, 1)
+        c.client.text_document_did_close(types.DidCloseTextDocumentParams(types.TextDocumentIdentifier(uri)))
+        path.unlink()
+        c.save(uri)  # a save that came after the close: nothing is checked nor published
+        logged = len(c.log)
+        doc = types.TextDocumentIdentifier(uri)
+        at = types.Position(5, 4)
+        answers = await asyncio.gather(
+            c.client.text_document_completion_async(types.CompletionParams(doc, at)),
+            c.client.text_document_hover_async(types.HoverParams(doc, at)),
+            c.client.text_document_definition_async(types.DefinitionParams(doc, at)),
+            c.client.text_document_references_async(types.ReferenceParams(types.ReferenceContext(True), doc, at)),
+            c.client.text_document_prepare_rename_async(types.PrepareRenameParams(doc, at)),
+            c.client.text_document_rename_async(types.RenameParams(doc, at, "other")),
+            c.client.text_document_code_action_async(
+                types.CodeActionParams(doc, types.Range(at, at), types.CodeActionContext([]))
+            ),
+            c.client.text_document_code_lens_async(types.CodeLensParams(doc)),
+        )
+        assert list(answers[0].items) == [] and answers[1:3] == [None, None]
+        assert list(answers[3]) == [] and answers[4:6] == [None, None]
+        assert list(answers[6]) == [] and list(answers[7]) == []
+        await asyncio.sleep(0.5)
+        assert not [line for line in c.log[logged:] if "Traceback" in line]
+        sets = _drain(c, uri)
+        assert all(not p.diagnostics for p in sets), sets  # the close's empty set, nothing after
+
+    server.run(go())

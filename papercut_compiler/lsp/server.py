@@ -137,6 +137,12 @@ def build_server(
     def lines_of(doc) -> list[str]:
         return doc.source.splitlines()
 
+    def is_open(uri: str) -> bool:
+        """Whether the editor has `uri` open. A request about a document it has closed (or
+        never opened: a race with didClose) gets an empty answer: pygls would read the file
+        from disk instead, which may be gone or differ from what the editor showed."""
+        return uri in server.workspace.text_documents
+
     def publish(uri: str) -> None:
         doc = server.workspace.get_text_document(uri)
         state = docs[uri]
@@ -158,6 +164,8 @@ def build_server(
         """Check the document's text now and evaluate it soon. `saved`: the editor saved it;
         the files it names may have changed, but an evaluation of the same text already due
         or running is kept (it reads them as they are now), not stopped and run again."""
+        if not is_open(uri):
+            return  # a save, say, that came after the close
         doc = server.workspace.get_text_document(uri)
         version = doc.version or 0
         same = saved and uri in docs and docs[uri].version == version
@@ -298,6 +306,8 @@ def build_server(
 
     @server.feature(types.TEXT_DOCUMENT_CODE_LENS)
     def code_lens(params: types.CodeLensParams) -> list[types.CodeLens]:
+        if not is_open(params.text_document.uri):
+            return []
         doc = server.workspace.get_text_document(params.text_document.uri)
         if not looks_like_scene(doc.source):
             return []
@@ -359,6 +369,8 @@ def build_server(
         types.CompletionOptions(trigger_characters=[" ", "[", ","]),
     )
     def complete(params: types.CompletionParams) -> types.CompletionList:
+        if not is_open(params.text_document.uri):
+            return types.CompletionList(is_incomplete=False, items=[])
         doc, state, line, character = where(params)
         items = completion.complete(
             lines_of(doc), line, character, state.index if state else None
@@ -367,6 +379,8 @@ def build_server(
 
     @server.feature(types.TEXT_DOCUMENT_HOVER)
     async def on_hover(params: types.HoverParams) -> types.Hover | None:
+        if not is_open(params.text_document.uri):
+            return None
         doc, state, line, character = where(params)
         if state is None or state.index is None:
             return None
@@ -384,6 +398,8 @@ def build_server(
         )
 
     def name_here(params) -> tuple[Any, Document | None, str | None]:
+        if not is_open(params.text_document.uri):
+            return None, None, None
         doc, state, line, character = where(params)
         if state is None or state.index is None:
             return doc, state, None
@@ -408,6 +424,8 @@ def build_server(
 
     @server.feature(types.TEXT_DOCUMENT_PREPARE_RENAME)
     def prepare_rename(params: types.PrepareRenameParams):
+        if not is_open(params.text_document.uri):
+            return None
         doc, state, line, character = where(params)
         if state is None or state.index is None:
             return None
@@ -437,6 +455,8 @@ def build_server(
         types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]),
     )
     def code_action(params: types.CodeActionParams) -> list[types.CodeAction]:
+        if not is_open(params.text_document.uri):
+            return []
         doc = server.workspace.get_text_document(params.text_document.uri)
         state = docs.get(params.text_document.uri)
         wanted = params.range
