@@ -13,6 +13,7 @@ PAPER_RGB = (200, 16, 46)
 
 
 def emit(job: Job) -> bytes:
+    import shapely
     from PIL import Image, ImageDraw
 
     width, height = job.sheet
@@ -21,8 +22,10 @@ def emit(job: Job) -> bytes:
     image = Image.new("RGB", size, (255, 255, 255))
     draw = ImageDraw.Draw(image)
 
-    def pixels(ring):
-        return [(x * scale, (height - y) * scale) for x, y in ring.coords]
+    def pixels(ring):  # x0, y0, x1, y1, ...: the same numbers as (x * scale, (height - y) * scale)
+        xy = shapely.get_coordinates(ring)
+        xy[:, 1] = height - xy[:, 1]
+        return (xy * scale).ravel().tolist()
 
     poly = job.region.polygon
     draw.polygon(pixels(poly.exterior), fill=PAPER_RGB)
