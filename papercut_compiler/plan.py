@@ -180,6 +180,7 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
         if p >= 0:
             children[p].append(c)
     hosts = [q for q in range(n) if children[q]]
+    ends_differ = bool((E != X).any())  # closed cuts start and end at one vertex
     _, neigh = cKDTree(E).query(E, k=min(k + 1, n))
     neigh = neigh[:, 1:].tolist()
     Ex, Ey, Xx, Xy = E[:, 0].tolist(), E[:, 1].tolist(), X[:, 0].tolist(), X[:, 1].tolist()
@@ -220,7 +221,9 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
         t[lo + 1 : hi + 1] = seg
         for p, s in enumerate(seg, lo + 1):
             pos[s] = p
-            Ex[s], Xx[s], Ey[s], Xy[s] = Xx[s], Ex[s], Xy[s], Ey[s]
+        if ends_differ:  # an open path in the segment is now cut from its other end
+            for s in seg:
+                Ex[s], Xx[s], Ey[s], Xy[s] = Xx[s], Ex[s], Xy[s], Ey[s]
         return True
 
     for _ in range(rounds):
