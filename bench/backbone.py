@@ -6,8 +6,8 @@ the emitters alone on a million cut vertices (`--emit-vertices`), in vertices pe
 
 The emit case is a panel with a grid of holes (circles flattened to 0.005 mm, five-pointed
 stars, rounded squares: smooth runs, corners and straight edges) planned by `plan_cuts`; the
-PDF's and the SVG's times include the curve fit (each is timed on a fresh job, which fits
-once), the HPGL's its knife passes and device units.
+PDF's and the SVG's times include the curve fit (the fit is kept per plan across
+jobs, so the bench clears it before each run), the HPGL's its knife passes and device units.
 """
 
 from __future__ import annotations
@@ -92,7 +92,7 @@ def emit_case(vertices: int, runs: int = 3) -> None:
     import shapely
 
     from papercut_compiler.devices.settings import Machine
-    from papercut_compiler.emit import Job, hpgl, pdf, svg
+    from papercut_compiler.emit import _FITS, Job, hpgl, pdf, svg
     from papercut_compiler.plan import plan_cuts
     from papercut_compiler.regions import as_region
 
@@ -130,7 +130,8 @@ def emit_case(vertices: int, runs: int = 3) -> None:
     for label, emit in writers.items():
         times, cpu = [], []
         for _ in range(runs):
-            job = Job("bench", region, plan, sheet, machine)  # fresh: the fit is not cached
+            _FITS.clear()  # the fit is kept per plan across Jobs; each run fits afresh
+            job = Job("bench", region, plan, sheet, machine)
             t, c = time.perf_counter(), time.process_time()
             emit(job)
             times.append(time.perf_counter() - t)
@@ -140,6 +141,7 @@ def emit_case(vertices: int, runs: int = 3) -> None:
             f"  {label:20s} {secs * 1000:8.1f} ms  {n / secs / 1e6:5.2f} M vertices/s  "
             f"(CPU {csecs * 1000:.0f} ms: {n / csecs / 1e6:.2f} M/s)"
         )
+    _FITS.clear()
     job = Job("bench", region, plan, sheet, machine)
     t, c = time.perf_counter(), time.process_time()
     fitted = job.fitted
