@@ -8,7 +8,7 @@ their most common signatures, and the throughput. `--save DIR` writes every fail
 (its bytes and a .txt saying how to rerun it and what it printed). A case is (seed, index):
 `--only INDEX` reruns one. Runs at most `--jobs` CLI processes at once (default 2).
 
-    python bench/fuzz.py --mode lsp [--seed 1] [--scenes 'scenes/**/*.yaml'] [--chars 40] [--deletions 10] [--pauses 0.05]
+    python bench/fuzz.py --mode lsp [--seed 1] [--scenes 'scenes/**/*.yaml'] [--chars 40] [--deletions 10] [--pauses 0.05] [--deep 3]
 
 replays every example scene being typed into one `papercut lsp` (tests/fuzz/lsp.py) and prints,
 per scene and in all, the changes sent (cases), the failures, and the slowest answer to a
@@ -48,7 +48,7 @@ def run_options(summary, seed: int, n: int, ws: Workspace, keep, log) -> None:
     summary.options_seconds, summary.options_cpu = time.monotonic() - t0, _children_cpu() - cpu0
 
 
-def run_lsp(seed: int, pattern: str, chars: int, deletions: int, cache: Path, timeout: float, pauses: float) -> int:
+def run_lsp(seed: int, pattern: str, chars: int, deletions: int, cache: Path, timeout: float, pauses: float, deep: int) -> int:
     """The language server fuzzed with every scene matching `pattern` being typed, one
     server for all; a line per scene, then the totals. 1 if anything failed."""
     import asyncio
@@ -66,10 +66,10 @@ def run_lsp(seed: int, pattern: str, chars: int, deletions: int, cache: Path, ti
             for path in scenes:
                 name = str(path.relative_to(root))
                 texts = storm(path.read_text(encoding="utf-8"), f"{seed}:{name}", chars, deletions)
-                r = await replay(c, path, texts, f"{seed}:{name}", timeout=timeout, pauses=pauses)
+                r = await replay(c, path, texts, f"{seed}:{name}", timeout=timeout, pauses=pauses, deep=deep)
                 kind, slow = r.slowest
                 print(
-                    f"{name}: {r.events} changes, {r.saved} saves, {r.reopened} reopens, "
+                    f"{name}: {r.events} changes, {r.saved} saves, {r.reopened} reopens, {len(r.checked)} whole checks, "
                     f"{len(r.sets)} sets published, {len(r.answers)} answers "
                     f"(slowest {kind} {slow:.3f} s), {r.seconds:.1f} s wall, server {r.server_cpu or 0:.2f} s CPU, "
                     f"{len(r.failures)} failures",
@@ -115,12 +115,13 @@ def main() -> int:
     p.add_argument("--chars", type=int, default=40, help="with --mode lsp: prefixes cut at this many sampled characters per scene (besides every line end)")
     p.add_argument("--deletions", type=int, default=10, help="with --mode lsp: lines deleted, one at a time, per scene")
     p.add_argument("--pauses", type=float, default=0.05, help="with --mode lsp: the fraction of changes followed by a pause in typing (the half-typed design is evaluated)")
+    p.add_argument("--deep", type=int, default=3, help="with --mode lsp: whole checks of half-typed texts per scene compared with check --design's")
     p.add_argument("--timeout", type=float, default=600, help="with --mode lsp: seconds to wait for each answer and each scene's last full check")
     p.add_argument("-v", "--verbose", action="store_true")
     ns = p.parse_args()
     if ns.mode == "lsp":
         with tempfile.TemporaryDirectory(prefix="papercut-lsp-fuzz-") as tmp:
-            return run_lsp(ns.seed, ns.scenes, ns.chars, ns.deletions, ns.work or Path(tmp), ns.timeout, ns.pauses)
+            return run_lsp(ns.seed, ns.scenes, ns.chars, ns.deletions, ns.work or Path(tmp), ns.timeout, ns.pauses, ns.deep)
     make = MAKERS[ns.mode]
     with tempfile.TemporaryDirectory(prefix="papercut-fuzz-") as tmp:
         work = ns.work or Path(tmp)

@@ -29,9 +29,10 @@ def test_typing_a_scene_never_confuses_the_server(server, name):
     path = SCENES / name
     text = path.read_text(encoding="utf-8")
     texts = storm(text, f"1:{name}", chars=12, deletions=4)
-    result = server.run(replay(server.client, path, texts, f"1:{name}", timeout=240))
+    result = server.run(replay(server.client, path, texts, f"1:{name}", timeout=240, deep=1))
     assert result.failures == [], result.failures
     assert result.events == len(texts) and result.reopened >= 1
+    assert len(result.checked) >= 2  # a half-typed text's whole check compared, and the last
     assert result.answers  # completion, hover and definition answered during the storm
     assert len({v for v, _ in result.sets}) > 1
 

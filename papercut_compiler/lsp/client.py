@@ -41,6 +41,9 @@ class SceneClient:
     ):
         self.args = server_args
         self.log: list[str] | None = [] if keep_log else None  # the server's standard error
+        # with keep_log, what the server sent unasked, in order: ("diagnostics" or
+        # "evaluated", the parameters)
+        self.received: list[tuple[str, Any]] | None = [] if keep_log else None
         self.options = options  # initialization options, e.g. {"preview": "on-open"}
         self.related = related  # whether it says it shows diagnostics' related information
         self.client = LanguageClient("papercut-test-client", "1")
@@ -57,10 +60,14 @@ class SceneClient:
         @self.client.feature(types.TEXT_DOCUMENT_PUBLISH_DIAGNOSTICS)
         def published(params: types.PublishDiagnosticsParams) -> None:
             self._queue(self.diagnostics, params.uri).put_nowait(params)
+            if self.received is not None:
+                self.received.append(("diagnostics", params))
 
         @self.client.feature("papercut/evaluated")
         def evaluated(params: Any) -> None:
             self._queue(self.evaluated, params.uri).put_nowait(params)
+            if self.received is not None:
+                self.received.append(("evaluated", params))
 
     @staticmethod
     def _queue(table: dict, uri: str) -> asyncio.Queue:

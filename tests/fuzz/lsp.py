@@ -15,7 +15,8 @@ definition during the storm, then waits for the last version's full check. The o
   one's, nor of a closed document after it was opened again);
 - a published set of a text that `check` refuses is exactly what `check` says of that text;
 - the last set published is the last version's and holds what `check_scene` and then
-  `check_design` (without a cache) find in the final text.
+  `check_design` (without a cache) find in the final text; so does, with `deep`, the set of
+  a sample of the half-typed texts whose whole check ended during the storm.
 
 Used by tests/test_lsp_fuzz.py (a few scenes) and `bench/fuzz.py --mode lsp` (all of them).
 """
@@ -136,6 +137,7 @@ class Replay:
     scene: str
     events: int = 0
     sets: list[tuple[tuple[int, int], Found]] = field(default_factory=list)  # ((session, version), found)
+    checked: list[tuple[tuple[int, int], Found]] = field(default_factory=list)  # those of whole checks
     answers: list[tuple[str, float]] = field(default_factory=list)  # (request, seconds)
     failures: list[str] = field(default_factory=list)
     seconds: float = 0.0
@@ -169,21 +171,24 @@ async def replay(
     saves: float = 0.05,
     reopens: float = 0.02,
     pauses: float = 0.0,
+    deep: int = 0,
 ) -> Replay:
     """Send `texts` to the server of the client `c` (a SceneClient keeping its log) as
     changes of the document at `path`, each (seeded) the whole text or the range that
     changed, as editors send them, a save after a `saves` fraction of them, and after a
     `reopens` fraction (and once halfway) the document closed and opened again (its versions
-    start again at 1), and after a `pauses` fraction a pause in typing long enough for the
-    server to evaluate the half-typed design; ask for
+    start again at 1), and after a `pauses` fraction a pause in typing until the server has
+    checked the half-typed design; ask for
     completion, hover, definition, references and quick fixes after every `ask_every` of
-    them; then judge what the server published (see the module's docstring)."""
+    them; then judge what the server published (see the module's docstring), and for `deep`
+    of the versions whose whole check ended during the storm (seeded), compare the set it
+    published with what `check --design` finds in that version's text."""
     rng = random.Random(seed + ":asks")
     paused = random.Random(seed + ":pauses")
     out = Replay(str(path))
     start = time.perf_counter()
     cpu = _cpu(c.client._server)
-    logged = len(c.log)
+    logged, received = len(c.log), len(c.received)
     uri = path.resolve().as_uri()
     doc = types.TextDocumentIdentifier(uri=uri)
     c.open(path, text="")
@@ -191,9 +196,15 @@ async def replay(
     sent = {(0, 1): ""}  # (session, version) -> text
     asks: list[tuple[str, float, asyncio.Future]] = []
     answered: dict[int, float] = {}  # id of a request's future -> when its answer came
+    # pauses after some of the texts with a line deleted that `check` passes, so that `deep`
+    # of their whole checks end during the storm
+    cut = [i for i, (what, _) in enumerate(texts) if what.endswith("deleted")]
+    fine = [i for i in cut if await asyncio.to_thread(refused_by_check, path, texts[i][1]) is None]
+    stops = set(random.Random(seed + ":stops").sample(fine, min(deep, len(fine))))
     before = ""
     for i, (_, text) in enumerate(texts):
-        sent[session, c.change(uri, text) if rng.random() < 0.5 else c.edit(uri, before, text)] = text
+        now = c.change(uri, text) if rng.random() < 0.5 else c.edit(uri, before, text)
+        sent[session, now] = text
         before = text
         out.events += 1
         if rng.random() < saves:
@@ -220,8 +231,14 @@ async def replay(
                 future.add_done_callback(lambda f: answered.setdefault(id(f), time.perf_counter()))
                 asks.append((kind, time.perf_counter(), future))
         await asyncio.sleep(0)  # let the client read what came in meanwhile; no waiting
-        if paused.random() < pauses:  # but a person stops typing now and then
+        if (paused.random() < pauses or i in stops) and i < len(texts) - 1:  # a person stops
+            # typing now and then, until the server has checked the design (if `check` passes)
             await asyncio.sleep(DEBOUNCE + 0.1)
+            if i in stops or await asyncio.to_thread(refused_by_check, path, text) is None:
+                try:
+                    await c.evaluated_for(uri, now, timeout)
+                except TimeoutError:
+                    out.failures.append(f"no full check of version {(session, now)} in {timeout:.0f} s after a pause")
     last = max(sent)  # (the last session, its last version)
     for kind, t0, future in asks:
         try:
@@ -239,19 +256,30 @@ async def replay(
             await c.evaluated_for(uri, last[1], timeout)
     except TimeoutError:
         out.failures.append(f"no {'diagnostics' if refused else 'full check'} of the last version in {timeout:.0f} s")
-    queue = c._queue(c.diagnostics, uri)
     at = 0
-    while not queue.empty():
-        p = queue.get_nowait()
-        if p.version is None:  # what a close publishes: the next session's sets follow
-            at += 1
+    for kind, p in c.received[received:]:
+        if p.uri != uri:
             continue
-        out.sets.append(((at, p.version), published(list(p.diagnostics))))
+        if kind == "evaluated":
+            if p.final and out.sets and out.sets[-1][0] == (at, p.version):
+                out.checked.append(out.sets[-1])  # the set the whole check published
+        elif p.version is None:  # what a close publishes: the next session's sets follow
+            at += 1
+        else:
+            out.sets.append(((at, p.version), published(list(p.diagnostics))))
+    queue = c._queue(c.diagnostics, uri)
+    while not queue.empty():
+        queue.get_nowait()
     c.client.text_document_did_close(types.DidCloseTextDocumentParams(doc))
     out.seconds = time.perf_counter() - start
     if cpu is not None:
         out.server_cpu = _cpu(c.client._server) - cpu
     _judge(out, path, sent, last, want, c.log[logged:], c.client._server)
+    for key, found in random.Random(seed + ":deep").sample(out.checked, min(deep, len(out.checked))):
+        if key != last:  # (the last one is judged already)
+            wanted, _ = await asyncio.to_thread(expected, path, sent[key])
+            if found != wanted:
+                out.failures.append(f"version {key}: its full check published {found}, check --design finds {wanted}")
     return out
 
 
