@@ -1,13 +1,26 @@
-"""Manufacturability on a large design: time per rule, shapely's buffer against manifold3d's offset.
+"""Manufacturability: time per rule on a large design, an editor's one-node edit, the disc.
 
-A 250 x 210 mm card with 3,000 round holes on a 4 mm grid (jittered radii and positions, so
-some webs are too thin) and a few hundred square holes. Times are CPU seconds.
-Run: python bench/manufacture.py
+- large: a 250 x 210 mm card with 3,000 round holes on a 4 mm grid (jittered radii and
+  positions, so some webs are too thin) and a few hundred square holes; time per rule,
+  shapely's buffer against manifold3d's offset.
+- edit: scenes/rosette.yaml (repair on) checked, then its lobe's radius edited as
+  bench/editor.py does: the stage's CPU seconds for the edited design with what the first
+  check remembered (manufacture/local.py), against the issue's target and a cold check.
+- disc: the stage on bench/scaling.py's disc of N holes, cold.
+
+Times are CPU seconds (the machine is shared: wall time measures the others too), printed
+with the load average.
+Run: python bench/manufacture.py [--only large,edit,disc] [--holes 2000,8000]
 """
 
 from __future__ import annotations
 
+import argparse
+import os
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import shapely
@@ -41,7 +54,103 @@ def timed(fn, *args):
     return time.process_time() - t, out
 
 
+ROOT = Path(__file__).resolve().parent.parent
+
+EDIT_TARGET = 1.2
+"""CPU seconds for the stage after a one-node edit of the rosette, so that its full check
+takes under 2 s idle (issue #11)."""
+
+BASELINE = {"edit": 2.40, "disc 8000": 14.56}
+"""The stage's CPU seconds before the tiled hole rule and the vectorised loops (main at
+9cdd3b1, measured at load 13 with the same calls): the rosette's edit re-measured everything."""
+
+
+def _stage(scene_text: str, folder: Path, name: str):
+    """The scene's region, material, sheet and tolerance, evaluated (not timed)."""
+    from papercut_compiler.context import Sheet
+    from papercut_compiler.manufacture.settings import effective_material
+    from papercut_compiler.pipeline import check_scene, evaluate_scene
+
+    path = folder / name
+    path.write_text(scene_text, encoding="utf-8")
+    loaded, graph = check_scene(path)
+    region, _, _ = evaluate_scene(loaded, graph)
+    scene = loaded.scene
+    sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
+    return region, effective_material(scene), sheet, scene.tolerance
+
+
+def _measure(args) -> tuple[float, float, object]:
+    from papercut_compiler.manufacture.stage import manufacturability
+
+    t, w = time.process_time(), time.perf_counter()
+    m = manufacturability(args[0], args[1], args[2], None, None, args[3])
+    return time.process_time() - t, time.perf_counter() - w, m
+
+
+def edit(folder: Path) -> None:
+    from papercut_compiler.manufacture import local
+
+    text = (ROOT / "scenes" / "rosette.yaml").read_text(encoding="utf-8")
+    print(f"\nrosette.yaml, one node edited (load {os.getloadavg()[0]:.1f}):")
+    opened = _stage(text, folder, "rosette.yaml")
+    edited = _stage(text.replace("radius: 4.5", "radius: 4.45", 1), folder, "edited.yaml")
+    local.clear()
+    cpu, wall, m = _measure(opened)
+    print(
+        f"  the opened design, cold: {cpu:.2f} s CPU ({wall:.2f} s wall), {len(m.changes)} repairs"
+    )
+    cpu, wall, m = _measure(edited)
+    base = BASELINE["edit"]
+    print(
+        f"  the edited design, after it: {cpu:.2f} s CPU ({wall:.2f} s wall), "
+        f"{len(m.changes)} repairs, {len(m.violations)} violations; target {EDIT_TARGET} s: "
+        f"{cpu / EDIT_TARGET:.2f}x the target ({'met' if cpu <= EDIT_TARGET else 'MISSED'}), "
+        f"{base / cpu:.1f}x faster than before ({base} s)"
+    )
+    local.clear()
+    cpu, wall, _ = _measure(edited)
+    print(f"  the edited design, cold: {cpu:.2f} s CPU ({wall:.2f} s wall)")
+
+
+def disc(folder: Path, sizes: list[int]) -> None:
+    from papercut_compiler.manufacture import local
+
+    sys.path.insert(0, str(ROOT / "bench"))
+    from scaling import disc_scene
+
+    print(
+        f"\nthe disc of holes (bench/scaling.py), the stage cold (load {os.getloadavg()[0]:.1f}):"
+    )
+    for n in sizes:
+        args = _stage(disc_scene(folder, n).read_text(encoding="utf-8"), folder, f"disc{n}.yaml")
+        local.clear()
+        cpu, wall, m = _measure(args)
+        base = BASELINE.get(f"disc {n}")
+        than = f", {base / cpu:.1f}x faster than before ({base} s)" if base else ""
+        holes = len(args[0].polygon.interiors)
+        print(
+            f"  {holes} holes: {cpu:.2f} s CPU ({wall:.2f} s wall), {len(m.violations)} violations,"
+            f" {len(m.changes)} repairs{than}"
+        )
+
+
 def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--only", default="large,edit,disc", help="which parts, comma-separated")
+    p.add_argument("--holes", default="2000,8000", help="the disc's sizes, comma-separated")
+    ns = p.parse_args()
+    parts = set(ns.only.split(","))
+    if "large" in parts:
+        large()
+    with tempfile.TemporaryDirectory() as tmp:
+        if "edit" in parts:
+            edit(Path(tmp))
+        if "disc" in parts:
+            disc(Path(tmp), [int(n) for n in ns.holes.split(",")])
+
+
+def large() -> None:
     region = large_design()
     poly = region.polygon
     sheet, material = Sheet(260, 220, 5), Material()

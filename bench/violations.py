@@ -54,7 +54,7 @@ def findings(out: Path) -> None:
                     {
                         "scene": name,
                         "mode": mode,
-                        "violations": [v.to_json() for v in m.violations],
+                        "violations": [_relative(v.to_json()) for v in m.violations],
                         "changes": [
                             [c.text, [round(x, 4) for x in c.location], c.node and list(c.node)]
                             for c in m.changes
@@ -68,6 +68,15 @@ def findings(out: Path) -> None:
                 )
     out.write_text("".join(json.dumps(r, sort_keys=True) + "\n" for r in rows), encoding="utf-8")
     print(f"the stage over {len(rows)} runs: {total:.2f} s CPU")
+
+
+def _relative(found: dict) -> dict:
+    """A violation's record with its position relative to the checkout, so that two
+    checkouts (a worktree and main) compare equal."""
+    where = found.get("position")
+    if where is not None and where.startswith(f"{ROOT}/"):
+        found = {**found, "position": where[len(f"{ROOT}/") :]}
+    return found
 
 
 def diff(a: Path, b: Path) -> int:

@@ -240,18 +240,12 @@ def _manufacturable(loaded, root, values, all_values, markup, warn, bridges=(), 
     """check_manufacturable, and the Manufacturability it found. `markup` may also be a
     function, given the markup page's bytes (a layered scene's markup joins its layers' pages);
     `title` is the page's (default: the scene's name)."""
-    from .manufacture.stage import manufacturability
-
-    scene = loaded.scene
-    sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
-    material = effective_material(scene, warn)
-    m = manufacturability(root, material, sheet, values, loaded.positions, scene.tolerance)
-    if (m.violations or m.changes) and all_values is not None:
-        m = m.attributed(all_values(), loaded.positions)
-    diagnostics = m.diagnostics(loaded.positions.lookup(("design",)))
+    m, diagnostics = _measured(loaded, root, values, all_values, warn)
     if markup is not None:
         from .manufacture.markup import markup_pdf
 
+        scene = loaded.scene
+        sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
         page = markup_pdf(m.region, m.violations, sheet, title or scene.name, bridges)
         if callable(markup):
             markup(page)
@@ -260,26 +254,41 @@ def _manufacturable(loaded, root, values, all_values, markup, warn, bridges=(), 
             write_outputs(target.parent, {target.name: page})
     if m.has_errors:
         raise DesignError(diagnostics)
-    _check_on_sheet(m.region, scene, loaded.positions)  # a repair may have grown the outline
+    _check_on_sheet(m.region, loaded.scene, loaded.positions)  # repair may grow the outline
     return m.region, diagnostics, m.to_json(), m
 
 
+def _measured(loaded, root, values, all_values, warn):
+    """The manufacturability stage on `root`, each finding named by its node, and its
+    diagnostics (repair's notes, then the violations)."""
+    from .manufacture.stage import manufacturability
+
+    scene = loaded.scene
+    sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
+    material = effective_material(scene, warn)
+    m = manufacturability(root, material, sheet, values, loaded.positions, scene.tolerance)
+    if (m.violations or m.changes) and all_values is not None:
+        m = m.attributed(all_values(), loaded.positions)
+    return m, m.diagnostics(loaded.positions.lookup(("design",)))
+
+
 def _checked_design(loaded, keys, root_key, region, values, all_values, cache, warn, reads):
-    """check_manufacturable, through the cache: a design that passed with nothing to warn
-    about is not measured (nor repaired) again until it, its material, the files it was made
-    from (`reads`: path from the scene's folder -> sha256; the design's key does not hold
-    them) or the versions change. (Designs with warnings are not cached: their messages carry
-    source positions, which edits move. What repair changed is cached by the content address
-    of the node that made each part, and positioned afresh at that node on every use.)"""
+    """check_manufacturable, through the cache: a design is not measured (nor repaired) again
+    until it, its material, the files it was made from (`reads`: path from the scene's folder
+    -> sha256; the design's key does not hold them) or the versions change. What the check
+    found (repair's changes, violations, warnings) is kept with the content address of the
+    node that made each part, and positioned afresh at that node on every use: edits move
+    source positions, and may rename nodes."""
     if cache is None:
         return check_manufacturable(loaded, region, values, None, None, warn)
     from .keys import digest
+    from .manufacture.stage import Manufacturability
 
     scene = loaded.scene
     key = digest(
         {
             "stage": "manufacturability",
-            "format": 2,  # the extra holds the report and the repairs' nodes
+            "format": 3,  # the extra holds the changes and violations with their nodes' keys
             "design": root_key,
             "material": effective_material(scene, warn).model_dump(mode="json"),
         }
@@ -287,44 +296,96 @@ def _checked_design(loaded, keys, root_key, region, values, all_values, cache, w
     fallback = loaded.positions.lookup(("design",))
     hit = cache.get(key, loaded.path.parent)
     extra = hit[2] if hit is not None else None
-    if isinstance(extra, dict) and {"report", "repairs"} <= set(extra):
-        notes = [
-            _cached_change(c, keys, loaded.positions).diagnostic(fallback) for c in extra["repairs"]
-        ]
-        return hit[0], notes, extra["report"]
-    region, diagnostics, made, m = _manufacturable(loaded, region, values, all_values, None, warn)
-    if not m.violations:
-        repairs = [
-            {
-                "text": c.text,
-                "at": list(c.location),
-                "width": c.width,
-                "limit": c.limit,
-                "node": None if c.node is None else list(c.node),
-                "key": None if c.node is None else keys.get(c.node),
-            }
-            for c in m.changes
-        ]
-        cache.put(key, region, sorted(dict(reads).items()), {"report": made, "repairs": repairs})
-    return region, diagnostics, made
+    if isinstance(extra, dict) and {"repairs", "violations"} <= set(extra):
+        m = Manufacturability(
+            hit[0],
+            [_cached_violation(v, keys, loaded.positions) for v in extra["violations"]],
+            [_cached_change(c, keys, loaded.positions) for c in extra["repairs"]],
+        )
+        diagnostics = m.diagnostics(fallback)
+    else:
+        m, diagnostics = _measured(loaded, region, values, all_values, warn)
+        found = {
+            "repairs": [_change_entry(c, keys) for c in m.changes],
+            "violations": [_violation_entry(v, keys) for v in m.violations],
+        }
+        cache.put(key, m.region, sorted(dict(reads).items()), found)
+    if m.has_errors:
+        raise DesignError(diagnostics)
+    _check_on_sheet(m.region, scene, loaded.positions)  # a repair may have grown the outline
+    return m.region, diagnostics, m.to_json()
 
 
-def _cached_change(entry: dict, keys: dict, positions):
-    """A cached repair, at the node that made its part in this scene: the same data path if it
-    still holds the same subtree, else a node that does (nodes may have been renamed)."""
-    from .manufacture.repair import Change
+def _node_entry(node, keys: dict) -> dict:
+    return {
+        "node": None if node is None else list(node),
+        "key": None if node is None else keys.get(node),
+    }
 
+
+def _change_entry(c, keys: dict) -> dict:
+    """A change repair made, for the cache: its fields and its node's content address."""
+    return {
+        "text": c.text,
+        "at": list(c.location),
+        "width": c.width,
+        "limit": c.limit,
+        **_node_entry(c.node, keys),
+    }
+
+
+def _violation_entry(v, keys: dict) -> dict:
+    """A violation, for the cache: every field of its report but the position."""
+    return {
+        "rule": v.rule,
+        "width": v.width,
+        "limit": v.limit,
+        "at": list(v.location),
+        "bbox": list(v.bbox),
+        "severity": v.severity,
+        "message": v.message,
+        "kind": v.kind,
+        **_node_entry(v.node, keys),
+    }
+
+
+def _cached_node(entry: dict, keys: dict, positions):
+    """The node that made a cached finding's part in this scene, and its position: the same
+    data path if it still holds the same subtree, else a node that does (nodes may have been
+    renamed), else none."""
     node = None if entry["node"] is None else tuple(entry["node"])
     if node is not None and keys.get(node) != entry["key"]:
         same = sorted((loc for loc, k in keys.items() if k == entry["key"]), key=repr)
         node = same[0] if same else None
+    return node, None if node is None else positions.lookup(node)
+
+
+def _cached_change(entry: dict, keys: dict, positions):
+    """A cached repair, at the node that made its part in this scene."""
+    from .manufacture.repair import Change
+
+    node, position = _cached_node(entry, keys, positions)
     return Change(
-        entry["text"],
-        tuple(entry["at"]),
+        entry["text"], tuple(entry["at"]), entry["width"], entry["limit"], node, position
+    )
+
+
+def _cached_violation(entry: dict, keys: dict, positions):
+    """A cached violation, at the node that made its part in this scene."""
+    from .manufacture.violation import Violation
+
+    node, position = _cached_node(entry, keys, positions)
+    return Violation(
+        entry["rule"],
         entry["width"],
         entry["limit"],
+        tuple(entry["at"]),
+        tuple(entry["bbox"]),
+        entry["severity"],
+        entry["message"],
+        entry["kind"],
         node,
-        None if node is None else positions.lookup(node),
+        position,
     )
 
 

@@ -66,12 +66,21 @@ def polygons_of(geom: BaseGeometry) -> list[Polygon]:
 
     if geom.geom_type == "Polygon":
         return [geom] if geom.area > 0 else []
+    found = shapely.get_parts(geom)
+    kinds = shapely.get_type_id(found)
+    if (kinds == 3).all():  # polygons only (a MultiPolygon): their areas and boxes at once
+        area = shapely.area(found)
+        mine = area > 0
+        found, area = found[mine], area[mine].tolist()
+        boxes = [tuple(b) for b in shapely.bounds(found).tolist()]
+        keyed = sorted(zip([-round(a, 9) for a in area], boxes, range(len(area)), strict=True))
+        return found[[k[2] for k in keyed]].tolist()
     parts: list = []
-    for g in shapely.get_parts(geom):
-        if g.geom_type == "Polygon":
+    for g, kind in zip(found, kinds.tolist(), strict=True):
+        if kind == 3:
             if g.area > 0:
                 parts.append(g)
-        elif g.geom_type in ("MultiPolygon", "GeometryCollection"):
+        elif kind in (6, 7):  # MultiPolygon, GeometryCollection
             parts.extend(polygons_of(g))
     parts.sort(key=lambda p: (-round(p.area, 9), p.bounds))
     return parts
@@ -339,6 +348,22 @@ def _fill_dust_holes(polys: list, width: float) -> list:
     return polygons_of(_clean(overlay_all([MultiPolygon(out), *extra])))
 
 
+def overlapping_groups(parts, distance: float = 0.0) -> np.ndarray:
+    """Labels 0.. of the groups of `parts` (an array of geometries) that intersect (or come
+    within `distance`), directly or through others, numbered in the order of each group's
+    first part."""
+    import shapely
+
+    from .components import components
+
+    tree = shapely.STRtree(parts)
+    if distance > 0:
+        i, j = tree.query(parts, predicate="dwithin", distance=distance)
+    else:
+        i, j = tree.query(parts, predicate="intersects")
+    return components(len(parts), i, j)[1]
+
+
 def union_parts(geoms) -> BaseGeometry:
     """The union of many polygons, on the grid; disjoint ones are kept as they are.
 
@@ -348,15 +373,11 @@ def union_parts(geoms) -> BaseGeometry:
     import numpy as np
     import shapely
 
-    from .components import components
-
     parts = [p for g in geoms for p in polygons_of(g)]
     if len(parts) <= 1:
         return _clean(parts[0]) if parts else shapely.MultiPolygon()
     parts = _clean_polygons(parts)
-    i, j = shapely.STRtree(parts).query(parts, predicate="intersects")
-    n = len(parts)
-    _, labels = components(n, i, j)
+    labels = overlapping_groups(parts)
     out = []
     for label in np.unique(labels):
         members = parts[labels == label]

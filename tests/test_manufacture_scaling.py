@@ -13,7 +13,7 @@ from papercut_compiler.context import Sheet
 from papercut_compiler.manufacture import measure
 from papercut_compiler.manufacture.rules import check_manufacturable
 from papercut_compiler.manufacture.settings import Material
-from papercut_compiler.regions import as_region
+from papercut_compiler.regions import as_region, overlapping_groups
 
 SHEET = Sheet(120, 120, 2)
 
@@ -79,9 +79,11 @@ def test_union_local_is_the_union():
     assert measure.union_local([]).is_empty
 
 
-def test_components():
-    a, b = np.array([0, 4, 2, 6]), np.array([3, 5, 3, 6])
-    assert measure._components(7, a, b).tolist() == [0, 1, 0, 0, 2, 2, 3]
+def test_overlapping_groups_number_by_first_part():
+    # parts 0, 3 and 2 overlap in a chain (0 and 2 do not meet), 4 and 5 overlap
+    xs = {0: 0.0, 3: 0.5, 2: 1.2, 1: 10.0, 4: 20.0, 5: 20.5, 6: 30.0}
+    parts = np.array([box(xs[k], 0, xs[k] + 1, 1) for k in range(7)], dtype=object)
+    assert overlapping_groups(parts).tolist() == [0, 1, 0, 0, 2, 2, 3]
 
 
 def _found(region, material):

@@ -17,7 +17,16 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon, box
 from shapely.geometry.base import BaseGeometry
 
-from ..regions import DUST_FLOOR, GRID, is_dust, overlay, overlay_all, polygonal, polygons_of
+from ..regions import (
+    DUST_FLOOR,
+    GRID,
+    is_dust,
+    overlapping_groups,
+    overlay,
+    overlay_all,
+    polygonal,
+    polygons_of,
+)
 
 QUAD_SEGS = 8
 """Segments per quarter circle in offsets: chord error r·(1 − cos 5.6°), under 0.5% of r."""
@@ -25,6 +34,10 @@ QUAD_SEGS = 8
 RINGS = 512
 """Shapes with up to this many rings are buffered by GEOS at once (fast enough, and the
 measurements every example scene was checked against); larger ones ring by ring."""
+
+GROW = 0
+"""Shapes with up to this many rings are grown by GEOS at once: growing an erosion ring by
+ring (its outline grown, less each hole shrunk) measured twice as fast at 277 rings."""
 
 LOCAL = 256
 """Zones with up to this many vertices are intersected with a part as they are; larger ones
@@ -41,7 +54,8 @@ class ThinPart:
     polygon: Polygon
     contacts: int  # separate places where it meets the opened shape
     pieces: frozenset[int]  # which pieces of the opened shape it meets
-    reach: float  # how far it extends beyond the opened shape (inf when it meets none)
+    reach: float  # how far it extends beyond the opened shape (inf when it meets none; nan
+    # when it meets the opened shape twice or two pieces of it, where no rule needs it)
     width: float  # narrowest width across it
     location: tuple[float, float]  # where that width is measured
 
@@ -64,14 +78,18 @@ def _plain_union(geoms: list) -> BaseGeometry:
         return overlay_all(geoms)
 
 
-def offset(geom: BaseGeometry, delta: float, backend: str = BACKEND) -> BaseGeometry:
+def offset(
+    geom: BaseGeometry, delta: float, backend: str = BACKEND, rings: int = RINGS
+) -> BaseGeometry:
     """`geom` grown by delta (shrunk when negative), with round joins."""
     if backend == "manifold":
         return _offset_manifold(geom, delta)
-    return buffer_rings(geom, delta, QUAD_SEGS)
+    return buffer_rings(geom, delta, QUAD_SEGS, rings)
 
 
-def buffer_rings(geom: BaseGeometry, delta: float, quad_segs: int) -> BaseGeometry:
+def buffer_rings(
+    geom: BaseGeometry, delta: float, quad_segs: int, rings: int = RINGS
+) -> BaseGeometry:
     """`shapely.buffer(geom, delta)` of a polygonal geometry, worked out ring by ring.
 
     GEOS's buffer of a shape with thousands of separate rings (a lattice's holes) is
@@ -83,7 +101,7 @@ def buffer_rings(geom: BaseGeometry, delta: float, quad_segs: int) -> BaseGeomet
     shrunk it is its polygons shrunk (they share no area). Each of those is a small buffer,
     and the unions and differences are overlays, which index their edges.
     """
-    if _rings(geom) <= RINGS:
+    if _rings(geom) <= rings:
         return shapely.buffer(geom, delta, quad_segs=quad_segs)
     polys = polygons_of(geom)
     # The parts are made afresh: they keep the shape's precision grid (regions.GRID), on
@@ -98,47 +116,26 @@ def buffer_rings(geom: BaseGeometry, delta: float, quad_segs: int) -> BaseGeomet
         delta,
         quad_segs=quad_segs,
     )
-    done = []
-    for poly, outline in zip(polys, outlines, strict=True):
-        if outline.is_empty or not poly.interiors:
-            done.append(outline)
-            continue
+    done = outlines.copy()
+    holed = ~shapely.is_empty(outlines) & (
+        shapely.get_num_interior_rings(np.asarray(polys, dtype=object)) > 0
+    )
+    for k in np.flatnonzero(holed).tolist():
         holes = shapely.buffer(
-            on_grid(shapely.polygons(np.asarray(poly.interiors, dtype=object))),
+            on_grid(shapely.polygons(np.asarray(polys[k].interiors, dtype=object))),
             -delta,
             quad_segs=quad_segs,
         )
         holes = [h for h in holes if not h.is_empty]
         if holes:
-            cut = union_local(holes) if delta < 0 else _collect(polygons_of_all(holes))
-            outline = _minus(outline, on_grid(cut))
-        done.append(outline)
-    done = [g for g in done if not g.is_empty]
+            cut = union_local(holes, rings) if delta < 0 else _collect(polygons_of_all(holes))
+            done[k] = _minus(outlines[k], on_grid(cut))
+    done = done[~shapely.is_empty(done)].tolist()
     if not done:
         return Polygon()
     if delta < 0:
         return on_grid(_collect(polygons_of_all(done)))
-    return on_grid(union_local(done) if len(done) > 1 else done[0])
-
-
-def _components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Labels 0.. of the connected parts of the graph on n nodes with edges a[k]-b[k],
-    numbered in the order of their smallest node."""
-    parent = list(range(n))
-
-    def root(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    for i, j in zip(a.tolist(), b.tolist(), strict=True):
-        ri, rj = root(i), root(j)
-        if ri != rj:
-            parent[max(ri, rj)] = min(ri, rj)
-    roots = np.array([root(i) for i in range(n)])
-    _, label = np.unique(roots, return_inverse=True)
-    return label.reshape(-1)
+    return on_grid(union_local(done, rings) if len(done) > 1 else done[0])
 
 
 def _count_polygons(geom: BaseGeometry) -> int:
@@ -190,54 +187,46 @@ def _collect(polys: list[Polygon]) -> BaseGeometry:
     return shapely.multipolygons(np.asarray(polys, dtype=object)) if polys else Polygon()
 
 
-def _sorted_polygons(geom: BaseGeometry) -> list[Polygon]:
-    """regions.polygons_of (largest first, ties by position), sorted by numpy for a
-    collection of many polygons."""
-    if geom.geom_type != "MultiPolygon":
-        return polygons_of(geom)
-    parts = shapely.get_parts(geom)
-    area = shapely.area(parts)
-    parts, area = parts[area > 0], area[area > 0]
-    x0, y0, x1, y1 = shapely.bounds(parts).T
-    return list(parts[np.lexsort((y1, x1, y0, x0, -np.round(area, 9)))])
-
-
 def polygons_of_all(geoms: list[BaseGeometry]) -> list[Polygon]:
     """The polygons with area of every geometry in `geoms`, in no particular order."""
+    arr = np.asarray(geoms, dtype=object)
+    if len(arr) == 0:
+        return []
+    kinds, area = shapely.get_type_id(arr), shapely.area(arr)
+    if (kinds == 3).all():
+        return arr[area > 0].tolist()
     out: list[Polygon] = []
-    for g in geoms:
-        if g.geom_type == "Polygon":
-            if g.area > 0:
+    for g, kind, a in zip(arr.tolist(), kinds.tolist(), area.tolist(), strict=True):
+        if kind == 3:
+            if a > 0:
                 out.append(g)
         else:
             out.extend(polygons_of(g))
     return out
 
 
-def union_local(geoms: list[BaseGeometry]) -> BaseGeometry:
+def union_local(geoms: list[BaseGeometry], rings: int = RINGS) -> BaseGeometry:
     """The union of polygonal `geoms`, each group of overlapping ones united on its own.
 
     One union of tens of thousands of small polygons took GEOS time quadratic in them (its
     cascade merges ever larger collections); the groups that touch are found in an R-tree,
     and the unions of different groups share no area, so they are put together as they are.
-    Up to RINGS polygons, one union (what every example scene was checked against).
+    Up to `rings` polygons, one union (what every example scene was checked against).
     """
     arr = np.asarray(geoms, dtype=object)
     n = len(arr)
     if n == 0:
         return Polygon()
-    if n <= RINGS:
+    if n <= rings:
         return polygonal(_plain_union(list(arr)))
-    a, b = shapely.STRtree(arr).query(arr, predicate="intersects")
-    label = _components(n, a[a < b], b[a < b])
+    label = overlapping_groups(arr)
     count = int(label.max()) + 1
     order = np.argsort(label, kind="stable")
     starts = np.searchsorted(label[order], np.arange(count + 1))
-    out: list[Polygon] = []
-    for k in range(count):
-        group = arr[order[starts[k] : starts[k + 1]]]
-        merged = group[0] if len(group) == 1 else _plain_union(list(group))
-        out.append(merged)
+    # a part that overlaps no other is its own union
+    out = arr[order[starts[:-1]]]
+    for k in np.flatnonzero(np.diff(starts) > 1).tolist():
+        out[k] = _plain_union(list(arr[order[starts[k] : starts[k + 1]]]))
     return _collect(polygons_of_all(out))
 
 
@@ -279,53 +268,79 @@ class Segments:
     places where a thin part meets it apart."""
 
     def __init__(self, geoms: list[BaseGeometry], band: float | None = None):
-        lines, labels = [], []
+        polys: list[Polygon] = []
+        owners: list[int] = []
         for label, g in enumerate(geoms):
-            rings = shapely.get_rings(np.array(polygons_of(g)))
+            mine = polygons_of(g)
+            polys.extend(mine)
+            owners.extend([label] * len(mine))
+        self.lines = np.empty(0, dtype=object)
+        self.labels = np.empty(0, dtype=int)
+        if polys:
+            # every ring of every owner at once; an edge joins two points of one ring
+            rings, poly = shapely.get_rings(np.asarray(polys, dtype=object), return_index=True)
             coords, ring = shapely.get_coordinates(rings, return_index=True)
             same = ring[:-1] == ring[1:]
-            lines.append(
-                shapely.linestrings(np.stack([coords[:-1][same], coords[1:][same]], axis=1))
-            )
-            labels.append(np.full(int(same.sum()), label))
-        self.lines = np.concatenate(lines) if lines else np.empty(0, dtype=object)
-        self.labels = np.concatenate(labels) if labels else np.empty(0, dtype=int)
+            if same.any():
+                ends = np.stack([coords[:-1][same], coords[1:][same]], axis=1)
+                self.lines = shapely.linestrings(ends)
+                self.labels = np.asarray(owners)[poly[ring[:-1][same]]]
         self.tree = shapely.STRtree(self.lines)
-        self.zones = None
-        if band is not None:
-            self.zones = np.asarray(geoms, dtype=object)
-            simple = (shapely.get_type_id(self.zones) == 3) & (
-                shapely.get_num_interior_rings(self.zones) == 0
+        self._geoms, self._band = geoms, band
+        self._zones: np.ndarray | None = None
+
+    def _zone_index(self) -> tuple[np.ndarray, shapely.STRtree]:
+        """The zones within the band of each owner's paper, and their R-tree: made on first
+        use (the bridge rule never counts contacts, and the zones are large buffers)."""
+        if self._zones is None:
+            if self._band is None:
+                raise ValueError("Segments made without a band have no zones")
+            zones = np.asarray(self._geoms, dtype=object)
+            simple = (shapely.get_type_id(zones) == 3) & (
+                shapely.get_num_interior_rings(zones) == 0
             )
-            self.zones[simple] = shapely.buffer(self.zones[simple], band, quad_segs=QUAD_SEGS)
+            zones[simple] = shapely.buffer(zones[simple], self._band, quad_segs=QUAD_SEGS)
             for k in np.flatnonzero(~simple):
-                self.zones[k] = buffer_rings(self.zones[k], band, QUAD_SEGS)
-            self.zone_tree = shapely.STRtree(self.zones)
+                zones[k] = buffer_rings(zones[k], self._band, QUAD_SEGS, GROW)
+            self._zones, self._zone_tree = zones, shapely.STRtree(zones)
+        return self._zones, self._zone_tree
 
     def contacts(self, parts: np.ndarray) -> np.ndarray:
         """For each part, the number of separate places where it lies within the band of the
         owners' paper (the same as within the band of their edges, for a part outside the
         paper's erosion; every thin part is: it lies outside the opening, or in a waist,
         which reaches less than the band into a piece)."""
-        which, k = self.zone_tree.query(parts)
-        shapely.prepare(self.zones)
-        meets = shapely.intersects(self.zones[k], parts[which])
+        zones, tree = self._zone_index()
+        which, k = tree.query(parts)
+        shapely.prepare(zones)
+        meets = shapely.intersects(zones[k], parts[which])
         which, k = which[meets], k[meets]
-        pieces: list[list[BaseGeometry]] = [[] for _ in range(len(parts))]
-        small = shapely.get_num_coordinates(self.zones[k]) <= LOCAL
-        near = shapely.intersection(parts[which[small]], self.zones[k[small]])
-        for i, g in zip(which[small].tolist(), near, strict=True):
-            pieces[i].append(g)
+        small = shapely.get_num_coordinates(zones[k]) <= LOCAL
+        near = [shapely.intersection(parts[which[small]], zones[k[small]])]
         for i, j in zip(which[~small].tolist(), k[~small].tolist(), strict=True):
             # clipped to the part's box first: the zone of the main paper is the whole design
             x0, y0, x1, y1 = parts[i].bounds
-            clipped = shapely.clip_by_rect(self.zones[j], x0, y0, x1, y1)
-            pieces[i].append(_plain("intersection", parts[i], clipped))
+            clipped = shapely.clip_by_rect(zones[j], x0, y0, x1, y1)
+            near.append(np.array([_plain("intersection", parts[i], clipped)], dtype=object))
+        owner = np.concatenate([which[small], which[~small]])
+        found = np.concatenate(near)
+        met = ~shapely.is_empty(found)
+        owner, found = owner[met], found[met]
         out = np.zeros(len(parts), dtype=int)
-        for i, found in enumerate(pieces):
-            found = [g for g in found if not g.is_empty]
-            if found:
-                out[i] = _count_polygons(found[0] if len(found) == 1 else _plain_union(found))
+        # a part that meets one zone: the polygons of what it has in it, counted at once
+        alone = np.bincount(owner, minlength=len(parts))[owner] == 1
+        one, at = found[alone], owner[alone]
+        kind = shapely.get_type_id(one)
+        poly = kind == 3
+        out[at[poly]] = shapely.area(one[poly]) > 0
+        multi = kind == 6
+        bits, whose = shapely.get_parts(one[multi], return_index=True)
+        out[at[multi]] = np.bincount(whose[shapely.area(bits) > 0], minlength=int(multi.sum()))
+        for i, g in zip(at[~poly & ~multi].tolist(), one[~poly & ~multi], strict=True):
+            out[i] = _count_polygons(g)
+        # one that meets several: what it has in them together (in the order met)
+        for i in np.unique(owner[~alone]).tolist():
+            out[i] = _count_polygons(_plain_union(list(found[owner == i])))
         return out
 
     def near(self, geom: BaseGeometry, distance: float) -> np.ndarray:
@@ -347,39 +362,44 @@ def thin_parts(
     backend: str = BACKEND,
     keep: Callable[[ThinPart], bool] | None = None,
     contacts: bool = True,
+    tips: float = 0.0,
+    rings: int = RINGS,
 ) -> list[ThinPart]:
     """Every part of `geom` narrower than 2r (that `keep` accepts), measured; sorted by position.
 
     With `contacts` false, parts are only told apart by the pieces they meet (1 contact for
-    any), which is all the bridge rule needs, and much cheaper.
+    any), which is all the bridge rule needs, and much cheaper. A part too small to reach
+    more than `tips` beyond the opened shape (a corner's tip, for a rule that only counts
+    longer ones) gets that bound as its reach instead of a measurement. Shapes with up to
+    `rings` rings are offset and united by one GEOS call each, larger ones ring by ring.
 
     Pieces are the connected parts of the erosion by r (where a disc of radius r can travel).
     A part narrower than 2r lies outside the opening, or where two pieces' dilations overlap
     (a short waist between two notches, which the opening bridges but no disc passes).
     Distances to the opening are distances to the erosion less r, so only the erosion is kept.
     """
-    eroded = offset(geom, -r, backend)
+    eroded = offset(geom, -r, backend, rings)
     # a speck of the erosion a grid step across is the buffer's artefact where the shape is
     # just 2r wide, not a place a disc travels: as a piece it made a "bridge" to the rest
-    pieces = [p for p in _sorted_polygons(eroded) if not is_dust(p, DUST_FLOOR)]
+    pieces = [p for p in polygons_of(eroded) if not is_dust(p, DUST_FLOOR)]
     # The opened boundary lies on the original one wherever the shape is wide; without this
     # margin their float difference leaves hairline slivers along every edge.
     eps = max(20 * GRID, 0.02 * r)
-    grown = offset(eroded, r + eps, backend) if pieces else Polygon()
+    grown = offset(eroded, r + eps, backend, GROW) if pieces else Polygon()
     slivers = polygons_of(_plain("difference", geom, grown))
-    removed = union_local([*slivers, *polygons_of_all(_waists(pieces, r))])
+    removed = union_local([*slivers, *polygons_of_all(_waists(pieces, r))], rings)
     # A waist and the slivers beside it touch at points: close them into one part.
-    removed = _closing(removed, eps / 2)
+    removed = _closing(removed, eps / 2, rings)
     # parts nowhere wider than dust are artefacts of the overlay, not paper (regions.settle)
     parts = [
         p
-        for p in _sorted_polygons(removed)
+        for p in polygons_of(removed)
         if p.area > 4 * eps * eps and not is_dust(p, DUST_FLOOR)
     ]
     if not parts:
         return []
     edges = Segments(pieces, r + 3 * eps) if pieces else None
-    found = _classify(parts, edges, eps, r, contacts)
+    found = _classify(parts, edges, eps, r, contacts, tips)
     found = [t for t in found if keep is None or keep(t)]
     if not found:
         return []
@@ -390,10 +410,10 @@ def thin_parts(
     return result
 
 
-def _closing(geom: BaseGeometry, d: float) -> BaseGeometry:
+def _closing(geom: BaseGeometry, d: float, rings: int = RINGS) -> BaseGeometry:
     """`geom` grown by d and shrunk by d again (coarse round joins): parts closer than 2d
     become one."""
-    return buffer_rings(buffer_rings(geom, d, 2), -d, 2)
+    return buffer_rings(buffer_rings(geom, d, 2, rings), -d, 2, rings)
 
 
 def _waists(pieces: list[Polygon], r: float) -> list[BaseGeometry]:
@@ -417,7 +437,12 @@ def _waists(pieces: list[Polygon], r: float) -> list[BaseGeometry]:
 
 
 def _classify(
-    parts: list[Polygon], edges: Segments | None, eps: float, r: float, count: bool = True
+    parts: list[Polygon],
+    edges: Segments | None,
+    eps: float,
+    r: float,
+    count: bool = True,
+    tips: float = 0.0,
 ) -> list[ThinPart]:
     """Where each part meets the opened shape: how many places, which pieces, how far it
     reaches. The R-tree queries are made for all parts at once."""
@@ -429,18 +454,27 @@ def _classify(
     ids: list[set[int]] = [set() for _ in parts]
     for i, label in zip(which.tolist(), edges.labels[edge].tolist(), strict=True):
         ids[i].add(label)
+    met = np.flatnonzero([bool(i) for i in ids])
+    places = np.zeros(len(parts), dtype=int)
+    if count and len(met):
+        places[met] = edges.contacts(arr[met])
+    # The reach tells a tendril from a corner's tip: only parts that meet one piece once
+    # need it. A part meets the pieces' edges within r + 3 eps, so none of its points is
+    # further from them than that plus its diagonal: a bound at most `tips` (less a margin
+    # of eps for rounding) settles it without measuring.
     reach = np.full(len(parts), -np.inf)
-    if count and len(which):
-        met = np.unique(which)
+    alone = np.array([len(i) == 1 for i in ids], dtype=bool) & (places <= 1)
+    x0, y0, x1, y1 = shapely.bounds(arr).T
+    bound = np.hypot(x1 - x0, y1 - y0) + 3 * eps
+    short = alone & (bound + eps <= tips)
+    reach[short] = r + bound[short]
+    if count and (alone & ~short).any():
+        met = np.flatnonzero(alone & ~short)
         coords, owner = shapely.get_coordinates(arr[met], return_index=True)
         (k, _), dist = edges.tree.query_nearest(
             shapely.points(coords), return_distance=True, all_matches=False
         )
         np.maximum.at(reach, met[owner[k]], dist)
-    met = np.flatnonzero([bool(i) for i in ids])
-    places = np.zeros(len(parts), dtype=int)
-    if count and len(met):
-        places[met] = edges.contacts(arr[met])
     out = []
     for i, part in enumerate(parts):
         if not ids[i]:
@@ -449,7 +483,7 @@ def _classify(
             out.append(ThinPart(part, 1, frozenset(ids[i]), math.nan, math.nan, none))
         else:
             contacts = max(1, int(places[i]))
-            far = max(0.0, float(reach[i]) - r)
+            far = max(0.0, float(reach[i]) - r) if alone[i] else math.nan
             out.append(ThinPart(part, contacts, frozenset(ids[i]), far, math.nan, none))
     return out
 

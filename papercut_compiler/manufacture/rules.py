@@ -20,7 +20,8 @@ from shapely.geometry import Polygon
 
 from ..context import Sheet
 from ..regions import GRID, GeometryFailure, Region, dust_width, is_dust
-from .measure import BACKEND, ThinPart, cut_area, thin_parts
+from .local import thin_cuts
+from .measure import BACKEND, ThinPart, thin_parts
 from .settings import RULES, Material
 from .violation import Violation, mm
 
@@ -140,7 +141,9 @@ def strips(polygon, material, sheet, severity, backend) -> list[Violation]:
     """Paper narrower than min_strip: thin spots in loops, tendrils, or the whole design."""
     limit = material.min_strip
     out = []
-    for p in thin_parts(polygon, limit / 2, backend, keep=lambda p: _counts(p, limit)):
+    for p in thin_parts(
+        polygon, limit / 2, backend, keep=lambda p: _counts(p, limit), tips=REACH * limit
+    ):
         if p.contacts == 0:
             kind, what = (
                 "whole",
@@ -161,8 +164,16 @@ def holes(polygon, material, sheet, severity, backend) -> list[Violation]:
     """Cuts narrower than min_hole: small holes and notches, and slits of larger ones."""
     limit = material.min_hole
     out = []
-    cut = cut_area(polygon, 4 * limit)
-    for p in thin_parts(cut, limit / 2, backend, keep=lambda p: _counts(p, limit)):
+    found = thin_cuts(
+        polygon,
+        limit / 2,
+        backend,
+        keep=lambda p: _counts(p, limit),
+        tips=REACH * limit,
+        margin=4 * limit,
+        rule=f"hole {limit!r}",
+    )
+    for p in found:
         if p.contacts == 0:
             kind, what = "small_hole", f"hole {mm(p.width, limit)} mm wide is too small to cut"
         else:
