@@ -263,7 +263,7 @@ static int fit_cubic(const data *d, const item *it, double c[4], int64_t *split)
         }
     }
     if (ok) return 1;
-    /* the interior vertex of largest error, within the middle half of the run */
+    /* the interior vertex of largest error, not within n / margin edges of either end */
     int64_t keep = n / d->margin;
     int64_t lo = keep > 1 ? keep : 1;
     int64_t hi = n - keep < n - 1 ? n - keep : n - 1;

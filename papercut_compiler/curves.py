@@ -11,7 +11,7 @@ of chords. A path is fitted in four steps:
    straight edges becomes lines by Douglas-Peucker at the tolerance, and the curves meeting it
    leave along its direction (tangent continuity where the outline had it).
 3. **Curves.** Every other run is fitted by Schneider's method (*An Algorithm for Automatically
-   Fitting Digitized Curves*, Graphics Gems, 1990) to 32 points spaced evenly along it
+   Fitting Digitized Curves*, Graphics Gems, 1990) to 16 points spaced evenly along it
    (`SAMPLE_CLASSES`: runs of a class are one dense array, whatever their number of vertices):
    chord-length parameters, least-squares handle lengths along fixed end tangents, Newton
    reparametrisation; each vertex then takes the parameter of its place between the samples,
@@ -436,9 +436,9 @@ SAMPLE_CLASSES = (16,)
 length, the smallest class at least its number of edges (the largest for longer runs). Every run
 of a class has the same number, so a batch of them is one dense array; the fit is then checked
 against every vertex and edge of the run. One or two classes, powers of two up to 64 (their sums
-are taken as a tree, `_tree_sum`; 64 is the compiled kernel's limit). 32 samples and 5 Newton
-rounds where there were 8 or 16 and 3 fit closer: 2-3 % fewer segments at the same IoU on the
-camera masks of bench/trace.py, at no cost that shows in the compiled kernel."""
+are taken as a tree, `_tree_sum`; 64 is the compiled kernel's limit). One class of 16 samples
+and 5 Newton rounds, where there were 8 or 16 and 3, fit closer: fewer segments at the same IoU
+on the camera masks of bench/trace.py."""
 
 
 def _samples(seq: _Seq, a, b, k: int):
@@ -622,7 +622,8 @@ SPLIT_MARGIN = 8
 
 def _split_vertex(rid, g, off, inner, a, b, err_v, err_e, runs):
     """For each of `runs`, the interior vertex of largest error (its own, or of the curve along
-    either of its edges), kept to the middle half of the run so that splits stay balanced."""
+    either of its edges), not within 1 / SPLIT_MARGIN of the run's edges from either end, so that
+    splits stay balanced."""
     score = err_v.copy()
     score[inner] = np.maximum(score[inner], err_e)
     score[inner + 1] = np.maximum(score[inner + 1], err_e)
