@@ -50,10 +50,8 @@ class Design:
     def sheets(self) -> list[tuple[str, str, Path]]:
         """(label, colour, SVG file) of each sheet drawn: the design's own, or a layered
         scene's layers front to back and then its spacers (those whose SVG was written)."""
-        if "layers" not in self.report:
-            return [(self.title, PAPER, self.out / f"{self.stem}.svg")]
-        out = []
-        for layer in self.report["layers"]:
+        out = [] if "layers" in self.report else [(self.title, PAPER, self.out / f"{self.stem}.svg")]
+        for layer in self.report.get("layers", []):
             k = layer["layer"]
             label = f"layer {k}" + (f" ({layer['name']})" if layer.get("name") else "")
             out.append((label, layer.get("color", PAPER), self.out / f"{self.stem}.layer{k}.svg"))

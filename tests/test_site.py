@@ -159,3 +159,17 @@ def test_a_layered_scene_has_a_page_with_its_light_box_and_every_sheet(tmp_path)
         parser = _Links()
         parser.feed(html_page.read_text())
         assert all((html_page.parent / unquote(urlparse(u).path)).is_file() for u in parser.links)
+
+
+def test_a_design_built_without_its_svg_is_left_out_of_the_site(tmp_path):
+    """Regression: the site read NAME.svg of every design with a report, and a build with
+    `--format pdf` ended in a traceback (FileNotFoundError) after its scenes were built."""
+    (tmp_path / "scenes").mkdir()
+    shutil.copy(SCENES / "xor.yaml", tmp_path / "scenes" / "xor.yaml")
+    result = run_cli(
+        "build", "scenes", "-o", "out", "--format", "pdf", "--site", "out/site", "--no-cache", cwd=tmp_path
+    )
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr
+    assert "site: 0 designs -> out/site/index.html" in result.stdout
+    assert not (tmp_path / "out" / "site" / "xor.html").exists()
