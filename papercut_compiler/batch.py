@@ -144,8 +144,8 @@ def _printed_warnings() -> int:
     """How many warnings this process has printed outside any scene's diagnostics: the
     connectivity kernel's absence (image/connect.py says it once per process, in whichever
     worker first connects an image), so that the build's summary counts it."""
-    connect = sys.modules.get("papercut_compiler.image.connect")
-    return int(bool(getattr(connect, "_WARNED", False)))
+    connect = sys.modules.get("papercut_compiler.image.connect")  # not imported: it loads numpy
+    return connect.warnings_printed() if connect is not None else 0
 
 
 _WARM = (

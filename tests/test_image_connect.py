@@ -195,9 +195,11 @@ def test_without_the_compiled_kernel_the_paper_strategy_stands_in(camera, monkey
 
     monkeypatch.setattr(connect_fast, "kernel", lambda: None)
     monkeypatch.setattr(connect, "_WARNED", False)
+    assert connect.warnings_printed() == 0
     paper = camera < 70
     result = connect_components(paper, camera)
     assert "kernel was not built" in capsys.readouterr().err
+    assert connect.warnings_printed() == 1  # what the build's summary counts (batch.py)
     paper_strategy = connect_components(paper, camera, strategy="paper")
     assert np.array_equal(result.paper, paper_strategy.paper)
     connect_components(paper, camera)

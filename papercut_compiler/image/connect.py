@@ -112,6 +112,12 @@ def _fast_kernel() -> bool:
 _WARNED = False
 
 
+def warnings_printed() -> int:
+    """How many warnings this module has printed to stderr in this process (the missing
+    kernel's, at most one), so that a build's summary can count them."""
+    return int(_WARNED)
+
+
 def _stuck(labels: np.ndarray, label: int) -> None:
     rows, cols = np.nonzero(labels == label)
     raise NotConnectable(
