@@ -519,16 +519,16 @@ def _evaluate_or_draw_pieces(loaded, graph, allow_dirs, markup, notes=None):
     try:
         return evaluate_scene(loaded, graph, allow_dirs, notes=notes)
     except DesignError as exc:
-        apart = [d for d in exc.diagnostics if d.pieces]
-        if markup is not None and apart:
+        if markup is not None:
             from .context import Sheet
-            from .manufacture.markup import pieces_pdf
+            from .manufacture.markup import pieces_page
             from .pipeline import write_outputs
 
             s = loaded.scene.sheet
-            pdf = pieces_pdf(apart[0].pieces, Sheet(s.width, s.height, s.margin), apart[0].format(), loaded.scene.name)
-            target = Path(markup)
-            write_outputs(target.parent, {target.name: pdf})
+            pdf = pieces_page(exc.diagnostics, Sheet(s.width, s.height, s.margin), loaded.scene.name)
+            if pdf is not None:
+                target = Path(markup)
+                write_outputs(target.parent, {target.name: pdf})
         raise
 
 

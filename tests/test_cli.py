@@ -8,7 +8,7 @@ import sys
 import textwrap
 
 import pytest
-from conftest import ROOT, run_cli
+from conftest import ROOT, need_tool, run_cli
 
 GOOD = textwrap.dedent("""\
     version: 1
@@ -183,6 +183,16 @@ def test_violations_name_their_nodes_and_the_markup_shows_them(tmp_path):
     assert markup.read_bytes().startswith(b"%PDF")
     build = run_cli("build", "tests/scenes/thin_neck.yaml", "-o", str(tmp_path / "out"), "--no-cache")
     assert build.returncode == 1 and not (tmp_path / "out").exists()
+
+
+def test_the_markup_of_a_design_that_falls_apart_shows_its_pieces(tmp_path):
+    markup = tmp_path / "apart.pdf"
+    result = run_cli("check", "--design", "--markup", str(markup), "tests/scenes/falls_apart.yaml")
+    assert result.returncode == 1
+    assert "falls_apart.yaml:9:9: error: difference: the result falls apart into 2 pieces" in result.stderr
+    words = subprocess.run([need_tool("pdftotext"), str(markup), "-"], capture_output=True, text=True, check=True).stdout
+    assert "falls_apart.yaml:9:9: error: difference: the result falls apart into 2 pieces" in words
+    assert "1. 2.27e+03 mm² at x 10.1..89.9 mm, y 10.0..47.0 mm" in words  # the list of pieces
 
 
 def test_repairs_are_printed_as_notes(tmp_path):

@@ -16,7 +16,7 @@ def markup_layers(loaded, graph, allow_dirs=(), markup: str | None = None, warn=
     checks a design) and write their markup pages to `markup`; the notes and warnings of every
     layer, or DesignError/SceneError with all their errors, each naming its layer."""
     from ..context import Sheet
-    from ..manufacture.markup import pieces_pdf
+    from ..manufacture.markup import pieces_page
     from ..pipeline import _manufacturable, evaluate_scene, write_outputs
     from .views import LayerErrors, layer_views
 
@@ -30,9 +30,9 @@ def markup_layers(loaded, graph, allow_dirs=(), markup: str | None = None, warn=
         notes: list = []
 
         def draw_pieces(exc: DesignError, view=view, title=title) -> None:
-            apart = [d for d in exc.diagnostics if d.pieces]
-            if apart:
-                pages.append(pieces_pdf(apart[0].pieces, sheet, view.said(apart[0]).format(), title))
+            page = pieces_page(exc.diagnostics, sheet, title, view.said)
+            if page is not None:
+                pages.append(page)
 
         evaluated = errors.run(
             view,

@@ -122,6 +122,16 @@ def markup_pdf(
     return buf.getvalue()
 
 
+def pieces_page(diagnostics, sheet: Sheet, title: str, said=None) -> bytes | None:
+    """The markup of a design that falls apart, from its DesignError's diagnostics: the
+    `pieces_pdf` of the first that carries pieces, its message as `said` gives it (a layer's
+    names its layer); None when none carries pieces."""
+    apart = next((d for d in diagnostics if d.pieces), None)
+    if apart is None:
+        return None
+    return pieces_pdf(apart.pieces, sheet, (said(apart) if said else apart).format(), title)
+
+
 def pieces_pdf(pieces, sheet: Sheet, message: str, title: str = "") -> bytes:
     """A PDF of a design that falls apart: the sheet with each piece (shapely polygons, as a
     DesignError's diagnostic carries them) in its own colour and numbered, then `message` (the
