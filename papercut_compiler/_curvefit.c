@@ -350,9 +350,10 @@ static PyObject *fit_runs(PyObject *self, PyObject *args) {
     memset(&d, 0, sizeof d);
     /* per vertex: 0-5 and 7-8 doubles, 6 int64; per run: 9-10 int64, 11 bytes, 12-15 doubles */
     Py_ssize_t m = buf[0].len / 8, r = buf[9].len / 8;
-    int sizes_ok = r == buf[10].len / 8 && buf[11].len == r && tol > 0 && rounds >= 0 &&
-                   margin >= 2 && k_small >= 2 && k_small <= k_large && k_large <= KMAX &&
-                   (k_small & (k_small - 1)) == 0 && (k_large & (k_large - 1)) == 0;
+    int sizes_ok = buf[9].len == r * 8 && buf[10].len == r * 8 && buf[11].len == r && tol > 0 &&
+                   rounds >= 0 && margin >= 2 && k_small >= 2 && k_small <= k_large &&
+                   k_large <= KMAX && (k_small & (k_small - 1)) == 0 &&
+                   (k_large & (k_large - 1)) == 0;
     for (int i = 0; i < 9; i++) sizes_ok = sizes_ok && buf[i].len == m * 8;
     for (int i = 12; i < 16; i++) sizes_ok = sizes_ok && buf[i].len == r * 8;
     if (!sizes_ok) {

@@ -133,6 +133,12 @@ def test_the_kernel_refuses_arrays_of_inconsistent_sizes():
         module.fit_runs(*[np.zeros(3), *args[1:]])
     with pytest.raises(ValueError):
         module.fit_runs(*args[:10], np.array([4], dtype=np.int64), *args[11:])
+    # a run's first or last vertex with bytes over (9 or 15 for one int64) is refused too
+    for extra in (1, 7):
+        for at in (9, 10):
+            longer = args[at].tobytes() + bytes(extra)
+            with pytest.raises(ValueError):
+                module.fit_runs(*args[:at], longer, *args[at + 1 :])
     with pytest.raises(ValueError):
         module.fit_runs(*args[:16], 0.0, *args[17:])
     # sample counts that are not powers of two, or beyond the kernel's arrays
