@@ -183,14 +183,14 @@ def _sequences(paths, closed) -> _Seq:
     keep[1:] = (pid[1:] != pid[:-1]) | (np.abs(np.diff(zr)) > _EPS)
     zr, pid = zr[keep], pid[keep]
     n = np.bincount(pid, minlength=npath)
-    start = np.r_[0, np.cumsum(n)[:-1]].astype(np.int64)
+    start = (np.cumsum(n) - n).astype(np.int64)
     tail = start + n - 1
     rep = closed & (n > 1)
     rep[rep] = np.abs(zr[tail[rep]] - zr[start[rep]]) <= _EPS
     n = n - rep
     closing = closed & (n > 1)
     count = n + closing
-    first = np.r_[0, np.cumsum(count)[:-1]].astype(np.int64)
+    first = (np.cumsum(count) - count).astype(np.int64)
     m = int(count.sum())
     spid = np.repeat(np.arange(npath), count)
     j = np.arange(m) - first[spid]

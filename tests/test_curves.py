@@ -175,6 +175,14 @@ def test_open_paths_and_degenerate_ones():
             fit(pts)
 
 
+def test_no_paths_fit_to_an_empty_fit():
+    """No paths (a ValueError from numpy's broadcasting before: each path's first vertex was
+    counted from a leading 0 that stayed when there were no paths)."""
+    f = fit_paths([], [])
+    assert len(f) == 0 and f.segments == 0 and f.offsets.tolist() == [0]
+    assert f.starts.shape == (0, 2) and f.ctrl.shape == (0, 3, 2) and f.cubic.shape == (0,)
+
+
 def test_fitting_is_deterministic_and_independent_of_the_batch():
     rng = np.random.default_rng(1)
     paths = [
