@@ -20,7 +20,6 @@ from shapely.geometry.base import BaseGeometry
 from ..regions import (
     DUST_FLOOR,
     GRID,
-    is_dust,
     overlapping_groups,
     overlay,
     overlay_all,
@@ -381,7 +380,7 @@ def thin_parts(
     eroded = offset(geom, -r, backend, rings)
     # a speck of the erosion a grid step across is the buffer's artefact where the shape is
     # just 2r wide, not a place a disc travels: as a piece it made a "bridge" to the rest
-    pieces = [p for p in polygons_of(eroded) if not is_dust(p, DUST_FLOOR)]
+    pieces = _wider_than_dust(polygons_of(eroded))
     # The opened boundary lies on the original one wherever the shape is wide; without this
     # margin their float difference leaves hairline slivers along every edge.
     eps = max(20 * GRID, 0.02 * r)
@@ -391,11 +390,7 @@ def thin_parts(
     # A waist and the slivers beside it touch at points: close them into one part.
     removed = _closing(removed, eps / 2, rings)
     # parts nowhere wider than dust are artefacts of the overlay, not paper (regions.settle)
-    parts = [
-        p
-        for p in polygons_of(removed)
-        if p.area > 4 * eps * eps and not is_dust(p, DUST_FLOOR)
-    ]
+    parts = _wider_than_dust(polygons_of(removed), 4 * eps * eps)
     if not parts:
         return []
     edges = Segments(pieces, r + 3 * eps) if pieces else None
@@ -408,6 +403,21 @@ def thin_parts(
     result = [_measure_width(t, sides, geom, r) for t in found]
     result.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return result
+
+
+def _wider_than_dust(polys: list[Polygon], area_over: float = -1.0) -> list[Polygon]:
+    """The polygons of area over `area_over` that are not dust at the floor width (not
+    regions.is_dust(p, DUST_FLOOR), its three tests made for all of them at once), in order."""
+    if not polys:
+        return []
+    arr = np.asarray(polys, dtype=object)
+    area, length = shapely.area(arr), shapely.length(arr)
+    w = DUST_FLOOR
+    large = area > area_over
+    dust = area < math.pi / 4 * w * w
+    unsure = large & ~dust & ~(area > w * length)
+    dust[unsure] = shapely.is_empty(shapely.buffer(arr[unsure], -w / 2, quad_segs=2))
+    return arr[large & ~dust].tolist()
 
 
 def _closing(geom: BaseGeometry, d: float, rings: int = RINGS) -> BaseGeometry:
