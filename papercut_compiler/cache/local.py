@@ -71,6 +71,7 @@ class NodeCache:
         data = encode(key, value, reads, extra)
         if data is not None:
             self._store(key, data)
+            self._made(key, data)
 
     def _lookup(self, key: str, base_dir: str | os.PathLike) -> tuple[Any, list, Any] | None:
         path = self._path(key)
@@ -84,7 +85,16 @@ class NodeCache:
                 os.utime(path)  # the last use, for pruning
             except OSError:
                 pass
+            self._used(key, data)
         return found
+
+    def _made(self, key: str, data: bytes) -> None:
+        """Called with the bytes of each entry `put` stored (or tried to): nothing here; the
+        tiered cache uploads them."""
+
+    def _used(self, key: str, data: bytes) -> None:
+        """Called with the bytes of each whole, fresh entry the folder served: nothing here;
+        the tiered cache offers them to its remote."""
 
     def _store(self, key: str, data: bytes) -> bool:
         """Write a whole entry under `key` (atomically: a temporary file renamed into place);
@@ -146,13 +156,19 @@ class NodeCache:
 def usable(key: str, data: bytes, base_dir: str | os.PathLike) -> tuple[Any, list, Any] | None:
     """(value, reads, extra) of the entry `data` if it is whole, stored under `key`, and every
     file it read is unchanged in `base_dir`; None otherwise."""
+    found = whole(key, data)
+    return found if found is not None and fresh(found[1], base_dir) else None
+
+
+def whole(key: str, data: bytes) -> tuple[Any, list, Any] | None:
+    """(value, reads, extra) of the entry `data` if it is whole and stored under `key`; None
+    when it is torn, corrupt or another key's."""
     import shapely
 
     try:
-        value, reads, extra = decode(key, data)
+        return decode(key, data)
     except (ValueError, KeyError, TypeError, AttributeError, shapely.errors.GEOSException):
         return None
-    return (value, reads, extra) if fresh(reads, base_dir) else None
 
 
 def fresh(reads: list, base_dir: str | os.PathLike) -> bool:

@@ -57,8 +57,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .entry import FORMAT, decode, encode, header
-from .local import NodeCache, fresh, usable
+from .entry import FORMAT, header
+from .local import NodeCache, fresh, whole
 
 MODES = ("read", "write", "readwrite")
 ASKING = 10  # existence checks in flight at once (botocore's pool holds 10 connections)
@@ -227,26 +227,6 @@ class RemoteStore:
                 self._holds(key)
         return [a for a in answers if isinstance(a, str)]
 
-    def share(self, key: str, data: bytes) -> bool:
-        """Upload the local entry `data` under `key` unless the remote has it; True when
-        uploaded. One existence check per key per run (see the module's docstring)."""
-        if self.read_only or self.knows(key) or not self._usable():
-            return False
-        self._known.add(key)
-        bucket, _, name = self._path(key).partition("/")
-        self.requests += 1
-        try:
-            self._client().call_s3("head_object", Bucket=bucket, Key=name)
-            self._holds(key)
-            return False
-        except FileNotFoundError:
-            pass
-        except Exception as exc:  # noqa: BLE001
-            if not _denied(exc):
-                self._down(exc)
-                return False
-        return self.publish(key, data)
-
     def publish(self, key: str, data: bytes) -> bool:
         """Upload a whole entry under `key` in one PUT (see the module's docstring)."""
         if self.read_only or not self._usable():
@@ -403,55 +383,41 @@ class TieredCache(NodeCache):
         return store_for(self.remote, Path(self.root)) if self.remote is not None else None
 
     def _lookup(self, key: str, base_dir: str | os.PathLike) -> tuple[Any, list, Any] | None:
+        found = super()._lookup(key, base_dir)
         store = self.store
-        found = self._local(key, base_dir, store) if store is not None else super()._lookup(key, base_dir)
         if found is not None or store is None:
             return found
         data = store.fetch(key)
         if data is None:
             return None
-        import shapely
-
-        try:
-            value, reads, extra = decode(key, data)
-        except (ValueError, KeyError, TypeError, AttributeError, shapely.errors.GEOSException):
+        found = whole(key, data)
+        if found is None:
             self.dropped += 1
             store.drop(key)
             return None
         self._store(key, data)
-        if not fresh(reads, base_dir):
+        if not fresh(found[1], base_dir):
             return None  # made from other files than this folder's
         self.fetched += 1
-        return value, reads, extra
-
-    def _local(self, key: str, base_dir: str | os.PathLike, store: RemoteStore) -> tuple[Any, list, Any] | None:
-        """The local folder's entry, as `NodeCache._lookup`; a hit is offered to the remote
-        (`RemoteStore.share`) with the bytes that were read and checked here."""
-        if store.read_only:
-            return super()._lookup(key, base_dir)
-        path = self._path(key)
-        try:
-            data = path.read_bytes()
-        except OSError:
-            return None
-        found = usable(key, data, base_dir)
-        if found is None:
-            return None
-        try:
-            os.utime(path)  # the last use, for pruning
-        except OSError:
-            pass
-        if store.share(key, data):
-            self.published += 1
         return found
 
+    def _used(self, key: str, data: bytes) -> None:
+        """A local hit is offered to the remote with the bytes read and checked here."""
+        self._offer({key: data})
+
+    def _made(self, key: str, data: bytes) -> None:
+        """A computed entry is uploaded (it is new: the remote was looked in first)."""
+        store = self.store
+        if store is not None and store.publish(key, data):
+            self.published += 1
+
     def share(self, keys: Iterable[str]) -> None:
-        """Publish the whole local entries of `keys` (a built scene's nodes) that the remote has
-        not got, when the mode allows writing; a key already asked about costs nothing."""
+        """Offer the whole local entries of `keys` (a built scene's nodes, most of which a warm
+        build did not look up) to the remote; a key already asked about costs nothing."""
         store = self.store
         if store is None or store.read_only:
             return
-        whole = {}
+        entries = {}
         for key in sorted(set(keys)):
             if store.knows(key):
                 continue
@@ -460,16 +426,15 @@ class TieredCache(NodeCache):
                 header(key, data)
             except (OSError, ValueError):
                 continue  # not cached here, or not whole: nothing to give
-            whole[key] = data
-        for key in store.missing(list(whole)):
-            if store.publish(key, whole[key]):
-                self.published += 1
+            entries[key] = data
+        self._offer(entries)
 
-    def put(self, key: str, value: Any, reads: list, extra: Any = None) -> None:
-        data = encode(key, value, reads, extra)
-        if data is None:
-            return
-        self._store(key, data)
+    def _offer(self, entries: dict[str, bytes]) -> None:
+        """Upload those of the local `entries` (key -> bytes) the remote has not got, when the
+        mode allows writing: one existence check per key per run (`RemoteStore.missing`)."""
         store = self.store
-        if store is not None and store.publish(key, data):
-            self.published += 1
+        if store is None or store.read_only:
+            return
+        for key in store.missing(list(entries)):
+            if store.publish(key, entries[key]):
+                self.published += 1
