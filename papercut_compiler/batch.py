@@ -20,8 +20,12 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .cache import DEFAULT_MAX_BYTES, RemoteSpec, file_sha256
+
+if TYPE_CHECKING:
+    from .shards import Split
 
 MANIFEST = "manifest.json"
 
@@ -309,48 +313,58 @@ def scene_key(scene: Path, out: Path) -> str:
     return Path(os.path.relpath(scene.resolve(), out.resolve())).as_posix()
 
 
-def shard(specs: list, index: int, count: int, seconds: dict[str, float] | None = None) -> list:
-    """The `index`-th of `count` shards (1-based) of `specs` (scene, subfolder) pairs, in
-    their order: balanced by the CPU seconds of `seconds` (scene id -> seconds, see
-    shards.py), and without history by position (scene i goes to shard i mod count + 1)."""
-    from .shards import plan, scene_id
+def split_specs(specs: list, count: int, seconds: dict[str, float] | None = None) -> Split:
+    """The `shards.Split` of `specs` (scene, subfolder) pairs into `count` shards: balanced by
+    the CPU seconds of `seconds` (scene id -> seconds, see shards.py), and without history by
+    position (scene i goes to shard i mod count + 1)."""
+    from .shards import scene_id, split
 
     names = [scene_id(Path(s[0])) if isinstance(s, tuple) else str(s) for s in specs]
-    assigned = plan(names, count, seconds)
-    return [s for s, k in zip(specs, assigned, strict=True) if k == index]
+    return split(names, count, seconds)
+
+
+def shard(specs: list, index: int, count: int, seconds: dict[str, float] | None = None) -> list:
+    """The `index`-th of `count` shards (1-based) of `specs`, in their order (`split_specs`)."""
+    return in_shard(specs, index, split_specs(specs, count, seconds))
+
+
+def in_shard(specs: list, index: int, planned: Split) -> list:
+    """Those of `specs` the Split `planned` (of these specs) gives to shard `index`."""
+    return [s for s, k in zip(specs, planned.shards, strict=True) if k == index]
 
 
 def write_shard_record(
     specs: list[tuple[Path, Path]],
     index: int,
-    count: int,
-    seconds: dict[str, float],
+    planned: Split,
     results: list[SceneResult],
     options: BuildOptions,
 ) -> bool:
     """Write OUT/manifest.shard-INDEX-of-COUNT.json for a shard build of the whole list
-    `specs`, planned from `seconds` (see shards.py). Not written when the build left no
-    output folder (every scene of the shard failed, never built before), so a failed shard
+    `specs`, whose `split_specs` is `planned` (see shards.py). Not written when the build left
+    no output folder (every scene of the shard failed, never built before), so a failed shard
     adds nothing; the merge then says which scenes are missing. True when written."""
     from .pipeline import write_outputs
-    from .shards import plan, record, record_name, rounded, scene_id
+    from .shards import record, record_name, rounded
 
     out = options.out
     if results and not out.is_dir():
         return False
-    names = [scene_id(scene) for scene, _ in specs]
-    assigned = plan(names, count, seconds)
-    rows = [{"scene": n, "out": sub.as_posix(), "shard": k} for n, (_, sub), k in zip(names, specs, assigned, strict=True)]
+    rows = [
+        {"scene": n, "out": sub.as_posix(), "shard": k}
+        for n, (_, sub), k in zip(planned.names, specs, planned.shards, strict=True)
+    ]
+    ids = {scene.as_posix(): n for (scene, _), n in zip(specs, planned.names, strict=True)}
     built = {}
     for r in results:
         if r.entry is None:  # failed: a built or up-to-date scene carries its manifest entry
             continue
         key = scene_key(Path(r.scene), out)
-        name = scene_id(Path(r.scene))
-        took = r.seconds if r.seconds is not None else seconds.get(name)
+        name = ids[r.scene]
+        took = r.seconds if r.seconds is not None else planned.seconds.get(name)
         built[name] = {"key": key, **({"seconds": rounded(took)} if took is not None else {})}
-    text = record(index, count, _settings(options), rows, built)
-    write_outputs(out, {record_name(index, count): text})
+    text = record(index, planned.count, _settings(options), rows, built)
+    write_outputs(out, {record_name(index, planned.count): text})
     return True
 
 

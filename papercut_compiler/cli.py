@@ -10,7 +10,10 @@ import glob
 import os
 import sys
 from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
+
+if TYPE_CHECKING:
+    from .shards import Split
 
 EXIT_OK, EXIT_INVALID, EXIT_SCENE, EXIT_BUG = 0, 1, 2, 3
 EXIT_PIPE = 141  # what a shell shows for a tool its output's reader left (128 + SIGPIPE)
@@ -396,7 +399,7 @@ def cmd_build(ns: argparse.Namespace) -> int:
             print(f"papercut: --shard takes I/N with 1 <= I <= N, not {quote(ns.shard)}", file=sys.stderr)
             return EXIT_SCENE
         everything = files
-        files, history = _plan_shard(files, i, n, ns)
+        files, planned = _plan_shard(files, i, n, ns)
     if ns.catalogue and not ns.check:
         _output_file(ns.catalogue, "--catalogue")
     if ns.site and not ns.check:
@@ -421,7 +424,7 @@ def cmd_build(ns: argparse.Namespace) -> int:
     if ns.shard and not ns.check:
         from .batch import write_shard_record
 
-        write_shard_record(everything, i, n, history, results, options)
+        write_shard_record(everything, i, planned, results, options)
     if not ns.check:
         _write_catalogue_and_site(ns, results, options.out)
     if cache is not None and cache[1] is not None:
@@ -436,20 +439,20 @@ def cmd_build(ns: argparse.Namespace) -> int:
     return max([r.code for r in results] + [EXIT_OK])
 
 
-def _plan_shard(files: list, index: int, count: int, ns: argparse.Namespace) -> tuple[list, dict]:
-    """This shard's scenes and the timing history they were planned from (`--timings`,
-    default the output folder's; none: a split by count)."""
-    from .batch import shard
-    from .shards import TIMINGS, read_timings, scene_id
+def _plan_shard(files: list, index: int, count: int, ns: argparse.Namespace) -> tuple[list, Split]:
+    """This shard's scenes and the split of all of them, planned from the timing history
+    (`--timings`, default the output folder's; none: a split by count)."""
+    from .batch import in_shard, split_specs
+    from .shards import TIMINGS, read_timings
 
     source = Path(ns.timings) if ns.timings else Path(ns.out) / TIMINGS
-    history = read_timings(source)
-    mine = shard(files, index, count, history)
+    planned = split_specs(files, count, read_timings(source))
+    mine = in_shard(files, index, planned)
     if not ns.quiet and not ns.check:
-        known = sum(scene_id(p) in history for p, _ in files)
+        known = planned.known
         how = f"by the CPU times of {known} of {len(files)} scenes in {source.as_posix()}" if known else "by count (no timing history)"
         print(f"shard {index}/{count}: {len(mine)} of {len(files)} scenes, balanced {how}")
-    return mine, history
+    return mine, planned
 
 
 def _write_catalogue_and_site(ns: argparse.Namespace, results: list, out: Path) -> None:

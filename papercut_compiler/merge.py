@@ -23,7 +23,7 @@ from pathlib import Path
 from .batch import MANIFEST, SceneResult, _write_manifest
 from .cache import file_sha256
 from .emit.report import sha256
-from .shards import MAX_RECORD_BYTES, TIMINGS, read_timings, timings_text
+from .shards import TIMINGS, read_json, read_timings, timings_text
 
 _RECORD = re.compile(r"manifest\.shard-(\d{1,6})-of-(\d{1,6})\.json")
 _SHOWN = 5  # scene names quoted in one refusal line
@@ -58,25 +58,6 @@ def _names(items: list[str]) -> str:
     return shown + (f" and {len(items) - _SHOWN} more" if len(items) > _SHOWN else "")
 
 
-def _read_json(path: Path) -> dict:
-    """A JSON object from a file of bounded size; ValueError saying why not."""
-    try:
-        if path.is_symlink() or not path.is_file():
-            raise ValueError("not a regular file")
-        if path.stat().st_size > MAX_RECORD_BYTES:
-            raise ValueError(f"larger than {MAX_RECORD_BYTES >> 20} MB")
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ValueError(exc.strerror or str(exc)) from None
-    except UnicodeDecodeError:
-        raise ValueError("not UTF-8 text") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"not JSON ({exc.msg} at line {exc.lineno})") from None
-    if not isinstance(data, dict) or data.get("format") != 1:
-        raise ValueError("not a format 1 file of papercut_compiler")
-    return data
-
-
 def _plain_folder(sub: object) -> bool:
     """A relative folder below the output folder ('.' for itself), with no '..'."""
     if not isinstance(sub, str) or not sub or "\\" in sub or "\0" in sub or sub.startswith("/"):
@@ -94,7 +75,7 @@ def _plain_file(name: object) -> bool:
 
 
 def _parse_record(folder: Path, file: str) -> _Shard:
-    data = _read_json(folder / file)
+    data = read_json(folder / file, symlinks=False)
     index, count = data.get("shard"), data.get("of")
     if not (isinstance(index, int) and isinstance(count, int) and 1 <= index <= count):
         raise ValueError("its shard number is not I of N with 1 <= I <= N")
@@ -244,7 +225,7 @@ def plan_merge(folders: list[Path]) -> tuple[list[_Shard], list[tuple[str, str, 
         raise MergeRefused(problems)
     for s in shards:
         try:
-            s.manifest = _read_json(s.folder / MANIFEST).get("scenes", {}) if s.built else {}
+            s.manifest = read_json(s.folder / MANIFEST, symlinks=False).get("scenes", {}) if s.built else {}
         except ValueError as exc:
             problems.append(f"{(s.folder / MANIFEST).as_posix()}: {exc}")
         if not isinstance(s.manifest, dict):

@@ -25,6 +25,7 @@ from __future__ import annotations
 import heapq
 import json
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 TIMINGS = "manifest.timings.json"
@@ -46,16 +47,33 @@ def rounded(seconds: float) -> float:
     return round(max(0.0, seconds), 2)
 
 
+def read_json(path: Path, symlinks: bool = True) -> dict:
+    """The JSON object of a format 1 file of bounded size (MAX_RECORD_BYTES); ValueError
+    saying why not. `symlinks=False` refuses a symbolic link (files from CI artifacts)."""
+    try:
+        if (not symlinks and path.is_symlink()) or not path.is_file():
+            raise ValueError("not a regular file")
+        if path.stat().st_size > MAX_RECORD_BYTES:
+            raise ValueError(f"larger than {MAX_RECORD_BYTES >> 20} MB")
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ValueError(exc.strerror or str(exc)) from None
+    except UnicodeDecodeError:
+        raise ValueError("not UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"not JSON ({exc.msg} at line {exc.lineno})") from None
+    if not isinstance(data, dict) or data.get("format") != 1:
+        raise ValueError("not a format 1 file of papercut_compiler")
+    return data
+
+
 def read_timings(path: Path) -> dict[str, float]:
     """The history's scene -> seconds; empty for a missing, unreadable or malformed file (a
     history only steers the split, it never decides whether a build is correct)."""
     try:
-        if path.stat().st_size > MAX_RECORD_BYTES:
-            return {}
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError, UnicodeDecodeError):
+        seconds = read_json(path).get("seconds")
+    except ValueError:
         return {}
-    seconds = data.get("seconds") if isinstance(data, dict) and data.get("format") == 1 else None
     if not isinstance(seconds, dict):
         return {}
     return {
@@ -101,6 +119,28 @@ def loads(assigned: list[int], cost: list[float], count: int) -> list[float]:
     for k, c in zip(assigned, cost, strict=True):
         total[k - 1] += c
     return total
+
+
+@dataclass(frozen=True)
+class Split:
+    """A scene list planned into `count` shards once, for the build and its shard record:
+    each scene's id (`scene_id`) and shard in list order, and the history it was balanced by."""
+
+    count: int
+    names: list[str]
+    shards: list[int]
+    seconds: dict[str, float]
+
+    @property
+    def known(self) -> int:
+        """How many of the scenes the history has a time for."""
+        return sum(n in self.seconds for n in self.names)
+
+
+def split(names: list[str], count: int, seconds: dict[str, float] | None = None) -> Split:
+    """`plan` of the scene ids `names`, kept with them and the history."""
+    seconds = seconds or {}
+    return Split(count, names, plan(names, count, seconds), seconds)
 
 
 def record(index: int, count: int, settings: dict, plan_rows: list[dict], built: dict) -> bytes:
