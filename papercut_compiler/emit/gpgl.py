@@ -8,7 +8,7 @@ command of look-ahead, so the trailer ends with a move that lets the last cut ru
 from __future__ import annotations
 
 from . import Job
-from .paths import device_paths, device_points, point_commands
+from .paths import device_paths, device_points, framed, job_settings, point_commands
 
 
 def _fields(s, sheet: tuple[float, float]) -> dict[str, int]:
@@ -28,33 +28,32 @@ def _fields(s, sheet: tuple[float, float]) -> dict[str, int]:
     }
 
 
+def _frame(job: Job):
+    """The settings, and the profile's set-up and trailer commands with their values."""
+    s = job_settings(job, "gpgl")
+    values = _fields(s, job.sheet)
+    p = s.profile
+    return s, [c.format(**values) for c in p.setup], [c.format(**values) for c in p.trailer]
+
+
 def commands(job: Job) -> list[str]:
     """The GPGL commands of the job, without terminators."""
-    from ..devices.settings import Machine
-
-    s = (job.machine if job.machine is not None else Machine()).settings("gpgl")
-    values = _fields(s, job.sheet)
-    out = [c.format(**values) for c in s.profile.setup]
+    s, head, tail = _frame(job)
+    out = list(head)
     points, offsets = device_paths(job, s)
     for a, b in zip(offsets[:-1].tolist(), offsets[1:].tolist(), strict=True):
         out.append("M" + points[a])
         out.extend(["D" + p for p in points[a + 1 : b]])
-    out.extend(c.format(**values) for c in s.profile.trailer)
-    return out
+    return out + tail
 
 
 def emit(job: Job) -> bytes:
     """The job as GPGL bytes: each of `commands` followed by the profile's terminator, the
     points written in bulk."""
-    from ..devices.settings import Machine
-
-    s = (job.machine if job.machine is not None else Machine()).settings("gpgl")
+    s, head, tail = _frame(job)
     end = s.profile.line_ending
-    values = _fields(s, job.sheet)
-    head = "".join(c.format(**values) + end for c in s.profile.setup).encode("latin-1")
-    tail = "".join(c.format(**values) + end for c in s.profile.trailer).encode("latin-1")
     dev, offsets = device_points(job, s)
     e = end.encode("latin-1")
     # every point a command of its own: a "group" of one point after each path's start
     body = point_commands(dev, offsets, 1, [b"M", e + b"M", e + b"D"])
-    return head + body + (e if body else b"") + tail
+    return framed(head, body, tail, end, "latin-1")

@@ -8,23 +8,23 @@ sender can split the stream on command boundaries into blocks smaller than a dev
 from __future__ import annotations
 
 from . import Job
-from .paths import device_paths, device_points, point_commands
+from .paths import device_paths, device_points, framed, job_settings, point_commands
 
 PD_POINTS = 16
 
 
-def _machine(job: Job):
-    from ..devices.settings import Machine
-
-    return job.machine if job.machine is not None else Machine()
+def _frame(job: Job):
+    """The settings, and the commands before and after the cuts: initialise, select the pen
+    (and its speed and force when the profile writes them); lift home, put the pen away."""
+    s = job_settings(job, "hpgl")
+    head = ["IN", "SP1"] + ([f"VS{s.speed:g}", f"FS{s.force:g}"] if s.write_speed else [])
+    return s, head, ["PU0,0", "SP0"]
 
 
 def commands(job: Job) -> list[str]:
     """The HP-GL commands of the job, without terminators' line endings."""
-    s = _machine(job).settings("hpgl")
-    out = ["IN", "SP1"]
-    if s.write_speed:
-        out += [f"VS{s.speed:g}", f"FS{s.force:g}"]
+    s, head, tail = _frame(job)
+    out = list(head)
     points, offsets = device_paths(job, s)
     join = ",".join
     for a, b in zip(offsets[:-1].tolist(), offsets[1:].tolist(), strict=True):
@@ -32,18 +32,15 @@ def commands(job: Job) -> list[str]:
         out.extend(
             "PD" + join(points[i : min(i + PD_POINTS, b)]) for i in range(a + 1, b, PD_POINTS)
         )
-    out += ["PU0,0", "SP0"]
-    return out
+    return out + tail
 
 
 def emit(job: Job) -> bytes:
     """The job as HP-GL bytes (ASCII): `commands` each followed by its terminator, the points
     written in bulk."""
-    s = _machine(job).settings("hpgl")
+    s, head, tail = _frame(job)
     end = ";" + s.profile.line_ending
-    head = ["IN", "SP1"] + ([f"VS{s.speed:g}", f"FS{s.force:g}"] if s.write_speed else [])
     dev, offsets = device_points(job, s)
     e = end.encode("ascii")
     body = point_commands(dev, offsets, PD_POINTS, [b"PU", e + b"PU", e + b"PD"])
-    tail = ("PU0,0" + end + "SP0" + end).encode("ascii")
-    return "".join(c + end for c in head).encode("ascii") + body + (e if body else b"") + tail
+    return framed(head, body, tail, end, "ascii")

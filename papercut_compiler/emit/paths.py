@@ -1,8 +1,26 @@
-"""Shared by the emitters: the knife's paths in device units and fitted cuts as path text, fast."""
+"""Shared by the emitters: the knife's paths in device units, the frame of a plotter job, and
+fitted cuts as path text, fast."""
 
 from __future__ import annotations
 
 import numpy as np
+
+
+def job_settings(job, dialect: str):
+    """The job's machine settings (devices.settings.Settings) for `dialect` ("hpgl" or "gpgl"):
+    the scene's machine, or the default one."""
+    from ..devices.settings import Machine
+
+    return (job.machine if job.machine is not None else Machine()).settings(dialect)
+
+
+def framed(head: list[str], body: bytes, tail: list[str], end: str, encoding: str) -> bytes:
+    """A plotter job's bytes: the `head` commands, the cuts' `body` (its commands joined by
+    `end`, the last one without it), then the `tail` commands, each command ended by `end`."""
+    e = end.encode(encoding)
+    before = "".join(c + end for c in head).encode(encoding)
+    after = "".join(c + end for c in tail).encode(encoding)
+    return before + body + (e if body else b"") + after
 
 
 def device_points(job, s) -> tuple[np.ndarray, np.ndarray]:
