@@ -132,7 +132,7 @@ def test_to_device_axes_and_origin():
     assert to_device(pts, g, (100, 80)).tolist() == [[1500, 200], [0, 0]]
 
 
-@settings(max_examples=40, deadline=None)
+@settings(derandomize=True, max_examples=40, deadline=None)
 @given(
     st.integers(3, 24),
     st.floats(0.0, 30.0),

@@ -19,71 +19,175 @@ CORNER_MIN_DEG = 10.0
 ARC_STEP_DEG = 15.0
 
 
-def _closed_walk(points: np.ndarray, overcut: float) -> np.ndarray:
-    """The closed path from its start back to it, then `overcut` mm further along it."""
-    ring = np.vstack([points, points[:1]])
-    if overcut <= 0:
-        return ring
-    seg = np.diff(ring, axis=0)
+def _take(xy: np.ndarray, idx) -> np.ndarray:
+    """xy[idx] for (n, 2) float points, gathered as complex numbers (one 16-byte item per point,
+    several times faster than rows); the same values."""
+    z = np.ascontiguousarray(xy, dtype=float).view(complex).ravel()
+    return z[idx].view(float).reshape(-1, 2)
+
+
+def _put(out: np.ndarray, idx, xy: np.ndarray) -> None:
+    """out[idx] = xy for (n, 2) float points (out C-contiguous), scattered as complex."""
+    out.view(complex).ravel()[idx] = np.ascontiguousarray(xy, dtype=float).view(complex).ravel()
+
+
+def knife_paths(cuts, s: Settings) -> tuple[np.ndarray, np.ndarray]:
+    """The polylines (mm) the pivot follows for every pass of every cut, in cutting order,
+    concatenated, and the offsets of the paths in them. Each closed cut is walked from its
+    start back to it and `s.overcut` mm further (`_walks`); each pass follows that walk, odd
+    passes reversed when `s.reverse_passes`; then the pivot is put ahead of the tip
+    (`_offset_loops`). All cuts at once, without a dozen numpy calls per cut
+    (tests/test_knife_batch.py checks it against a cut-by-cut reference)."""
+    cuts = list(cuts)
+    if not cuts:
+        return np.zeros((0, 2)), np.zeros(1, dtype=np.int64)
+    base, bofs = _walks(cuts, s.overcut)
+    # every pass of every cut, cut by cut; odd passes reversed when the settings say so
+    nb = np.diff(bofs)
+    passes = s.passes
+    lengths = np.repeat(nb, passes)
+    offsets = np.r_[0, np.cumsum(lengths)].astype(np.int64)
+    rid = np.repeat(np.arange(len(lengths)), lengths)
+    j = np.arange(int(offsets[-1])) - offsets[rid]
+    cut, k = rid // passes, rid % passes
+    back = (k % 2 == 1) if s.reverse_passes else np.zeros(len(rid), dtype=bool)
+    pts = _take(base, bofs[cut] + np.where(back, nb[cut] - 1 - j, j))
+    return _offset_loops(pts, offsets, s.blade_offset)
+
+
+def _walks(cuts, overcut: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each closed cut from its start back to it, then `overcut` mm further along it (the
+    walk stops at the end of a lap); an open cut as it is. Concatenated, with offsets."""
+    points = [np.asarray(cut.points, dtype=float).reshape(-1, 2) for cut in cuts]
+    m = np.array([len(p) for p in points], dtype=np.int64)
+    closed = np.array([c.closed for c in cuts], dtype=bool)
+    n = m + closed  # a closed cut's start again at its end
+    ofs = np.r_[0, np.cumsum(n)].astype(np.int64)
+    src = np.r_[0, np.cumsum(m)[:-1]].astype(np.int64)
+    pid = np.repeat(np.arange(len(cuts)), n)
+    j = np.arange(int(ofs[-1])) - ofs[pid]
+    ring = _take(np.concatenate(points), src[pid] + np.where(j < m[pid], j, 0))
+    if overcut <= 0 or not closed.any():
+        return ring, ofs
+    seg = np.zeros_like(ring)
+    seg[:-1] = ring[1:] - ring[:-1]
     lengths = np.hypot(seg[:, 0], seg[:, 1])
-    extra, left = [], overcut
-    for i, length in enumerate(lengths):
-        if length <= 0:
-            continue
-        if length >= left:
-            extra.append(ring[i] + seg[i] * (left / length))
+    # walk every closed path along its segments at once, step k the k-th segment (`left`
+    # decreases by one segment's length at a time, and the walk ends inside the segment
+    # longer than what is left)
+    extra_path, extra_step, extra_pt = [], [], []
+    active = np.flatnonzero(closed)
+    left = np.full(len(active), float(overcut))
+    k = 0
+    while len(active):
+        more = k < n[active] - 1  # segments of the ring left
+        active, left = active[more], left[more]
+        if not len(active):
             break
-        extra.append(ring[i + 1])
-        left -= length
-    return np.vstack([ring, np.asarray(extra)]) if extra else ring
+        i = ofs[active] + k
+        length = lengths[i]
+        live = length > 0
+        end = live & (length >= left)
+        on = live & ~end
+        if end.any():
+            hit = i[end]
+            extra_path.append(active[end])
+            extra_step.append(np.full(int(end.sum()), k))
+            extra_pt.append(ring[hit] + seg[hit] * (left[end] / length[end])[:, None])
+        if on.any():
+            extra_path.append(active[on])
+            extra_step.append(np.full(int(on.sum()), k))
+            extra_pt.append(ring[i[on] + 1])
+        left = np.where(on, left - length, left)
+        keep = ~end
+        active, left = active[keep], left[keep]
+        k += 1
+    if not extra_path:
+        return ring, ofs
+    ep = np.concatenate(extra_path)
+    es = np.concatenate(extra_step)
+    pts = np.concatenate(extra_pt)
+    # each path's own points, then its extra points in walk order
+    counts = n + np.bincount(ep, minlength=len(cuts))
+    new_ofs = np.r_[0, np.cumsum(counts)].astype(np.int64)
+    out = np.empty((int(new_ofs[-1]), 2))
+    _put(out, new_ofs[pid] + j, ring)
+    sort = np.lexsort((es, ep))
+    ep, pts = ep[sort], pts[sort]
+    rank = np.arange(len(ep)) - np.searchsorted(ep, ep)  # among the path's extra points
+    out[new_ofs[ep] + n[ep] + rank] = pts
+    return out, new_ofs
 
 
-def _offset_loops(path: np.ndarray, r: float, closed: bool) -> np.ndarray:
-    """The pivot path that makes a tip trailing by `r` cut `path` (corner loops at turns).
-
-    Along segment i the pivot runs r ahead of the tip: from path[i] + r d[i] to
-    path[i + 1] + r d[i]. At a turn of at least CORNER_MIN_DEG it swings about the vertex on
-    an arc of radius r, in steps of at most ARC_STEP_DEG. Built for all segments at once."""
-    keep = np.r_[True, np.any(np.abs(np.diff(path, axis=0)) > 1e-9, axis=1)]
-    path = path[keep]
-    if r <= 0 or len(path) < 2:
-        return path
-    seg = np.diff(path, axis=0)
+def _offset_loops(pts: np.ndarray, offsets: np.ndarray, r: float):
+    """The pivot paths that make a tip trailing by `r` cut the paths (`pts`, `offsets`), all
+    at once: repeated points are dropped; along segment i the pivot runs r ahead of the tip,
+    from p[i] + r d[i] to p[i + 1] + r d[i]; at a turn of at least CORNER_MIN_DEG it swings
+    about the vertex on an arc of radius r, in steps of at most ARC_STEP_DEG (the last step
+    lands on the turn's end exactly). (points, offsets)."""
+    npath = len(offsets) - 1
+    n = np.diff(offsets)
+    pid = np.repeat(np.arange(npath), n)
+    keep = np.ones(len(pts), dtype=bool)
+    if len(pts) > 1:
+        keep[1:] = np.any(np.abs(pts[1:] - pts[:-1]) > 1e-9, axis=1)
+    keep[offsets[:-1][n > 0]] = True
+    pts, pid = _take(pts, keep), pid[keep]
+    n = np.bincount(pid, minlength=npath)
+    start = np.r_[0, np.cumsum(n)[:-1]].astype(np.int64)
+    if r <= 0 or not len(pts):
+        return pts, np.r_[0, np.cumsum(n)].astype(np.int64)
+    # segments: every point but each path's last begins one
+    last = np.zeros(len(pts), dtype=bool)
+    last[(start + n - 1)[n > 0]] = True
+    sj = np.flatnonzero(~last)
+    seg = _take(pts, sj + 1) - _take(pts, sj)
     d = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
-    m = len(seg)
     angle = np.arctan2(d[:, 1], d[:, 0])
-    turn = (angle[1:] - angle[:-1] + np.pi) % (2 * np.pi) - np.pi
-    degrees = np.abs(np.degrees(turn))
-    steps = np.where(
+    spid = pid[sj]
+    has_next = np.r_[spid[1:] == spid[:-1], False]  # a turn after this segment
+    turn = np.zeros(len(sj))
+    nxt = np.flatnonzero(has_next)
+    turn[nxt] = (angle[nxt + 1] - angle[nxt] + np.pi) % (2 * np.pi) - np.pi
+    degrees = np.abs(np.degrees(turn[nxt]))
+    steps = np.zeros(len(sj), dtype=np.int64)
+    steps[nxt] = np.where(
         degrees >= CORNER_MIN_DEG, np.maximum(2, np.ceil(degrees / ARC_STEP_DEG)), 0
     ).astype(np.int64)
-    steps = np.r_[steps, 0]  # no turn after the last segment
-    # Each segment's block: its end b_i, then the arc's points after it (as np.linspace).
     block = 1 + steps
-    first = np.cumsum(block) - block
-    owner = np.repeat(np.arange(m), block)
-    k = np.arange(owner.size) - first[owner]
-    out = np.empty((owner.size + 1, 2))
-    out[0] = path[0] + r * d[0]
-    ends = path[1:] + r * d
-    out[1:] = ends[owner]
+    # a path of one point is that point; a longer one its first point moved, then the blocks
+    head = np.where(n > 0, 1, 0)
+    size = head + np.bincount(spid, weights=block, minlength=npath).astype(np.int64)
+    out_ofs = np.r_[0, np.cumsum(size)].astype(np.int64)
+    out = np.empty((int(out_ofs[-1]), 2))
+    lone = np.flatnonzero(n == 1)
+    out[out_ofs[lone]] = pts[start[lone]]
+    multi = np.flatnonzero(n > 1)
+    first_seg = np.searchsorted(sj, start[multi])
+    out[out_ofs[multi]] = pts[start[multi]] + r * d[first_seg]
+    # the blocks of each path follow its first point, in segment order
+    seg_first = np.cumsum(block) - block  # within all blocks
+    path_block0 = np.zeros(npath, dtype=np.int64)
+    path_block0[multi] = seg_first[first_seg]
+    owner = np.repeat(np.arange(len(sj)), block)
+    k = np.arange(owner.size) - seg_first[owner]
+    at = out_ofs[spid[owner]] + 1 + (seg_first[owner] - path_block0[spid[owner]]) + k
+    ends = pts[sj + 1] + r * d
+    _put(out, at, _take(ends, owner))
     arc = k > 0
     i, kk = owner[arc], k[arc]
-    start = angle[i]
-    stop = start + np.r_[turn, 0.0][i]
-    t = np.where(kk == steps[i], stop, kk * ((stop - start) / steps[i]) + start)
-    out[1:][arc] = path[i + 1] + r * np.column_stack([np.cos(t), np.sin(t)])
-    return out
+    a0 = angle[i]
+    stop = a0 + turn[i]
+    t = np.where(kk == steps[i], stop, kk * ((stop - a0) / steps[i]) + a0)
+    out[at[arc]] = pts[sj[i] + 1] + r * np.column_stack([np.cos(t), np.sin(t)])
+    return out, out_ofs
 
 
 def knife_passes(cut: Cut, s: Settings) -> list[np.ndarray]:
-    """The polylines (mm) the pivot follows for `cut`, one per pass, in cutting order."""
-    base = _closed_walk(cut.points, s.overcut) if cut.closed else np.asarray(cut.points)
-    out = []
-    for k in range(s.passes):
-        path = base[::-1] if (s.reverse_passes and k % 2 == 1) else base
-        out.append(_offset_loops(path, s.blade_offset, cut.closed))
-    return out
+    """The polylines (mm) the pivot follows for `cut`, one per pass, in cutting order
+    (`knife_paths` of the one cut)."""
+    pts, offsets = knife_paths([cut], s)
+    return [pts[a:b] for a, b in zip(offsets[:-1].tolist(), offsets[1:].tolist(), strict=True)]
 
 
 def to_device(points: np.ndarray, s: Settings, sheet: tuple[float, float]) -> np.ndarray:
@@ -107,7 +211,8 @@ def _along(points: np.ndarray, dist: float) -> np.ndarray:
     if first >= dist:  # the usual case, without building the walk
         t = dist / first
         return np.array([x0 + t * (x1 - x0), y0 + t * (y1 - y0)])
-    return _closed_walk(points, dist)[-1]
+    ring, _ = _walks([Cut(points)], dist)
+    return ring[-1]
 
 
 def _flip(points: np.ndarray) -> np.ndarray:
@@ -132,7 +237,7 @@ def exit_and_hops(cut: Cut, s: Settings) -> tuple[np.ndarray, float]:
 def _along_first(cuts: list[Cut], dist: float, back: bool = False) -> np.ndarray:
     """`_along` of every closed cut in `cuts` at once (each turned the other way round first
     when `back`): the usual case, a first edge at least `dist` long, in bulk with the same
-    arithmetic; the others walked one by one."""
+    arithmetic; the others walked together (`_walks`)."""
     if not cuts:
         return np.zeros((0, 2))
     if dist <= 0:
@@ -144,9 +249,11 @@ def _along_first(cuts: list[Cut], dist: float, back: bool = False) -> np.ndarray
     short = first < dist
     with np.errstate(divide="ignore", invalid="ignore"):  # short edges are walked below
         out = p0 + (dist / first)[:, None] * d
-    for k in np.flatnonzero(short).tolist():
-        pts = _flip(cuts[k].points) if back else cuts[k].points
-        out[k] = _closed_walk(pts, dist)[-1]
+    walk = np.flatnonzero(short)
+    if len(walk):  # one batched walk for all of them (the same arithmetic as one by one)
+        rings = [_flip(cuts[k].points) if back else cuts[k].points for k in walk.tolist()]
+        ring, offsets = _walks([Cut(r) for r in rings], dist)
+        out[walk] = ring[offsets[1:] - 1]
     return out
 
 
