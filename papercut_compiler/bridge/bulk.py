@@ -118,7 +118,9 @@ def build_many(builder: _Builder, cands: list[Candidate]) -> list[Bridge | str |
     # (an overlay that leaves lines or points beside it is left to `build`), the rest of the
     # rectangle is paper of the two pieces, and the rectangle itself is the bridge: the union
     # of the corridor with the paper it overlaps, which `build` computes
-    corridor = shapely.difference(shapely.difference(rect, pieces[i[idx]], grid_size=GRID), pieces[j[idx]], grid_size=GRID)
+    corridor = shapely.difference(
+        shapely.difference(rect, pieces[i[idx]], grid_size=GRID), pieces[j[idx]], grid_size=GRID
+    )
     single = (shapely.get_type_id(corridor) == 3) & shapely.intersects(corridor, mids[idx])
     idx, corridor, joined = idx[single], corridor[single], rect[single]
     # clear of the bridges placed before and of those accepted earlier in this list
@@ -160,11 +162,24 @@ def _beside(a, b, d, n, reach: float, apex: float) -> np.ndarray:
     run = np.minimum(reach * SQUARE_TAN, half)[:, None]
     side = run / SQUARE_TAN * n
     pa, pb = a + apex * d, b - apex * d
-    ring = np.stack([pa, pa + run * d + side, pb - run * d + side, pb, pb - run * d - side, pa + run * d - side, pa], axis=1)
+    ring = np.stack(
+        [
+            pa,
+            pa + run * d + side,
+            pb - run * d + side,
+            pb,
+            pb - run * d - side,
+            pa + run * d - side,
+            pa,
+        ],
+        axis=1,
+    )
     return shapely.polygons(ring)
 
 
-def _depths(index, p: np.ndarray, k: np.ndarray, out: np.ndarray, n: np.ndarray, h: float) -> np.ndarray:
+def _depths(
+    index, p: np.ndarray, k: np.ndarray, out: np.ndarray, n: np.ndarray, h: float
+) -> np.ndarray:
     """`_Builder._depth` for many ends at once: how far beyond each end point (along `out`,
     into its piece) paper of the piece lies across the whole width; inf where some of the
     width finds none within one width."""

@@ -77,7 +77,9 @@ def pair_lines(index: PaperIndex, width: float) -> tuple[np.ndarray, np.ndarray,
     return pairs, shapely.get_coordinates(lines).reshape(-1, 2, 2), np.stack([r, s], axis=1)
 
 
-def centred(index: PaperIndex, pairs: np.ndarray, ends: np.ndarray, rings: np.ndarray, width: float) -> list[Candidate]:
+def centred(
+    index: PaperIndex, pairs: np.ndarray, ends: np.ndarray, rings: np.ndarray, width: float
+) -> list[Candidate]:
     """Candidates along the lines `ends` between the `pairs` (joining `rings`), moved by
     `_centred`, sorted."""
     if len(pairs) == 0:
@@ -162,8 +164,12 @@ def samples_many(
     at = (step + 0.5) * (total / count)[which]
     ring, length = rings[which], total[which]
     pts = shapely.get_coordinates(shapely.line_interpolate_point(ring, at))
-    ahead = shapely.get_coordinates(shapely.line_interpolate_point(ring, np.mod(at + spacing / 2, length)))
-    behind = shapely.get_coordinates(shapely.line_interpolate_point(ring, np.mod(at - spacing / 2, length)))
+    ahead = shapely.get_coordinates(
+        shapely.line_interpolate_point(ring, np.mod(at + spacing / 2, length))
+    )
+    behind = shapely.get_coordinates(
+        shapely.line_interpolate_point(ring, np.mod(at - spacing / 2, length))
+    )
     t = ahead - behind
     t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
     normal = np.stack([t[:, 1], -t[:, 0]], axis=1)  # right of the direction of travel
@@ -211,5 +217,9 @@ def rays_many(
     dist, hit, origins, which, own = dist[ok], hit[ok], origins[ok], which[ok], own[ok]
     ends = origins + dirs[ok] * dist[:, None]
     for d, h, o, e, w, k in zip(dist, hit, origins, ends, which, own, strict=True):
-        out[w].append(Candidate(float(d), int(k), int(h), (float(o[0]), float(o[1])), (float(e[0]), float(e[1]))))
+        out[w].append(
+            Candidate(
+                float(d), int(k), int(h), (float(o[0]), float(o[1])), (float(e[0]), float(e[1]))
+            )
+        )
     return [_sorted(c) for c in out]

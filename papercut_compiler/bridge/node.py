@@ -47,7 +47,9 @@ class Bridge(NodeModel):
         description="shortest: the shortest bridge from each island. stencil: vertical or "
         "horizontal through the thinnest stroke, as stencil fonts bridge their counters.",
     )
-    count: int = Field(1, ge=1, le=8, description="Bridges per island (2 or more hold a large island rigid).")
+    count: int = Field(
+        1, ge=1, le=8, description="Bridges per island (2 or more hold a large island rigid)."
+    )
     angle: Angle | None = Field(None, description="Every bridge runs in this direction (degrees).")
     avoid: Operand | None = Field(  # noqa: F821
         None, description="A node whose paper (or holes) no bridge may cross, such as a face."
@@ -118,7 +120,10 @@ def bridge(node: Bridge, ctx: EvalContext, of: Value, avoid: Value | None = None
 
 def _check_count(islands: int, ctx: EvalContext, *field: str) -> None:
     if islands > MAX_ISLANDS:
-        ctx.fail(f"bridge: {islands} islands to join, over the limit of {MAX_ISLANDS} a bridge node joins", *field)
+        ctx.fail(
+            f"bridge: {islands} islands to join, over the limit of {MAX_ISLANDS} a bridge node joins",
+            *field,
+        )
 
 
 def stencil_holes(holes, ctx: EvalContext, size: float):

@@ -50,7 +50,9 @@ class PaperIndex:
         self.segments = shapely.linestrings(np.stack([self.seg_a, self.seg_b], axis=1))
         self.seg_tree = shapely.STRtree(self.segments)
 
-    def ring_pairs(self, rings: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def ring_pairs(
+        self, rings: np.ndarray, reach: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Pairs of outline rings of different pieces within `reach` (one a ring of `rings`):
         (ring of `rings`, other ring, distance). Two pieces of paper do not overlap, so their
         distance is that of their nearest rings; and a ring of a sheet with a thousand holes

@@ -79,7 +79,8 @@ class Options:
     avoid: BaseGeometry | None = None
     symmetric: bool = False  # repeat each bridge by the design's rotations and mirrors
     tolerance: float = 0.02  # the scene's chord tolerance: how far a symmetric outline may stray
-    hold: float | None = None  # stencil: area x lever / width (mm²) one bridge holds; None: no limit
+    # stencil: area x lever / width (mm²) one bridge holds; None: no limit
+    hold: float | None = None
 
 
 @dataclass(frozen=True)
@@ -204,7 +205,11 @@ class _Builder:
         mid = Point((a + b) / 2)
         if paper.intersects(mid):
             return "paper"
-        free = [g for g in polygons_of(shapely.difference(rect, paper, grid_size=GRID)) if g.distance(mid) < 1e-6]
+        free = [
+            g
+            for g in polygons_of(shapely.difference(rect, paper, grid_size=GRID))
+            if g.distance(mid) < 1e-6
+        ]
         if not free:
             return "paper"
         corridor = max(free, key=lambda g: g.area)
@@ -258,7 +263,9 @@ class _Builder:
 
         r = self.o.clearance / 2
         frame = box(*bounds)
-        after = shapely.difference(shapely.difference(frame, paper, grid_size=GRID), corridor, grid_size=GRID)
+        after = shapely.difference(
+            shapely.difference(frame, paper, grid_size=GRID), corridor, grid_size=GRID
+        )
         if not self._may_be_thin(after, corridor, frame, r):
             return False
         keep = lambda t: _counts(t, 2 * r)  # noqa: E731
@@ -307,7 +314,10 @@ class _Builder:
             self._bounds = shapely.bounds(np.array([b.polygon for b in self.placed], dtype=object))
         bb = self._bounds
         close = np.flatnonzero(
-            (bb[:, 0] <= x1 + c) & (bb[:, 2] >= x0 - c) & (bb[:, 1] <= y1 + c) & (bb[:, 3] >= y0 - c)
+            (bb[:, 0] <= x1 + c)
+            & (bb[:, 2] >= x0 - c)
+            & (bb[:, 1] <= y1 + c)
+            & (bb[:, 3] >= y0 - c)
         )
         return any(shapely.distance(self.placed[k].polygon, corridor) < c for k in close)
 
@@ -337,12 +347,16 @@ class _Builder:
         # so an orbit that fails is refused after a build or two instead of dozens; the orbit
         # is then placed in its maps' order, as if built in that order
         middle = ends.mean(axis=0)
-        near = sorted(range(1, len(seen)), key=lambda k: float(np.linalg.norm(seen[k].mean(axis=0) - middle)))
+        near = sorted(
+            range(1, len(seen)), key=lambda k: float(np.linalg.norm(seen[k].mean(axis=0) - middle))
+        )
         built: dict[int, Bridge] = {}
         for k in near:
             i, j = self.index.owners(seen[k])
             (ax, ay), (bx, by) = seen[k]
-            other = self.build(Candidate(c.length, int(i), int(j), (float(ax), float(ay)), (float(bx), float(by))))
+            other = self.build(
+                Candidate(c.length, int(i), int(j), (float(ax), float(ay)), (float(bx), float(by)))
+            )
             if isinstance(other, str):
                 self.forget(start)
                 return other
@@ -463,11 +477,15 @@ def _plan(index: PaperIndex, options: Options, maps: list, symmetry: str) -> Pla
         first = centred(index, pairs, ends, rings, options.width)
         heap = [(0, round(c.length, 9), c.a, next(made), c) for c in first]
     else:
-        heap = sorted((t, round(c.length, 9), c.a, next(made), c) for k in range(1, n) for t, c in pool(k))
+        heap = sorted(
+            (t, round(c.length, 9), c.a, next(made), c) for k in range(1, n) for t, c in pool(k)
+        )
         if not maps:
             done = _bulk_pools(builder, sets, heap, fail)
             joined += done[0]
-            heap = [e for e in heap if e[3] not in done[1] and sets.find(e[-1].i) != sets.find(e[-1].j)]
+            heap = [
+                e for e in heap if e[3] not in done[1] and sets.find(e[-1].i) != sets.find(e[-1].j)
+            ]
     heapq.heapify(heap)
     expanded: set[int] = set()
     while heap and joined < n:
@@ -517,12 +535,19 @@ def _bulk_tree(
     trial = _Sets(len(index.pieces))
     trial.parent = [sets.find(k) for k in range(len(index.pieces))]
     tree = np.array(
-        [k for k in order.tolist() if not tried[k] and trial.join(int(pairs[k, 0]), int(pairs[k, 1]))], int
+        [
+            k
+            for k in order.tolist()
+            if not tried[k] and trial.join(int(pairs[k, 0]), int(pairs[k, 1]))
+        ],
+        int,
     )
     if len(tree) == 0:
         return 0
     tried[tree] = True
-    return _round(builder, sets, centred(index, pairs[tree], ends[tree], rings[tree], builder.o.width), fail)
+    return _round(
+        builder, sets, centred(index, pairs[tree], ends[tree], rings[tree], builder.o.width), fail
+    )
 
 
 def _bulk_pools(builder: _Builder, sets: _Sets, entries: list[tuple], fail) -> tuple[int, set[int]]:
@@ -590,7 +615,9 @@ def _reason(key: str, options: Options) -> str:
         direction = f" along {options.angle:g} degrees"
     elif options.style == "stencil":
         direction = " vertically or horizontally"
-    return REASONS[key].format(clearance=options.clearance, width=options.width, direction=direction)
+    return REASONS[key].format(
+        clearance=options.clearance, width=options.width, direction=direction
+    )
 
 
 def _stencil_pools(index: PaperIndex, options: Options, reaches, directions) -> dict:
@@ -609,12 +636,18 @@ def _stencil_pools(index: PaperIndex, options: Options, reaches, directions) -> 
     found = {int(k): [c[q] for c in cast] for q, k in enumerate(islands)}
     glyph: dict[int, object] = {}
     for k in range(1, n):
-        inside = index.hole_tree.query(shapely.point_on_surface(index.pieces[k]), predicate="within")
-        glyph[k] = int(min(inside, key=lambda h: (index.holes[h].area, h))) if len(inside) else ("own", k)
+        inside = index.hole_tree.query(
+            shapely.point_on_surface(index.pieces[k]), predicate="within"
+        )
+        glyph[k] = (
+            int(min(inside, key=lambda h: (index.holes[h].area, h))) if len(inside) else ("own", k)
+        )
     totals: dict[object, list[float]] = {}
     for k, options_k in found.items():
         best = [o[0].length if o else 1e9 for o in options_k]
-        totals[glyph[k]] = [a + b for a, b in zip(totals.get(glyph[k], [0.0] * len(best)), best, strict=True)]
+        totals[glyph[k]] = [
+            a + b for a, b in zip(totals.get(glyph[k], [0.0] * len(best)), best, strict=True)
+        ]
     out = {}
     for k, options_k in found.items():
         chosen = min(range(len(options_k)), key=lambda t: (totals[glyph[k]][t], t))
@@ -622,7 +655,9 @@ def _stencil_pools(index: PaperIndex, options: Options, reaches, directions) -> 
         shortest = min((c.length for o in (*options_k, normals) for c in o), default=0.0)
         far = LONG * shortest + 2 * options.width  # longer: tried after the normals
         out[k] = [
-            ((0 if t == chosen else 1) if c.length <= far else 3, c) for t, o in enumerate(options_k) for c in o
+            ((0 if t == chosen else 1) if c.length <= far else 3, c)
+            for t, o in enumerate(options_k)
+            for c in o
         ]
         out[k] += [(2, c) for c in normals]
     return out

@@ -38,13 +38,17 @@ the scene's tolerance of their curves, so a rotated vertex may land that far off
 def _rotation(angle: float, c) -> np.ndarray:
     t = math.radians(angle)
     co, si = math.cos(t), math.sin(t)
-    return np.array([[co, -si, c[0] - co * c[0] + si * c[1]], [si, co, c[1] - si * c[0] - co * c[1]]])
+    return np.array(
+        [[co, -si, c[0] - co * c[0] + si * c[1]], [si, co, c[1] - si * c[0] - co * c[1]]]
+    )
 
 
 def _mirror(angle: float, c) -> np.ndarray:
     t = math.radians(2 * angle)
     co, si = math.cos(t), math.sin(t)
-    return np.array([[co, si, c[0] - co * c[0] - si * c[1]], [si, -co, c[1] - si * c[0] + co * c[1]]])
+    return np.array(
+        [[co, si, c[0] - co * c[0] - si * c[1]], [si, -co, c[1] - si * c[0] + co * c[1]]]
+    )
 
 
 def apply(m: np.ndarray, pts: np.ndarray) -> np.ndarray:
@@ -82,7 +86,9 @@ def symmetry_groups(
         return [(_group(d, None, c), f"round, cyclic {d}") for d in _divisors(order) if d > 1]
     order = next((n for n in range(MAX_ORDER, 1, -1) if fits(_rotation(360.0 / n, c))), 1)
     steps = 2 * order
-    axis = next((k * 180.0 / steps for k in range(steps) if fits(_mirror(k * 180.0 / steps, c))), None)
+    axis = next(
+        (k * 180.0 / steps for k in range(steps) if fits(_mirror(k * 180.0 / steps, c))), None
+    )
     out = []
     for d in _divisors(order):
         if axis is None:
