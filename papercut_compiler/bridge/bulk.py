@@ -76,8 +76,8 @@ def build_many(builder: _Builder, cands: list[Candidate]) -> list[Bridge | str |
         square &= np.abs(np.einsum("ij,ij->i", t, d)) <= SQUARE
     refuse(~square, "square")
     ok &= square
-    depth_a = _depths(index, a, i, -d, n, h)
-    depth_b = _depths(index, b, j, d, n, h)
+    depth_a = depths(index, a, i, -d, n, h)
+    depth_b = depths(index, b, j, d, n, h)
     deep = np.isfinite(depth_a) & np.isfinite(depth_b)
     refuse(~deep, "narrow")
     ok &= deep
@@ -177,12 +177,14 @@ def _beside(a, b, d, n, reach: float, apex: float) -> np.ndarray:
     return shapely.polygons(ring)
 
 
-def _depths(
+def depths(
     index, p: np.ndarray, k: np.ndarray, out: np.ndarray, n: np.ndarray, h: float
 ) -> np.ndarray:
-    """`_Builder._depth` for many ends at once: how far beyond each end point (along `out`,
-    into its piece) paper of the piece lies across the whole width; inf where some of the
-    width finds none within one width."""
+    """For each end point p (rows) of a bridge of half width h (unit normals `n`), how far
+    beyond it (along `out`, into its piece k) the bridge must reach for paper of piece k to
+    lie across its whole width: the deepest of nine rays across the width, each 0 where it
+    starts inside the piece; inf where some ray finds no paper of k within one width (a
+    corner, or an island narrower than the bridge). `_Builder._depth` asks for one end."""
     import shapely
 
     u = np.linspace(-h, h, 9)

@@ -235,18 +235,12 @@ class _Builder:
     def _depth(self, p, k: int, out, n, h) -> float | None:
         """How far beyond the end point `p` (along `out`, into piece k) the bridge must reach
         for paper of piece k to lie across its whole width; None when some of the width finds
-        no paper of k within one width (a corner, or an island narrower than the bridge)."""
-        import shapely
+        no paper of k within one width (a corner, or an island narrower than the bridge).
+        `bulk.depths` of the one end."""
+        from .bulk import depths
 
-        u = np.linspace(-h, h, 9)
-        origins = p[None, :] + u[:, None] * n[None, :]
-        inside = shapely.contains_xy(self.index.pieces[k], origins[:, 0], origins[:, 1])
-        dirs = np.repeat(out[None, :], len(u), axis=0)
-        dist, hit, _ = self.index.cast(origins, dirs, 2 * h, skip=0.0)
-        ok = inside | ((hit == k) & np.isfinite(dist))
-        if not ok.all():
-            return None
-        return float(np.max(np.where(inside, 0.0, dist)))
+        depth = float(depths(self.index, p[None, :], np.array([k]), out[None, :], n[None, :], h)[0])
+        return depth if math.isfinite(depth) else None
 
     def _leaves_slit(self, corridor, paper, bounds) -> bool:
         """Whether a part of the hole narrower than the clearance that the hole rule would
