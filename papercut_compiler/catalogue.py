@@ -71,7 +71,7 @@ def _index_pages(entries: list[Entry]) -> bytes:
             lines = [
                 e.scene,
                 f"sheet {r['sheet_mm'][0]:g} x {r['sheet_mm'][1]:g} mm   pieces {r['pieces']}   holes {r['holes']}",
-                f"cut length {r['cut_length_mm'] / 1000:.2f} m   travel {r['travel_mm'] / 1000:.2f} m",
+                f"outline length {r['outline_length_mm'] / 1000:.2f} m   travel {r['travel_mm'] / 1000:.2f} m",
                 f"estimated cutting time {plan.get('estimated_time', 'n/a')}",
             ]
             for k, line in enumerate(lines):

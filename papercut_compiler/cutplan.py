@@ -44,7 +44,8 @@ class CutPlan:
     """Cuts in the order they are made, inner first; `travel` is pen-up distance in mm.
 
     `home` is the device origin on the sheet, where travel starts and ends. `notes` holds the
-    figures for the report (travel, cut length with passes, estimated time, profile).
+    figures for the report's `plan` (travel, `blade_down_mm`: every pass of every cut with its
+    overcut, estimated time, profile).
     """
 
     sheet: tuple[float, float]
@@ -57,6 +58,8 @@ class CutPlan:
 
     @property
     def cut_length(self) -> float:
+        """The cuts' length (mm), each once, without passes or overcut: the report's
+        `outline_length_mm`."""
         return float(sum(cut_lengths(self.cuts)))
 
 

@@ -593,7 +593,7 @@ def _notes(plan: CutPlan, settings, rings, closed, home, cut_length: float) -> d
             ),
             3,
         ),
-        "cut_length_mm": round(cut_mm, 3),
+        "blade_down_mm": round(cut_mm, 3),
         "speed_mm_s": settings.speed_mm_s,
         "estimated_seconds": round(seconds, 1),
         "estimated_time": f"{int(seconds // 3600)}:{int(seconds % 3600 // 60):02d}:{int(seconds % 60):02d}",

@@ -154,7 +154,7 @@ def _page(design: Design, site: Path) -> str:
         ("pieces", r.get("pieces")),
         ("holes", r.get("holes")),
         ("paper area", f"{r.get('paper_area_mm2', 0):,.1f} mm²"),
-        ("cut length", f"{r.get('cut_length_mm', 0) / 1000:.2f} m"),
+        ("outline length", f"{r.get('outline_length_mm', 0) / 1000:.2f} m"),
         ("travel", f"{r.get('travel_mm', 0) / 1000:.2f} m"),
         ("estimated cutting time", plan.get("estimated_time", "n/a")),
         ("sheet", "{:g} × {:g} mm".format(*r.get("sheet_mm", (0, 0)))),

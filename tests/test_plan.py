@@ -128,7 +128,7 @@ def test_estimate_in_notes():
     plan = plan_cuts(region, (100, 80), machine)
     s = machine.settings()
     cut_mm = 2 * (plan.cut_length + 2 * s.overcut)
-    assert plan.notes["cut_length_mm"] == pytest.approx(cut_mm, abs=1e-3)
+    assert plan.notes["blade_down_mm"] == pytest.approx(cut_mm, abs=1e-3)
     expected = estimate_seconds(cut_mm, plan.travel, 4, s)
     assert plan.notes["estimated_seconds"] == pytest.approx(expected, abs=0.05)
     assert plan.notes["speed_mm_s"] == 50.0

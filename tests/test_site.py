@@ -70,7 +70,7 @@ def test_every_link_resolves_to_a_file(site):
 
 def test_pages_show_the_report_the_source_and_the_files(site):
     page = (site / "operators.html").read_text()
-    assert "Figure 10" in page and "pieces" in page and "cut length" in page
+    assert "Figure 10" in page and "pieces" in page and "outline length" in page
     assert 'href="../operators.pdf"' in page and 'href="../operators.plt"' in page
     assert '<span class="k">design</span>' in page  # the scene, highlighted
     assert 'fill-rule="evenodd"' in page  # the design drawn as paper

@@ -22,7 +22,7 @@ def report(
         "pieces": 1,
         "holes": len(poly.interiors),
         "paper_area_mm2": round(poly.area, 3),
-        "cut_length_mm": round(job.plan.cut_length, 3),
+        "outline_length_mm": round(job.plan.cut_length, 3),
         "travel_mm": round(job.plan.travel, 3),
         "cuts": len(job.plan.cuts),
         "sheet_mm": [round(job.sheet[0], 4), round(job.sheet[1], 4)],

@@ -265,7 +265,7 @@ def compile_layered(loaded, graph, allow_dirs=(), limits=None, formats=None, cac
             "gap_mm": round(view.gap, 6),
             "holes": len(poly.interiors),
             "paper_area_mm2": round(poly.area, 3),
-            "cut_length_mm": round(plan.cut_length, 3),
+            "outline_length_mm": round(plan.cut_length, 3),
             "cuts": len(plan.cuts),
             "bounds_mm": [round(v, 3) for v in poly.bounds],
             "outputs": sorted(own),

@@ -26,7 +26,7 @@ def figures(snap: Snapshot) -> dict[str, Any]:
         out["paper_area_mm2"] = round(poly.area, 3)
     if snap.plan is not None:
         notes = snap.plan.notes
-        for key in ("cuts", "cut_length_mm", "travel_mm", "estimated_time", "profile"):
+        for key in ("cuts", "blade_down_mm", "travel_mm", "estimated_time", "profile"):
             if key in notes:
                 out[key] = notes[key]
     if snap.layers:  # the figures above are the front layer's
