@@ -200,11 +200,16 @@ def _crashed(scene: str, sub: str, exc: BaseException) -> SceneResult:
 
 
 def _read_manifest(out: Path) -> dict:
+    """The manifest in `out`; an empty one when there is none or it is not a format 1 manifest
+    (unreadable, not JSON, or not an object whose scenes are objects: the folder is rebuilt)."""
     try:
         data = json.loads((out / MANIFEST).read_text())
-        return data if data.get("format") == 1 else {"format": 1, "scenes": {}}
     except (OSError, ValueError):
+        data = None
+    scenes = data.get("scenes") if isinstance(data, dict) and data.get("format") == 1 else None
+    if not isinstance(scenes, dict) or not all(isinstance(e, dict) for e in scenes.values()):
         return {"format": 1, "scenes": {}}
+    return data
 
 
 def _write_manifest(out: Path, results: list[SceneResult], settings: dict) -> None:

@@ -232,3 +232,16 @@ def test_forked_workers_start_with_the_parents_imports_and_scene_model():
         [sys.executable, "-c", WARM_CHECK], capture_output=True, text=True, check=True
     ).stdout.split("\n")
     assert out[:2] == ["(False, False) (False, False)", "(True, True) (True, True)"]
+
+
+@pytest.mark.parametrize("text", ["[]", '{"format": 1}', '{"format": 1, "scenes": []}', '{"format": 1, "scenes": {"a.yaml": 3}}', "7"])
+def test_a_manifest_of_another_shape_is_no_manifest(tmp_path, text):
+    """A manifest.json in the output folder that is JSON but not a manifest (a list was an
+    AttributeError and exit 3): the scenes are built afresh and the manifest rewritten."""
+    scenes = _scenes(tmp_path / "scenes", "a")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "manifest.json").write_text(text)
+    assert main(["build", str(scenes), "-o", str(out), "--no-cache", "-q"]) == 0
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["format"] == 1 and [Path(k).name for k in manifest["scenes"]] == ["a.yaml"]
