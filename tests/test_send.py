@@ -252,6 +252,21 @@ def test_resume_after_a_complete_send_says_so(job):
         send_job(job, "loop://", resume=True)
 
 
+@pytest.mark.parametrize(
+    "text",
+    ["[1, 2]", '{"x": 1}', '{"job": "a", "sha256": "x", "commands": "3"}', '{"job": "a", "sha256": "x", "commands": -1}', "{", "\xff"],
+)
+def test_a_journal_that_is_not_one_is_refused_on_resume_and_replaced_otherwise(job, text):
+    """A journal file edited into another shape was a TypeError (a traceback): --resume now
+    refuses it in one line, and a fresh send replaces it."""
+    journal = job.with_name("job.plt.journal.json")
+    journal.write_text(text, encoding="latin-1")
+    with pytest.raises(SendError, match="cannot resume: the journal job.plt.journal.json cannot be read"):
+        send_job(job, "loop://", baud=460800, flow="none", resume=True)
+    send_job(job, "loop://", baud=460800, flow="none", timeout=1)
+    assert Journal.load(job).finished
+
+
 def test_refuses_what_it_cannot_send(tmp_path, job):
     dxf = tmp_path / "t.dxf"
     dxf.write_text("0\nEOF\n")

@@ -125,7 +125,14 @@ def send_job(
     if flow == "escb" and job.dialect != "hpgl":
         raise SendError("ESC.B is HP-GL device control; a GPGL job needs --flow xonxoff or none")
     say = log or (lambda _m: None)
-    journal = Journal.load(job_path) if resume else None
+    try:
+        old = Journal.load(job_path)
+    except ValueError as e:
+        if resume:
+            name = Journal.path_for(job_path).name
+            raise SendError(f"cannot resume: the journal {name} cannot be read ({e}); send the job again without --resume") from None
+        old = None  # replaced by a fresh one below
+    journal = old if resume else None
     if resume:
         if journal is None:
             raise SendError(
@@ -138,7 +145,6 @@ def send_job(
                 "nothing to resume: the journal says the whole job was sent; send it again without --resume"
             )
     else:
-        old = Journal.load(job_path)
         if old is not None and not old.finished and dry_run is None:
             say(
                 f"an unfinished journal ({old.done} of {old.commands} commands done) is replaced: starting over"

@@ -33,10 +33,24 @@ class Journal:
 
     @classmethod
     def load(cls, job_path: Path) -> Journal | None:
+        """The journal beside `job_path`, None when there is none; ValueError saying why when
+        the file is not a journal (edited, or of another kind)."""
         path = cls.path_for(job_path)
         if not path.exists():
             return None
-        return cls(**json.loads(path.read_text(encoding="utf-8")))
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise ValueError(exc.strerror or str(exc)) from None
+        except (UnicodeDecodeError, json.JSONDecodeError):
+            raise ValueError("not JSON") from None
+        if not isinstance(data, dict) or not {"job", "sha256", "commands"} <= set(data) <= set(_TYPES):
+            raise ValueError("not a journal's fields")
+        for name, value in data.items():
+            kind = _TYPES[name]
+            if not isinstance(value, kind) or (kind is int and (isinstance(value, bool) or value < 0)):
+                raise ValueError(f"its {name} has the wrong type")
+        return cls(**data)
 
     def save(self, job_path: Path) -> None:
         import tempfile
@@ -51,3 +65,7 @@ class Journal:
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise
+
+
+_TYPES = {"job": str, "sha256": str, "commands": int, "done": int, "sent": int, "flow": str, "finished": bool}
+"""The type of each field of a journal file (a count is a non-negative int)."""
