@@ -11,9 +11,11 @@ its build) is not checked: there is nothing to check it against.
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
+
+from ..cache.local import file_sha256
+from ..emit.report import sha256
 
 MANIFEST = "manifest.json"
 
@@ -41,7 +43,7 @@ def stale_reason(job_path: str | Path, data: bytes) -> str:
 
 
 def _reason(job: Path, data: bytes, folder: Path, entries: dict, manifest: Path) -> str:
-    sha = hashlib.sha256(data).hexdigest()
+    sha = sha256(data)
     for scene, entry in sorted(entries.items()):
         recorded = entry.get("outputs", {}).get(job.name)
         if recorded is None:
@@ -51,16 +53,9 @@ def _reason(job: Path, data: bytes, folder: Path, entries: dict, manifest: Path)
         source = folder / scene
         if source.is_file():
             for rel, want in sorted(entry.get("inputs", {}).items()):
-                if _sha256(source.parent / rel) != want:
+                if file_sha256(str(source.parent / rel)) != want:
                     return f"it is out of date: {rel} changed since {scene} was built"
         return ""
     failed = sorted(k for k, e in entries.items() if e.get("failed"))
     why = f"; the last build of {failed[0]} failed" if failed else ""
     return f"{manifest} does not list it as the output of a scene{why}"
-
-
-def _sha256(path: Path) -> str | None:
-    try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError:
-        return None
