@@ -46,3 +46,22 @@ def test_dxf_is_byte_identical_between_runs():
 def test_dxf_parses_from_a_stream_too():
     doc = ezdxf.read(io.StringIO(emit(job()).decode()))
     assert len(doc.modelspace()) == 3
+
+
+def test_dxf_bytes_do_not_follow_the_hash_seed():
+    """ezdxf adds the CLASS entries of the types in use in a set's order: the emitter fixes
+    the order, so processes with different hash seeds (seeds 1 and 4 gave different CLASSES
+    orders) write the same file."""
+    import hashlib
+    import os
+    import subprocess
+    import sys
+
+    code = "import hashlib, test_dxf; print(hashlib.sha256(test_dxf.emit(test_dxf.job())).hexdigest())"
+    here = os.path.dirname(os.path.abspath(__file__))
+    seen = set()
+    for seed in ("1", "4", "7"):
+        env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": os.pathsep.join([here, os.environ.get("PYTHONPATH", "")])}
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        seen.add(out.stdout.strip())
+    assert len(seen) == 1 and hashlib.sha256(emit(job())).hexdigest() in seen

@@ -26,6 +26,21 @@ def _document(job: Job, layer_name: str, color: str):
     return doc
 
 
+def _register_classes(doc) -> None:
+    """Put the CLASSES section's entries in a fixed order before `doc.write`: ezdxf (1.4) adds
+    those of the entity types in use by iterating a set, so their order, and the file's bytes,
+    followed PYTHONHASHSEED. The required ones come first, in ezdxf's order, then the others
+    by name; `write` registers nothing new (it keeps what is registered)."""
+    from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
+
+    doc.commit_pending_changes()  # what write does first: it may add entities
+    doc.classes.add_required_classes(doc.dxfversion)
+    first = {name: k for k, name in enumerate(REQUIRED_CLASSES.get(doc.dxfversion, REQ_R2004))}
+    table = doc.classes.classes
+    order = sorted(table, key=lambda key: (first.get(key[0], len(first)), key))
+    doc.classes.classes = {key: table[key] for key in order}
+
+
 def emit(job: Job) -> bytes:
     """The job as an R2010 ASCII DXF."""
     import ezdxf
@@ -38,6 +53,7 @@ def emit(job: Job) -> bytes:
     ezdxf.options.write_fixed_meta_data_for_testing = True
     try:
         doc = _document(job, s.profile.layer, s.profile.stroke_color)
+        _register_classes(doc)
         stream = io.StringIO()
         doc.write(stream)
     finally:
