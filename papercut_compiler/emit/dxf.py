@@ -45,9 +45,9 @@ def emit(job: Job) -> bytes:
     """The job as an R2010 ASCII DXF."""
     import ezdxf
 
-    from ..devices.settings import Machine
+    from .paths import job_settings
 
-    s = (job.machine if job.machine is not None else Machine()).settings("dxf")
+    s = job_settings(job, "dxf")
     previous = ezdxf.options.write_fixed_meta_data_for_testing
     # Without this ezdxf stamps the creation time and random GUIDs into every file.
     ezdxf.options.write_fixed_meta_data_for_testing = True

@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 
 
-def job_settings(job, dialect: str):
-    """The job's machine settings (devices.settings.Settings) for `dialect` ("hpgl" or "gpgl"):
-    the scene's machine, or the default one."""
+def job_settings(job, fmt: str):
+    """The job's machine settings (devices.settings.Settings) for the output format `fmt`
+    ("hpgl", "gpgl", "svg", "dxf"): the scene's machine, or the default one."""
     from ..devices.settings import Machine
 
-    return (job.machine if job.machine is not None else Machine()).settings(dialect)
+    return (job.machine if job.machine is not None else Machine()).settings(fmt)
 
 
 def framed(head: list[str], body: bytes, tail: list[str], end: str, encoding: str) -> bytes:

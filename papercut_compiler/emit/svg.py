@@ -12,7 +12,7 @@ import numpy as np
 from ..curves import TOLERANCE, fit_paths
 from ..errors import escape_char
 from . import Job
-from .paths import fit_text
+from .paths import fit_text, job_settings
 
 _NOT_XML = re.compile("[^\t\n\r\x20-\x7e\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 """Characters XML 1.0 does not allow (C0 controls, even as &#...;, U+FFFE, U+FFFF), and the C1
@@ -51,10 +51,7 @@ def _datas(fitted, height: float) -> list[str]:
 
 def _stroke(job: Job) -> tuple[str, float]:
     """The laser profile's cut colour and hairline width (the scene's machine, or laser-svg)."""
-    from ..devices.settings import Machine
-
-    machine = job.machine if job.machine is not None else Machine()
-    profile = machine.settings("svg").profile
+    profile = job_settings(job, "svg").profile
     return profile.stroke_color, profile.stroke_width
 
 
