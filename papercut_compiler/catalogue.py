@@ -1,4 +1,4 @@
-"""A catalogue PDF of many designs: an index (thumbnail, name, pieces, holes, cut length,
+"""A catalogue PDF of many designs: an index (thumbnail, name, pieces, holes, outline length,
 estimated cutting time), then each design's own page, with a bookmark for each.
 
 Thumbnails are the designs' own PDF pages, scaled onto the index page (pypdf), so the index is

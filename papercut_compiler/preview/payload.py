@@ -10,7 +10,7 @@ from .snapshot import Snapshot
 
 def figures(snap: Snapshot) -> dict[str, Any]:
     """The report's figures of what was drawn: pieces, holes, paper area, and from the cut plan
-    the cuts, cut length (with passes), travel and estimated time."""
+    the cuts, blade-down length (every pass, overcuts included), travel and estimated time."""
     from ..regions import polygons_of
 
     out: dict[str, Any] = {}
