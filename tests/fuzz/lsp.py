@@ -215,7 +215,8 @@ async def replay(
             c.client.text_document_did_close(types.DidCloseTextDocumentParams(doc))
             session += 1
             c.open(path, text=text)  # version 1 again
-            sent[session, 1] = text
+            now = 1
+            sent[session, now] = text
         if i % ask_every == 0:
             everywhere = types.Range(types.Position(0, 0), types.Position(text.count("\n"), 0))
             for kind, call in (
