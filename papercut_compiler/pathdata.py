@@ -196,7 +196,7 @@ def parse_path_data(d: str, max_segments: int = MAX_SEGMENTS) -> PathData:
             seg, last = ("Q", (p0, c1, p1)), c1
         else:  # A
             p1 = (args[5] + ox, args[6] + oy)
-            seg = ("A", (p0, p1), abs(args[0]), abs(args[1]))
+            seg = ("A", (p0, p1), abs(args[0]), abs(args[1]), args[2])
         current.segments.append(seg)
         last_ctrl = last if up in "CSQT" else None
         last_kind = up
@@ -234,15 +234,20 @@ def _arc_chords(radius: float, sweep: float, tolerance: float) -> int:
     return segments_for_arc(radius, sweep, tolerance, minimum=1)
 
 
-def segment_points(seg: tuple, tolerance: float, depth_limit: int = 16) -> int:
-    """About how many points flattening one segment within `tolerance` gives (at least the 4
-    the build's subdivision starts from, at most what its depth limit allows)."""
+MAX_SPLITS = 12
+"""The build samples a curve at 4, 8, 16, ... even steps, at most 4 * 2**(MAX_SPLITS - 1)
+(leaves/svgpath.flatten_curve)."""
+
+
+def segment_points(seg: tuple, tolerance: float) -> int:
+    """About how many points flattening one segment within `tolerance` gives: the chords its
+    curvature needs, rounded up to the build's 4, 8, 16, ... even steps and at most its last."""
     kind = seg[0]
     if kind == "L":
         return 1
     if kind == "A":
-        (p0, p1), rx, ry = seg[1], seg[2], seg[3]
-        r = max(rx, ry, math.dist(p0, p1) / 2)
+        (p0, p1), rx, ry, angle = seg[1], seg[2], seg[3], seg[4]
+        r = max(_arc_radius(p0, p1, rx, ry, angle), math.dist(p0, p1) / 2)
         chords = _arc_chords(r, 2 * math.pi, tolerance)
     else:
         pts = seg[1]
@@ -252,7 +257,24 @@ def segment_points(seg: tuple, tolerance: float, depth_limit: int = 16) -> int:
         ]
         bound = max(second) * (0.25 if kind == "Q" else 0.75)
         chords = math.ceil(math.sqrt(bound / tolerance)) if bound > 0 else 1
-    return max(4, min(chords, 4 * 2**depth_limit))
+    steps, most = 4, 4 * 2 ** (MAX_SPLITS - 1)
+    while steps < min(chords, most):
+        steps *= 2
+    return steps
+
+
+def _arc_radius(p0, p1, rx: float, ry: float, angle: float) -> float:
+    """The larger radius of an arc's ellipse once radii too small to join its ends are scaled
+    up, as SVG (and svgelements) scale them: an arc `A 0.01 49 ...` between ends 100 apart is
+    drawn on an ellipse thousands of mm long, whose ends the even steps must sample finely."""
+    if rx == 0 or ry == 0:
+        return 0.0
+    phi = math.radians(angle)
+    dx, dy = (p0[0] - p1[0]) / 2, (p0[1] - p1[1]) / 2
+    x = math.cos(phi) * dx + math.sin(phi) * dy
+    y = -math.sin(phi) * dx + math.cos(phi) * dy
+    scale = math.sqrt((x / rx) ** 2 + (y / ry) ** 2)
+    return max(rx, ry) * max(1.0, scale)
 
 
 def vertex_estimate(path: PathData, tolerance: float) -> int:

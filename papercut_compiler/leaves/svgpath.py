@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import Field
 
+from ..pathdata import MAX_SPLITS
 from ..registry import node_kind, node_precheck
 from ..schema.base import Point, ShapeRole
 
@@ -38,8 +39,9 @@ def _parse(d: str):
         return None, lo
 
 
-_MAX_SPLITS = 12
-"""A curve piece is sampled at most 2**12 + 1 times: enough for any sheet at 0.01 mm."""
+_MAX_SPLITS = MAX_SPLITS
+"""A curve piece is sampled at most 4 * 2**11 + 1 times: enough for any sheet at 0.01 mm
+(the pre-check's estimate counts with the same number)."""
 
 
 def flatten_curve(fn, tolerance: float):
