@@ -459,11 +459,12 @@ def test_the_stack_previews_are_written_from_the_checked_layers(tmp_path):
     assert build.files["stack.3mf"][:2] == b"PK"
     with Image.open(io.BytesIO(build.files["stack.lightbox.png"])) as im:
         assert im.format == "PNG" and im.width > im.height
-    # the stack the previews draw: the registered layers and the spacers, at their depths
+    # the stack the previews draw: the registered layers and the spacers, at their depths, each
+    # spacer named after its file (gaps of 3, 3 and 5 mm: two of spacer1, one of spacer2)
     loaded, graph = check_scene(path)
     stack = stack_of(loaded, _checked(path))
     assert [layer.name for layer in stack.layers] == [
-        "front", "spacer1", "hills", "spacer2", "moon", "spacer3", "back"
+        "front", "spacer1 (layers 1-2)", "hills", "spacer1 (layers 2-3)", "moon", "spacer2 (layers 3-4)", "back"
     ]
     assert [round(layer.z, 6) for layer in stack.layers] == [0, 0.3, 3.3, 3.6, 6.6, 6.9, 11.9]
     assert stack.layers[0].color == "#1b1b1b" and stack.light == "back"

@@ -565,6 +565,9 @@ def test_a_layered_build_writes_models_that_match_its_report(tmp_path):
         assert [lo[2], hi[2]] == pytest.approx([-(layer["z_mm"] + t), -layer["z_mm"]], abs=1e-4)
         assert mesh.volume / model3d.MM_TO_M**3 == pytest.approx(layer["paper_area_mm2"] * t, rel=1e-5)
         assert [lo[0], lo[1], hi[0], hi[1]] == pytest.approx(layer["bounds_mm"], abs=2e-3)
+    files = {pair[0] - 1: s["spacer"] for s in report["spacers"] for pair in s["between_layers"]}
+    wanted = {f"spacer{k} (layers {i + 1}-{i + 2})" for i, k in files.items()}  # its file and place
+    assert set(meshes) - set(names) == wanted
     spacers = sorted((m for name, m in meshes.items() if name not in names), key=lambda m: -m.bounds[1][2])
     for spacer, front in zip(spacers, sorted(gaps), strict=True):
         assert spacer.is_watertight and spacer.is_volume

@@ -207,19 +207,22 @@ def _stack_warnings(loaded, result: CheckedLayers) -> None:
 def stack_of(loaded, result: CheckedLayers):
     """The Stack the previews draw: the layers front to back at their depth, and the spacers
     (when the scene asks for them) in the gaps."""
+    from .spacers import cut_groups
     from .stack import Stack, StackLayer
 
     scene = loaded.scene
     t = scene.stack.paper_thickness
+    file_of = {i: k for k, (_, _, fronts) in enumerate(cut_groups(result.spacers), 1) for i in fronts}
+    behind = {i: (gap, spacer) for i, gap, spacer in result.spacers}
     out = []
     z = 0.0
-    spacers = iter(enumerate(result.spacers, 1))
     for view, region in zip(result.views, result.regions, strict=True):
         out.append(StackLayer(view.name or view.stem, region.polygon, view.color, z, t, view.opacity))
         z += t
-        if result.spacers and view.index < len(result.views) - 1 and view.gap > 0:
-            k, (_, gap, spacer) = next(spacers)  # the k-th in the stack; its file: cut_groups
-            out.append(StackLayer(f"spacer{k}", spacer.polygon, SPACER_COLOR, z, gap, 1.0))
+        if view.index in behind:  # named after its file, NAME.spacerK.*, and its place
+            gap, spacer = behind[view.index]
+            name = f"spacer{file_of[view.index]} (layers {view.index + 1}-{view.index + 2})"
+            out.append(StackLayer(name, spacer.polygon, SPACER_COLOR, z, gap, 1.0))
         z += view.gap
     return Stack(tuple(out), scene.sheet.width, scene.sheet.height, scene.stack.light)
 
