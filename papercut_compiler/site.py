@@ -58,6 +58,8 @@ class Design:
         for spacer in self.report.get("spacers", []):
             k = spacer["spacer"]
             label = f"spacer {k}: cut {spacer.get('count', 1)} from {spacer['thickness_mm']:g} mm card"
+            if spacer.get("between_layers"):  # as the combined PDF's page says it
+                label += " (between layers " + ", ".join(f"{a}-{b}" for a, b in spacer["between_layers"]) + ")"
             out.append((label, SPACER, self.out / f"{self.stem}.spacer{k}.svg"))
         return [s for s in out if s[2].is_file()]
 

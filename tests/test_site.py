@@ -149,7 +149,8 @@ def test_a_layered_scene_has_a_page_with_its_light_box_and_every_sheet(tmp_path)
     assert '<img class="design" src="../stack.lightbox.png"' in page
     labels = re.findall(r"<figcaption>([^<]*)</figcaption>", page)
     assert labels == ["layer 1 (front)", "layer 2 (hills)", "layer 3 (moon)", "layer 4 (back)",
-                      "spacer 1: cut 2 from 3 mm card", "spacer 2: cut 1 from 5 mm card"]
+                      "spacer 1: cut 2 from 3 mm card (between layers 1-2, 2-3)",
+                      "spacer 2: cut 1 from 5 mm card (between layers 3-4)"]
     assert page.count('<path fill="#1b1b1b"') == 1  # the front layer in its card's colour
     assert "<th>layers</th><td>4</td>" in page and "<th>spacers</th><td>3</td>" in page
     assert 'href="../stack.pdf"' in page and 'href="../stack.layer2.svg"' in page
