@@ -28,11 +28,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-MAX_SHIFT = 0.25
-"""How far (px) smoothing may move a vertex of the raw outline. Not the most the bounds allow
-(0.3): a vertex moved less leaves the curve fit more room before it crosses a pixel centre, and
-on the camera masks of bench/trace.py the curves' IoU at a 0.2 px tolerance went from 0.9949
-to 0.9955 (the 1024² connected mask) for 1-2 % more segments."""
+MAX_SHIFT = 0.3
+"""How far (px) smoothing may move a vertex of the raw outline. At 0.25 the curves' IoU on
+bench/trace.py's 1024² connected camera mask (0.2 px tolerance) was 0.9955 instead of 0.9950,
+but flower_positive's repair went from 7 changes to 16, five of them "0.00 mm strips" on wide
+paper: the strip rule counted a shallow corner's tip as a loop where, on the precision grid of
+a repaired design, a crumb of 5e-9 mm² split its contact with the opened shape in two
+(manufacture/measure.py, Segments.contacts). The tracer made no thin paper there; with 0.3
+those tips fall elsewhere and the build repairs what it did before
+(tests/test_trace_repairs.py)."""
 
 MAX_SIMPLIFY = 0.05
 """The largest Douglas-Peucker tolerance (px); MAX_SHIFT + MAX_SIMPLIFY < 0.354. Small: it only
