@@ -46,7 +46,10 @@ def watch(
                         scene,
                         *(scene.parent / r for r in read if (scene.parent / r) != scene),
                     ]
-                last = signature(inputs)
+                # what the build started from, so that a save made while it ran is seen on the
+                # next tick; a file first read by this build is taken as it is now
+                before = {entry[0]: entry for entry in sig}
+                last = tuple(before.get(entry[0], entry) for entry in signature(inputs))
             time.sleep(interval)
     except KeyboardInterrupt:
         pass
