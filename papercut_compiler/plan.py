@@ -202,7 +202,8 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
         else:
             dx, dy = hx, hy
         old = hyp(ax - Ex[b], ay - Ey[b]) + hyp(Xx[c] - dx, Xy[c] - dy)
-        new = hyp(ax - Xx[c], ay - Xy[c]) + hyp(Xx[b] - dx, Xy[b] - dy)
+        # reversed, the segment is entered at c's exit and left at b's entry
+        new = hyp(ax - Xx[c], ay - Xy[c]) + hyp(Ex[b] - dx, Ey[b] - dy)
         return new < old - 1e-9
 
     def reverse(lo: int, hi: int) -> bool:

@@ -157,3 +157,33 @@ def test_the_plan_travels_no_more_than_the_two_opt_order(seed, n, overcut):
         [c.points.tolist() for c in orient_for_exits(_cuts(rings, closed, parent, depth, *candidates[-1]), s, home)],
     )
     assert plan.travel <= tool_travel(first, s, home)
+
+
+def _with_open_lines(seed: int):
+    """_design with 30 more open two-point paths over the sheet."""
+    rings, closed = _design(seed, 60, 300.0)
+    rng = np.random.default_rng(seed)
+    rings += [rng.uniform(0, 300, (2, 2)) for _ in range(30)]
+    return rings, np.r_[closed, np.zeros(30, dtype=bool)]
+
+
+def test_two_opt_counts_the_open_paths_it_turns_round():
+    # reversing a segment also turns its open paths round: the segment is then left at its
+    # first cut's entry; the gain was counted from that cut's exit, and on these designs
+    # (30 open paths among 70 or more cuts) 2-opt lengthened the tour
+    for seed in (10, 15, 258):
+        rings, closed = _with_open_lines(seed)
+        parent = _parents(rings, closed)
+        cand = np.vstack([r if closed[i] else r[[0, -1]] for i, r in enumerate(rings)])
+        sizes = np.array([len(r) if closed[i] else 2 for i, r in enumerate(rings)])
+        off = np.concatenate([[0], np.cumsum(sizes)])
+        owner = np.repeat(np.arange(len(rings)), sizes)
+        home = np.array([0.0, 300.0])
+        t, entry = _greedy(cand, owner, off, parent, closed, home)
+        E = cand[off[:-1] + entry]
+        X = np.where(closed[:, None], E, cand[off[1:] - 1 - entry])
+        before = _hops(E[t], X[t], home)
+        t = _two_opt(t, E, X, parent, home)
+        _check_order(t, parent, len(rings))
+        assert _hops(E[t], X[t], home) <= before + 1e-9, seed
+
