@@ -415,7 +415,7 @@ def order_paths(rings, closed, parent, home, scale):
         _repick(t, cand, owner, off, closed, E, X, entry, home_s)
 
     def found() -> tuple[list, list, list]:
-        flipped = ~closed & np.all(E != cand[off[:-1]], axis=1)
+        flipped = ~closed & np.any(E != cand[off[:-1]], axis=1)  # entered at its last point
         return t.tolist(), np.where(closed, entry, 0).tolist(), flipped.tolist()
 
     out = [found()]

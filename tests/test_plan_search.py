@@ -187,3 +187,19 @@ def test_two_opt_counts_the_open_paths_it_turns_round():
         _check_order(t, parent, len(rings))
         assert _hops(E[t], X[t], home) <= before + 1e-9, seed
 
+
+def test_an_open_path_along_an_axis_is_cut_from_the_end_it_is_entered_at():
+    # ten vertical lines 2 mm apart: cut up, down, up, ... (the two ends of a vertical line
+    # have the same x, and the planner took such a line as entered at its first point
+    # whichever end it had chosen: every line was cut upwards, 524 mm of travel)
+    from papercut_compiler.devices.settings import Machine
+    from papercut_compiler.plan import plan_paths
+
+    s = Machine().settings()
+    for axis in (0, 1):
+        lines = [np.array([[2.0 + 2 * k, 10.0], [2.0 + 2 * k, 60.0]])[:, ::1 - 2 * axis] for k in range(10)]
+        plan = plan_paths(lines, (100.0, 100.0), s, closed=[False] * 10)
+        starts = [float(c.points[0, 1 - axis]) for c in plan.cuts]
+        assert starts == [10.0, 60.0] * 5, axis
+        # home (0, 0) to the first line, 9 hops of 2 mm, the last line's end home
+        assert plan.travel < np.hypot(2, 10) + 18 + np.hypot(20, 10) + 1e-6
