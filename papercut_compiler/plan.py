@@ -81,6 +81,8 @@ def travel_of(cuts: Sequence[Cut], home: np.ndarray) -> float:
 
 
 def _hops(starts: np.ndarray, ends: np.ndarray, home: np.ndarray) -> float:
+    if not len(starts):  # no cuts (a split sheet the design does not reach): no travel
+        return 0.0
     hops = np.vstack([starts[:1] - home, starts[1:] - ends[:-1], home - ends[-1:]])
     return float(np.hypot(hops[:, 0], hops[:, 1]).sum())
 

@@ -203,3 +203,23 @@ def test_an_open_path_along_an_axis_is_cut_from_the_end_it_is_entered_at():
         assert starts == [10.0, 60.0] * 5, axis
         # home (0, 0) to the first line, 9 hops of 2 mm, the last line's end home
         assert plan.travel < np.hypot(2, 10) + 18 + np.hypot(20, 10) + 1e-6
+
+
+def test_no_cut_and_one_cut():
+    # a sheet of a split design that the design does not reach has no cuts: its plan is
+    # empty (the design-order travel of no cuts was an internal error)
+    from shapely.geometry import box
+
+    from papercut_compiler.devices.settings import Machine
+    from papercut_compiler.devices.sheets import plan_sheets
+    from papercut_compiler.plan import plan_paths
+    from papercut_compiler.regions import as_region
+
+    s = Machine().settings()
+    empty = plan_paths([], (100.0, 100.0), s)
+    assert empty.cuts == () and empty.travel == 0.0 and empty.notes["travel_design_order_mm"] == 0.0
+    plans = plan_sheets(as_region(box(10, 10, 100, 100)), (700, 200), Machine(profile="silhouette-gpgl"))
+    assert [len(p.cuts) > 0 for p in plans] == [True, False, False]
+    square = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]])
+    (cut,) = plan_paths([square], (100.0, 100.0), s).cuts
+    assert cut.role == "outline" and len(cut.points) == 4
