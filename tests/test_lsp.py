@@ -337,6 +337,9 @@ def test_a_long_evaluation_is_stopped_when_the_text_changes(server, tmp_path, sc
         simple = c.open(scene)
         before = (await c.evaluated_for(simple, 1)).stopped
         uri = c.open(portrait)
+        # its check first (seconds, on a loaded machine): the evaluation starts after it and
+        # must have run for STOP_AFTER when the edit comes
+        await c.diagnostics_for(uri, 1)
         await asyncio.sleep(DEBOUNCE + STOP_AFTER + 1)
         queue = c._queue(c.evaluated, uri)
         early = [queue.get_nowait() for _ in range(queue.qsize())]  # its evaluation, maybe
