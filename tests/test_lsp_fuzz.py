@@ -188,3 +188,42 @@ def test_requests_about_a_document_that_is_not_open_get_empty_answers(server, tm
         assert all(not p.diagnostics for p in sets), sets  # the close's empty set, nothing after
 
     server.run(go())
+
+
+def test_the_fuzzer_waits_for_the_version_of_the_session_it_sent():
+    """A document opened again counts its versions from 1 again: the full check the replay
+    waits for (after a pause, and at the end) is the one of the last opening, not an earlier
+    opening's notice of the same version still in the client's queue (the replay went on as
+    if the last text had been checked, and judged the sets received so far)."""
+    import asyncio
+    from types import SimpleNamespace
+
+    from papercut_compiler.lsp.client import SceneClient
+    from tests.fuzz.lsp import _whole_check
+
+    uri = "file:///x.yaml"
+    c = SimpleNamespace(received=[], diagnostics={}, evaluated={}, _queue=SceneClient._queue)
+
+    def came(kind: str, **params) -> None:
+        p = SimpleNamespace(uri=uri, **params)
+        c.received.append((kind, p))
+        SceneClient._queue(c.diagnostics if kind == "diagnostics" else c.evaluated, uri).put_nowait(p)
+
+    async def go():
+        came("diagnostics", version=3)
+        came("evaluated", version=3, final=True)  # of the first opening
+        came("diagnostics", version=None)  # the close's
+        waiting = asyncio.ensure_future(_whole_check(c, uri, 0, (1, 3)))
+        for _ in range(5):
+            await asyncio.sleep(0)
+        assert not waiting.done()
+        came("diagnostics", version=3)
+        came("evaluated", version=3, final=False)  # the verdict: not the whole check
+        for _ in range(5):
+            await asyncio.sleep(0)
+        assert not waiting.done()
+        came("evaluated", version=3, final=True)
+        await asyncio.wait_for(waiting, 10)
+        await asyncio.wait_for(_whole_check(c, uri, 0, (1, 3), refused=True), 10)
+
+    asyncio.run(go())

@@ -237,7 +237,7 @@ async def replay(
             await asyncio.sleep(DEBOUNCE + 0.1)
             if i in stops or await asyncio.to_thread(refused_by_check, path, text) is None:
                 try:
-                    await c.evaluated_for(uri, now, timeout)
+                    await asyncio.wait_for(_whole_check(c, uri, received, (session, now)), timeout)
                 except TimeoutError:
                     out.failures.append(f"no full check of version {(session, now)} in {timeout:.0f} s after a pause")
     last = max(sent)  # (the last session, its last version)
@@ -251,21 +251,13 @@ async def replay(
     final_text = texts[-1][1]
     want, refused = await asyncio.to_thread(expected, path, final_text)
     try:
-        if refused:
-            await c.diagnostics_for(uri, last[1], timeout)
-        else:
-            await c.evaluated_for(uri, last[1], timeout)
+        await asyncio.wait_for(_whole_check(c, uri, received, last, refused), timeout)
     except TimeoutError:
         out.failures.append(f"no {'diagnostics' if refused else 'full check'} of the last version in {timeout:.0f} s")
-    at = 0
-    for kind, p in c.received[received:]:
-        if p.uri != uri:
-            continue
+    for at, kind, p in _sessions(c, uri, received):
         if kind == "evaluated":
             if p.final and out.sets and out.sets[-1][0] == (at, p.version):
                 out.checked.append(out.sets[-1])  # the set the whole check published
-        elif p.version is None:  # what a close publishes: the next session's sets follow
-            at += 1
         else:
             out.sets.append(((at, p.version), published(list(p.diagnostics))))
     queue = c._queue(c.diagnostics, uri)
@@ -282,6 +274,32 @@ async def replay(
             if found != wanted:
                 out.failures.append(f"version {key}: its full check published {found}, check --design finds {wanted}")
     return out
+
+
+def _sessions(c: Any, uri: str, since: int):
+    """What the client received about `uri` since `since`, as (session, kind, parameters):
+    the set a close publishes (it has no version) ends a session, as in `replay`'s count."""
+    at = 0
+    for kind, p in c.received[since:]:
+        if p.uri != uri:
+            continue
+        if kind == "diagnostics" and p.version is None:
+            at += 1
+        else:
+            yield at, kind, p
+
+
+async def _whole_check(c: Any, uri: str, since: int, key: tuple[int, int], refused: bool = False) -> None:
+    """Wait until the client has received the notice of the whole check of version `key`
+    ((session, version)), or with `refused` a set of that version (`check` refused it: the
+    server evaluates nothing). By session, not by version alone: a document opened again
+    counts from 1 again, and an earlier session's notice of the same version is no answer."""
+    queue = c._queue(c.diagnostics if refused else c.evaluated, uri)
+    while True:
+        for at, kind, p in _sessions(c, uri, since):
+            if (at, p.version) == key and (kind == "diagnostics" if refused else kind == "evaluated" and p.final):
+                return
+        await queue.get()  # something more came
 
 
 def _cpu(proc: Any) -> float | None:
