@@ -23,3 +23,17 @@ def test_the_dahlia_is_repaired_without_strips_or_necks(tmp_path):
     widened = [r for r in report["repairs"] if r.startswith("widened")]
     assert widened == [], widened
     assert report["repairs"] and all(r.startswith("pushed two holes") for r in report["repairs"])
+
+
+@pytest.mark.slow
+def test_the_negative_dahlia_has_no_strips_of_nothing(tmp_path):
+    """flower_negative's repair widened two "0.04 mm strips" on wide paper: corners' tips whose
+    contact with the opened shape came out, on the precision grid, as the tip and a crumb of
+    a few 1e-9 mm², counted as two places (a loop). Crumbs no longer count
+    (manufacture/measure.py CRUMB); its real strips, 0.37-0.38 mm wide, are still widened."""
+    result = run_cli("build", str(SCENES / "flower_negative.yaml"), "-o", str(tmp_path), "--no-cache")
+    assert result.returncode == 0, result.stderr
+    report = json.loads((tmp_path / "flower_negative.json").read_text())["manufacturability"]
+    strips = [r for r in report["repairs"] if r.startswith("widened") and " strip " in r]
+    widths = sorted(float(r.split()[2]) for r in strips)
+    assert widths and widths[0] >= 0.3, strips

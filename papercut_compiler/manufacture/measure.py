@@ -137,13 +137,18 @@ def buffer_rings(
     return on_grid(union_local(done, rings) if len(done) > 1 else done[0])
 
 
+CRUMB = DUST_FLOOR * DUST_FLOOR
+"""A contact of a thin part with the band of the opened shape smaller than this (mm²) is a
+crumb of the overlay on the precision grid (5e-9 mm² seen), not a second place it meets."""
+
+
 def _count_polygons(geom: BaseGeometry) -> int:
-    """len(polygons_of(geom)), without sorting them."""
+    """How many polygons of geom are larger than a crumb."""
     if geom.geom_type == "Polygon":
-        return int(geom.area > 0)
+        return int(geom.area > CRUMB)
     if geom.geom_type == "MultiPolygon":
-        return int(np.count_nonzero(shapely.area(shapely.get_parts(geom)) > 0))
-    return len(polygons_of(geom))
+        return int(np.count_nonzero(shapely.area(shapely.get_parts(geom)) > CRUMB))
+    return sum(p.area > CRUMB for p in polygons_of(geom))
 
 
 def _rings(geom: BaseGeometry) -> int:
@@ -331,10 +336,10 @@ class Segments:
         one, at = found[alone], owner[alone]
         kind = shapely.get_type_id(one)
         poly = kind == 3
-        out[at[poly]] = shapely.area(one[poly]) > 0
+        out[at[poly]] = shapely.area(one[poly]) > CRUMB
         multi = kind == 6
         bits, whose = shapely.get_parts(one[multi], return_index=True)
-        out[at[multi]] = np.bincount(whose[shapely.area(bits) > 0], minlength=int(multi.sum()))
+        out[at[multi]] = np.bincount(whose[shapely.area(bits) > CRUMB], minlength=int(multi.sum()))
         for i, g in zip(at[~poly & ~multi].tolist(), one[~poly & ~multi], strict=True):
             out[i] = _count_polygons(g)
         # one that meets several: what it has in them together (in the order met)
