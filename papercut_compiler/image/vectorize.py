@@ -31,12 +31,10 @@ import numpy as np
 MAX_SHIFT = 0.3
 """How far (px) smoothing may move a vertex of the raw outline. At 0.25 the curves' IoU on
 bench/trace.py's 1024² connected camera mask (0.2 px tolerance) was 0.9955 instead of 0.9950,
-but flower_positive's repair went from 7 changes to 16, five of them "0.00 mm strips" on wide
-paper: the strip rule counted a shallow corner's tip as a loop where, on the precision grid of
-a repaired design, a crumb of 5e-9 mm² split its contact with the opened shape in two
-(manufacture/measure.py, Segments.contacts). The tracer made no thin paper there; with 0.3
-those tips fall elsewhere and the build repairs what it did before
-(tests/test_trace_repairs.py)."""
+but flower_positive's repair went from 7 changes to 16: five "0.00 mm strips" on wide paper,
+which were the strip rule counting a crumb of the precision grid as a contact (fixed in
+manufacture/measure.py, CRUMB), and two webs between holes of 0.487 mm that 0.3 measures
+over 0.5 mm (with the crumbs fixed, 0.25 still gives 9 web repairs there to 0.3's 7)."""
 
 MAX_SIMPLIFY = 0.05
 """The largest Douglas-Peucker tolerance (px); MAX_SHIFT + MAX_SIMPLIFY < 0.354. Small: it only
