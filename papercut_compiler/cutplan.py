@@ -2,8 +2,8 @@
 
 Points are in millimetres on the sheet (y up, origin lower left); each emitter converts to its
 device's units and axes. Emitters write only what the plan says: no reordering of their own.
-A knife emitter derives the tool's real path (overcut, corner loops, passes) from each cut with
-`devices.knife.knife_passes`; PDF and SVG draw `points` as they are.
+A knife emitter derives the tool's real path (overcut, corner loops, passes) from the cuts with
+`devices.knife.knife_paths`; PDF and SVG draw `points` as they are.
 """
 
 from __future__ import annotations
