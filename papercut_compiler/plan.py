@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .cutplan import Cut, CutPlan
-from .devices.knife import orient_for_exits, tool_travel
+from .devices.knife import _flip, orient_for_exits, tool_travel
 
 LIFT_SECONDS = 0.1
 """Time for one tool lift and drop, added per pass of every cut in the estimate."""
@@ -502,7 +502,7 @@ def plan_paths(
         for i, a in zip(closed_idx, area.tolist(), strict=True):
             # paper on the blade's left: outlines counterclockwise, holes clockwise
             if (a > 0) != (depth[i] % 2 == 0):
-                rings[i] = np.concatenate((rings[i][:1], rings[i][:0:-1]))  # same start
+                rings[i] = _flip(rings[i])  # same start
     for i, c in enumerate(closed):
         if not c:
             perimeter[i] = float(np.hypot(*np.diff(rings[i], axis=0).T).sum())
@@ -538,7 +538,7 @@ def _cuts(rings, closed, parent, depth, order, starts, reverse) -> list[Cut]:
         k = starts[old]
         pts = np.concatenate([pts[k:], pts[:k]]) if closed[old] and k else pts
         if reverse[old]:
-            pts = pts[::-1] if not closed[old] else np.vstack([pts[:1], pts[:0:-1]])
+            pts = _flip(pts) if closed[old] else pts[::-1]
         par = int(parent[old])
         cuts.append(
             Cut(
