@@ -201,15 +201,27 @@ def _crashed(scene: str, sub: str, exc: BaseException) -> SceneResult:
 
 def _read_manifest(out: Path) -> dict:
     """The manifest in `out`; an empty one when there is none or it is not a format 1 manifest
-    (unreadable, not JSON, or not an object whose scenes are objects: the folder is rebuilt)."""
+    (unreadable, not JSON, or not an object whose scenes are entries: the folder is rebuilt)."""
     try:
         data = json.loads((out / MANIFEST).read_text())
     except (OSError, ValueError):
         data = None
     scenes = data.get("scenes") if isinstance(data, dict) and data.get("format") == 1 else None
-    if not isinstance(scenes, dict) or not all(isinstance(e, dict) for e in scenes.values()):
+    if not isinstance(scenes, dict) or not all(_is_entry(e) for e in scenes.values()):
         return {"format": 1, "scenes": {}}
     return data
+
+
+def _is_entry(entry: object) -> bool:
+    """Whether `entry` has the shape of a scene's manifest entry, as far as a build reads it:
+    `inputs` and `outputs` objects of file names to digests, `out` (if any) a folder name."""
+    if not isinstance(entry, dict) or not isinstance(entry.get("out", ""), str):
+        return False
+    files = [entry.get("inputs"), entry.get("outputs")]
+    return all(
+        isinstance(f, dict) and all(isinstance(k, str) and isinstance(v, str) for k, v in f.items())
+        for f in files
+    )
 
 
 def _write_manifest(out: Path, results: list[SceneResult], settings: dict) -> None:

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from papercut_compiler import pipeline
-from papercut_compiler.batch import manifest_lock
+from papercut_compiler.batch import BuildOptions, _settings, manifest_lock
 from papercut_compiler.cli import main
 
 SCENE = textwrap.dedent("""\
@@ -234,14 +234,21 @@ def test_forked_workers_start_with_the_parents_imports_and_scene_model():
     assert out[:2] == ["(False, False) (False, False)", "(True, True) (True, True)"]
 
 
-@pytest.mark.parametrize("text", ["[]", '{"format": 1}', '{"format": 1, "scenes": []}', '{"format": 1, "scenes": {"a.yaml": 3}}', "7"])
+@pytest.mark.parametrize("text", [
+    "[]", '{"format": 1}', '{"format": 1, "scenes": []}', '{"format": 1, "scenes": {"a.yaml": 3}}', "7",
+    # an entry without its outputs, or with inputs that are not an object (KeyError,
+    # AttributeError: exit 3 once its settings matched the build's)
+    '{"format": 1, "scenes": {"../scenes/a.yaml": {"inputs": {}, "settings": SETTINGS}}}',
+    '{"format": 1, "scenes": {"../scenes/a.yaml": {"inputs": [], "outputs": {}, "settings": SETTINGS}}}',
+])
 def test_a_manifest_of_another_shape_is_no_manifest(tmp_path, text):
     """A manifest.json in the output folder that is JSON but not a manifest (a list was an
     AttributeError and exit 3): the scenes are built afresh and the manifest rewritten."""
     scenes = _scenes(tmp_path / "scenes", "a")
     out = tmp_path / "out"
     out.mkdir()
-    (out / "manifest.json").write_text(text)
+    settings = _settings(BuildOptions(out=out))
+    (out / "manifest.json").write_text(text.replace("SETTINGS", json.dumps(settings)))
     assert main(["build", str(scenes), "-o", str(out), "--no-cache", "-q"]) == 0
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["format"] == 1 and [Path(k).name for k in manifest["scenes"]] == ["a.yaml"]
