@@ -472,3 +472,42 @@ def test_the_piece_count_is_data_not_text():
         "and 5 smaller pieces",
     ]
     assert Diagnostic(Position("x.yaml", 1, 1), "m", pieces=pieces).piece_count == 2
+
+
+def test_a_file_written_again_in_the_same_tick_is_read_again(tmp_path):
+    """The worker's node cache and memory go by the hashes of the files a design read; a file
+    written again within one tick of the filesystem's clock keeps its size and mtime, and its
+    remembered hash was the old content's: the worker answered the old motif's outcome (a
+    design that passes) for a motif that `check --design` refuses. (The write in the same tick
+    is made here by giving the file its mtime back.)"""
+    import os
+
+    from papercut_compiler.cache import NodeCache
+    from papercut_compiler.lsp import worker
+    from tests.fuzz.lsp import expected
+
+    good = '<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 90 0 L 45 80 Z"/></svg>'
+    flat = good.replace("45 80", "45 00")  # as many bytes; a motif with no height
+    text = (
+        "version: 1\nname: motif\nsheet: {width: 100mm, height: 100mm, margin: 5mm}\nnodes:\n"
+        "  sq: {kind: rectangle, center: [50, 50], size: [80, 80]}\n"
+        '  m: {kind: motifs, motif_file: m.svg, size: 10mm, spacing: 5mm, stroke: "M 20 50 L 80 50", as: holes}\n'
+        "design: {kind: difference, a: sq, b: m}\n"
+    )
+    scene, svg = tmp_path / "motif.yaml", tmp_path / "m.svg"
+    scene.write_text(text)
+    svg.write_text(good)
+    cache = NodeCache(tmp_path / "cache")
+
+    def final() -> list:
+        job = {"id": 1, "path": str(scene), "text": text, "allow_dirs": [], "checked": False}
+        [answer] = [a for a in worker.run(job, cache) if a.get("final")]
+        return sorted(d["message"] for d in answer["diagnostics"])
+
+    assert final() == [m for _, m, _ in expected(scene, text)[0]] == []
+    was = svg.stat()
+    svg.write_text(flat)
+    os.utime(svg, ns=(was.st_atime_ns, was.st_mtime_ns))
+    refused = [m for _, m, _ in expected(scene, text)[0]]
+    assert refused and "no height" in refused[0]
+    assert final() == refused

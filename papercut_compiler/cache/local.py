@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import os
 import tempfile
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,23 +25,34 @@ from .entry import FORMAT, decode, encode
 DEFAULT_MAX_BYTES = 512 * 1024 * 1024
 
 
+SETTLED_NS = 2_000_000_000
+"""A file's hash is remembered by (path, size, mtime) only once its mtime is this much older
+than the moment it is read: a file written again within one tick of the filesystem's clock
+keeps its mtime (and its size, often), and a hash remembered before that write would be the
+old content's, in a long-lived process (the editor's worker, watch) ever after."""
+
+
 def file_sha256(path: str, _memo: dict = {}) -> str | None:  # noqa: B006 (a per-process memo)
-    """The sha256 of a file, memoised by (path, size, mtime); None if it is gone."""
+    """The sha256 of a file, memoised by (path, size, mtime) once it has settled
+    (SETTLED_NS); None if it is gone."""
     try:
         st = os.stat(path)
     except OSError:
         return None
     key = (path, st.st_size, st.st_mtime_ns)
-    if key not in _memo:
-        h = hashlib.sha256()
-        try:
-            with open(path, "rb") as fh:
-                for block in iter(lambda: fh.read(1 << 20), b""):
-                    h.update(block)
-        except OSError:
-            return None
+    if key in _memo:
+        return _memo[key]
+    settled = time.time_ns() - st.st_mtime_ns > SETTLED_NS  # a later write gets a later mtime
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                h.update(block)
+    except OSError:
+        return None
+    if settled:
         _memo[key] = h.hexdigest()
-    return _memo[key]
+    return h.hexdigest()
 
 
 @dataclass
