@@ -276,9 +276,12 @@ def _checked_design(loaded, keys, root_key, region, values, all_values, cache, w
     """check_manufacturable, through the cache: a design is not measured (nor repaired) again
     until it, its material, the files it was made from (`reads`: path from the scene's folder
     -> sha256; the design's key does not hold them) or the versions change. What the check
-    found (repair's changes, violations, warnings) is kept with the content address of the
-    node that made each part, and positioned afresh at that node on every use: edits move
-    source positions, and may rename nodes."""
+    found (repair's changes, violations, warnings) is kept with the node that made each part,
+    positioned afresh at that node on every use (edits move source positions). Which node
+    that is depends on the nodes' data paths too (provenance.attribute breaks ties by path),
+    which the design's key does not hold: when any node's path or key differs from the
+    build that measured it (a node renamed, added or removed), the findings are attributed
+    again, as a cold check does, without being measured again."""
     if cache is None:
         return check_manufacturable(loaded, region, values, None, None, warn)
     from .keys import digest
@@ -288,7 +291,7 @@ def _checked_design(loaded, keys, root_key, region, values, all_values, cache, w
     key = digest(
         {
             "stage": "manufacturability",
-            "format": 3,  # the extra holds the changes and violations with their nodes' keys
+            "format": 4,  # the extra holds the changes and violations, and the nodes' paths
             "design": root_key,
             "material": effective_material(scene, warn).model_dump(mode="json"),
         }
@@ -296,18 +299,23 @@ def _checked_design(loaded, keys, root_key, region, values, all_values, cache, w
     fallback = loaded.positions.lookup(("design",))
     hit = cache.get(key, loaded.path.parent)
     extra = hit[2] if hit is not None else None
-    if isinstance(extra, dict) and {"repairs", "violations"} <= set(extra):
+    paths = digest(sorted([repr(loc), k] for loc, k in keys.items()))
+    if isinstance(extra, dict) and {"repairs", "violations", "paths"} <= set(extra):
+        same = extra["paths"] == paths
         m = Manufacturability(
             hit[0],
-            [_cached_violation(v, keys, loaded.positions) for v in extra["violations"]],
-            [_cached_change(c, keys, loaded.positions) for c in extra["repairs"]],
+            [_cached_violation(v, same, loaded.positions) for v in extra["violations"]],
+            [_cached_change(c, same, loaded.positions) for c in extra["repairs"]],
         )
+        if not same and (m.violations or m.changes):
+            m = m.attributed(all_values() if all_values is not None else values, loaded.positions)
         diagnostics = m.diagnostics(fallback)
     else:
         m, diagnostics = _measured(loaded, region, values, all_values, warn)
         found = {
-            "repairs": [_change_entry(c, keys) for c in m.changes],
-            "violations": [_violation_entry(v, keys) for v in m.violations],
+            "repairs": [_change_entry(c) for c in m.changes],
+            "violations": [_violation_entry(v) for v in m.violations],
+            "paths": paths,
         }
         cache.put(key, m.region, sorted(dict(reads).items()), found)
     if m.has_errors:
@@ -316,25 +324,18 @@ def _checked_design(loaded, keys, root_key, region, values, all_values, cache, w
     return m.region, diagnostics, m.to_json()
 
 
-def _node_entry(node, keys: dict) -> dict:
-    return {
-        "node": None if node is None else list(node),
-        "key": None if node is None else keys.get(node),
-    }
-
-
-def _change_entry(c, keys: dict) -> dict:
-    """A change repair made, for the cache: its fields and its node's content address."""
+def _change_entry(c) -> dict:
+    """A change repair made, for the cache: its fields and its node's data path."""
     return {
         "text": c.text,
         "at": list(c.location),
         "width": c.width,
         "limit": c.limit,
-        **_node_entry(c.node, keys),
+        "node": None if c.node is None else list(c.node),
     }
 
 
-def _violation_entry(v, keys: dict) -> dict:
+def _violation_entry(v) -> dict:
     """A violation, for the cache: every field of its report but the position."""
     return {
         "rule": v.rule,
@@ -345,36 +346,32 @@ def _violation_entry(v, keys: dict) -> dict:
         "severity": v.severity,
         "message": v.message,
         "kind": v.kind,
-        **_node_entry(v.node, keys),
+        "node": None if v.node is None else list(v.node),
     }
 
 
-def _cached_node(entry: dict, keys: dict, positions):
-    """The node that made a cached finding's part in this scene, and its position: the same
-    data path if it still holds the same subtree, else a node that does (nodes may have been
-    renamed), else none."""
-    node = None if entry["node"] is None else tuple(entry["node"])
-    if node is not None and keys.get(node) != entry["key"]:
-        same = sorted((loc for loc, k in keys.items() if k == entry["key"]), key=repr)
-        node = same[0] if same else None
+def _cached_node(entry: dict, same: bool, positions):
+    """The node that made a cached finding's part, and its position: the one the measuring
+    build named when every node has the same path and key (`same`), else none yet."""
+    node = None if entry["node"] is None or not same else tuple(entry["node"])
     return node, None if node is None else positions.lookup(node)
 
 
-def _cached_change(entry: dict, keys: dict, positions):
-    """A cached repair, at the node that made its part in this scene."""
+def _cached_change(entry: dict, same: bool, positions):
+    """A cached repair, at the node that made its part (see _cached_node)."""
     from .manufacture.repair import Change
 
-    node, position = _cached_node(entry, keys, positions)
+    node, position = _cached_node(entry, same, positions)
     return Change(
         entry["text"], tuple(entry["at"]), entry["width"], entry["limit"], node, position
     )
 
 
-def _cached_violation(entry: dict, keys: dict, positions):
-    """A cached violation, at the node that made its part in this scene."""
+def _cached_violation(entry: dict, same: bool, positions):
+    """A cached violation, at the node that made its part (see _cached_node)."""
     from .manufacture.violation import Violation
 
-    node, position = _cached_node(entry, keys, positions)
+    node, position = _cached_node(entry, same, positions)
     return Violation(
         entry["rule"],
         entry["width"],

@@ -79,6 +79,26 @@ def test_a_renamed_node_keeps_its_findings(tmp_path, counted):
     assert any("made by node nodes.waist" in d.notes for d in cached[1])
 
 
+def test_a_rename_that_changes_the_cold_attribution(tmp_path, counted):
+    # `nk`, a group of the neck alone, spans what the neck spans: provenance.attribute picks
+    # between them by data path, neck before nk; renamed zneck, the cold check names nk
+    grouped = THIN.replace(
+        "  joined: {kind: union, a: both, b: neck}",
+        "  nk: {kind: group, of: [neck]}\n  joined: {kind: union, a: both, b: nk}",
+    )
+    scene = tmp_path / "thin.yaml"
+    scene.write_text(grouped, encoding="utf-8")
+    cache = tmp_path / "cache"
+    first = _outcome(scene, NodeCache(cache))
+    assert any("made by node nodes.neck" in d.notes for d in first[1])
+    renamed = grouped.replace("  neck:", "  zneck:").replace("of: [neck]", "of: [zneck]")
+    scene.write_text(renamed, encoding="utf-8")
+    cached = _outcome(scene, NodeCache(cache))
+    assert len(counted) == 1  # attributed again, not measured again
+    assert cached == _outcome(scene)
+    assert any("made by node nodes.nk" in d.notes for d in cached[1])
+
+
 def test_a_repaired_design_gives_back_its_notes(tmp_path, counted):
     # repair on: the neck widened and the hole filled, said as notes
     text = THIN.replace(
