@@ -120,3 +120,24 @@ def test_a_hole_near_another_is_measured_with_it():
             found.append([v.to_json() for v in check_manufacturable(region, Material(), SHEET)])
     assert found[0] == found[1]
     assert any(v["rule"] == "web" for v in found[0])
+
+
+def test_the_memory_holds_a_bounded_number_of_thin_parts(monkeypatch):
+    # a lattice of discs too small to cut: every tile holds a thin part per disc
+    holes = [("disc", 15 + 9 * i, 15 + 7 * j, 0.2 + 0.03 * i) for i in range(10) for j in range(9)]
+    region, material = _design(holes), Material(min_hole=0.8)
+    with tiles(20.0):
+        local.clear()
+        cold = _findings(region, material)
+        most = max(len(p) for p in local._memo.values())
+        monkeypatch.setattr(local, "KEEP_PARTS", most + 1)
+        local.clear()
+        for k in range(3):  # each edit leaves all but a tile or two as they were
+            assert _findings(_design(_edited(holes, (k, 0.5, 0.0, 1.0))), material)
+            held = sum(len(p) for p in local._memo.values())
+            assert held == local._held[0] <= most + 1
+        assert _findings(region, material) == cold
+        monkeypatch.setattr(local, "KEEP_PARTS", most - 1)
+        local.clear()
+        assert _findings(region, material) == cold
+        assert all(len(p) < most for p in local._memo.values())  # the largest tile not kept

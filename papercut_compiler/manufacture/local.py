@@ -44,12 +44,26 @@ buffer of many separate rings at once grows faster than their number."""
 KEEP = 4096
 """Tiles remembered (least recently used dropped first): a few designs' worth."""
 
+KEEP_PARTS = 100_000
+"""Thin parts remembered in all tiles, at most (about 1.5 kB each): one tile can hold
+hundreds of them (a lattice of holes too small to cut), and an editor checks for hours."""
+
 _memo: OrderedDict[bytes, list[ThinPart]] = OrderedDict()
+_held = [0]  # the thin parts in _memo
 
 
 def clear() -> None:
     """Forget every remembered tile (tests, and a process that wants its memory back)."""
     _memo.clear()
+    _held[0] = 0
+
+
+def _remember(key: bytes, parts: list[ThinPart]) -> None:
+    """Keep `parts` under `key`, dropping the least recently used tiles beyond the bounds."""
+    _memo[key] = parts
+    _held[0] += len(parts)
+    while len(_memo) > KEEP or _held[0] > KEEP_PARTS:
+        _held[0] -= len(_memo.popitem(last=False)[1])
 
 
 def cuts_of(polygon: Polygon, margin: float) -> np.ndarray:
@@ -96,9 +110,7 @@ def thin_cuts(
         if parts is None:
             geom = members[0] if len(members) == 1 else MultiPolygon(list(members))
             parts = thin_parts(geom, r, backend, keep, tips=tips, rings=RINGS)
-            _memo[key] = parts
-            while len(_memo) > KEEP:
-                _memo.popitem(last=False)
+            _remember(key, parts)
         else:
             _memo.move_to_end(key)
         found.extend(parts)
