@@ -308,10 +308,9 @@ def test_a_save_checks_again_without_dropping_the_rules_of_the_same_text(server,
 
 
 def test_a_design_left_as_it_was_reuses_its_check(server, tmp_path):
-    """The thin neck fails its rules, so the node cache keeps no verdict of them; the worker
-    reuses its recent outcome when nothing it depends on changed (a comment at the end), and
-    measures again when a position moved (a comment on top: every line one lower) or the
-    design changed."""
+    """The thin neck fails its rules; the worker reuses its recent outcome when nothing it
+    depends on changed (a comment at the end), and checks again when a position moved (a
+    comment on top: every line one lower) or the design changed."""
     path, text = _thin_neck(tmp_path)
     c = server.client
 
@@ -364,9 +363,9 @@ stack: {registration: none}
 
 
 def test_a_layered_design_left_as_it_was_reuses_its_check(server, tmp_path):
-    """A layered scene whose front layer passes with warnings (which the node cache does not
-    keep) is remembered as a flat one is: a comment at the end, an undo reuse the outcome;
-    a line added on top, a changed layer or node measures again."""
+    """A layered scene whose front layer passes with warnings is remembered as a flat one
+    is: a comment at the end, an undo reuse the outcome; a line added on top, a changed layer
+    or node checks again."""
     path = tmp_path / "box.yaml"
     path.write_text(LAYERED)
     c = server.client

@@ -1,13 +1,14 @@
 """What the evaluation worker remembers: the outcomes of its last few full checks, by what
 decided them, and, when the server runs without a node cache, a cache of one job's nodes.
 
-The node cache keeps the manufacturability check of a design that passed with nothing to
-say; `Recent` keeps the others too (violations, warnings, repairs, a design that falls apart
-in the rules' stage), so that an edit that leaves the design as it was (an undo, a comment, a
-save) does not measure it again, flat or layered. `JobCache` lets a server started with
-`--no-cache` publish the verdict before the rules as it does with a cache: the verdict's
-evaluation fills it and the full check reads its nodes back instead of evaluating them again;
-it is dropped at the end of the job, so every job evaluates every node afresh.
+The node cache keeps the manufacturability stage's verdict of a design (its findings too,
+placed afresh on use); `Recent` keeps the outcome of the whole check (a layered scene's
+registration, spacers and stack warnings too, which no cache keeps), so that an edit that
+leaves the design as it was (an undo, a comment, a save) is not checked again, flat or
+layered. `JobCache` lets a server started with `--no-cache` publish the verdict before the
+rules as it does with a cache: the verdict's evaluation fills it and the full check reads its
+nodes back instead of evaluating them again; it is dropped at the end of the job, so every
+job evaluates every node afresh.
 """
 
 from __future__ import annotations

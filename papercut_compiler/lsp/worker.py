@@ -71,7 +71,7 @@ def run(job: dict, cache: Any) -> Iterator[dict]:
     """The answers to one job: the diagnostics of the evaluation (is it one piece, on the
     sheet? and what the nodes said of their work) first, since the manufacturability check
     can take seconds more; then the diagnostics of everything (`final`), the manufacturability
-    stage reading the design's value and its cached verdict (when it passed) from the node
+    stage reading the design's value and its cached verdict from the node
     cache the evaluation has just filled, or the outcome of a recent check that was decided by
     the same things (`memory.decided_by`); then the figures of every node (of every node
     evaluated before a failure, when the design fails). Without a cache folder (`cache` None)
