@@ -129,8 +129,8 @@ def _build_layered(snap: Snapshot, loaded, graph, cache, allow_dirs, warn) -> No
 
 def _violations(loaded, root, all_values, warn):
     """(region, violations) of the manufacturability stage, each violation at its node. The
-    cached stage keeps only designs that pass; one that fails is measured again here, for
-    the places to circle."""
+    cached stage keeps no violation's geometry, so a design with any is measured again here,
+    for the places to circle."""
     from ..manufacture.stage import manufacturability
     from ..pipeline import effective_material
 
