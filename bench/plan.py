@@ -1,5 +1,5 @@
 """Cut planning on 5,000 closed paths: design order vs nearest neighbour on start points vs
-vpype's `linesort` vs ours.
+vpype's `linesort` vs ours; and plan.py's numpy neighbour search against scipy's cKDTree.
 
 The design: a 560 x 380 mm outline holding 4,600 small holes (polygons of 6..40 vertices, in
 random order, random start vertices), 200 of them large enough to hold two islands each.
@@ -8,6 +8,9 @@ kept, under 1.5 s. The peer: vpype 1.15's `linesort` and `linesort --two-opt` on
 closed paths (each a polyline back to its start), run by a Python that has vpype (`--vpype
 PYTHON`, default this one; skipped, saying so, when it cannot import vpype). linesort knows
 nothing of nesting, so the bench counts the cuts it puts after the cut that encloses them.
+The neighbour search (the candidate moves of 2-opt and Or-opt, three searches a plan) is timed
+against cKDTree on the plan's start points, and its extra cost against the import of
+scipy.spatial that it saves every build without a photograph.
 
     python bench/plan.py [--vpype /path/to/venv/bin/python]
 """
@@ -27,7 +30,7 @@ from scipy.spatial import cKDTree
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from papercut_compiler.devices.settings import Machine  # noqa: E402
-from papercut_compiler.plan import nesting, plan_paths  # noqa: E402
+from papercut_compiler.plan import _neighbours, nesting, plan_paths  # noqa: E402
 
 
 def ring(rng, cx, cy, r, m, wobble=0.3):
@@ -149,6 +152,33 @@ def vpype_linesort(rings, parent, python: str) -> list[tuple[str, float, float, 
         return out
 
 
+def neighbour_search(points: np.ndarray, k: int = 8, repeat: int = 5) -> tuple[float, float]:
+    """CPU seconds of plan.py's numpy neighbour search and of scipy's cKDTree (the search it
+    replaced) on the same points, best of `repeat`; both give the same lists, ties aside."""
+    ours, tree = [], []
+    for _ in range(repeat):
+        t = time.process_time()
+        _neighbours(points, k).tolist()
+        ours.append(time.process_time() - t)
+        t = time.process_time()
+        cKDTree(points).query(points, k=k + 1)[1][:, 1:].tolist()
+        tree.append(time.process_time() - t)
+    return min(ours), min(tree)
+
+
+def scipy_import_seconds() -> float:
+    """CPU seconds a fresh process spends importing scipy.spatial after numpy and shapely
+    (what a build without a photograph no longer pays)."""
+    code = (
+        "import time, numpy, shapely\n"
+        "t = time.process_time()\n"
+        "import scipy.spatial\n"
+        "print(time.process_time() - t)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(done.stdout)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--vpype", default=sys.executable, help="a Python that can import vpype")
@@ -194,6 +224,15 @@ def main() -> None:
     print(
         f"inner first kept: {inner_first}; {c_ours:.2f} s CPU = {c_ours / 1.5:.2f}x the 1.5 s "
         f"target (under it: {c_ours < 1.5})"
+    )
+    starts = np.array([c.points[0] for c in plan.cuts])
+    ours, tree = neighbour_search(starts)
+    spared = scipy_import_seconds()
+    print(
+        f"neighbour lists of the {len(starts)} cuts (k = 8): numpy grid {1000 * ours:.1f} ms CPU, "
+        f"cKDTree {1000 * tree:.1f} ms ({ours / tree:.2f}x); a plan's three searches cost "
+        f"{3000 * (ours - tree):.0f} ms more = {3 * (ours - tree) / spared:.2f}x the "
+        f"{1000 * spared:.0f} ms CPU of importing scipy.spatial that planning no longer pays"
     )
     knife = plan_paths(rings, (600.0, 400.0), Machine(overcut=1).settings())
     print(

@@ -4,8 +4,8 @@ Inner first (CUTTERS.md): a closed cut enclosed by another is made before it, at
 the paper is still held when a cut frees a part; the outline is last. Within that order the
 travel with the tool up is minimised: greedy nearest neighbour over every vertex (so each closed
 path is entered at its best vertex; a grid of cells finds the neighbour), then 2-opt and Or-opt
-over cKDTree neighbour lists, a re-pick of start vertices, and each cut's direction chosen for
-where the knife comes up after its overcut (devices/knife.py).
+over neighbour lists (a grid search in numpy, _neighbours), a re-pick of start vertices, and
+each cut's direction chosen for where the knife comes up after its overcut (devices/knife.py).
 """
 
 from __future__ import annotations
@@ -162,12 +162,130 @@ _RINGS = [[]] + [
 in the order the search visits them."""
 
 
+def _neighbours(P: np.ndarray, k: int) -> np.ndarray:
+    """The k nearest other points of each point of P (n x 2), nearest first, ties by index.
+
+    An n x k array, k cut to n - 1. Exact: row i is what sorting every other point by squared
+    distance to P[i], then by index, begins with. The points are bucketed on a grid of about
+    1.5 points a cell, and each point's candidates are the points of the 5 x 5 cells round its
+    own (five strips of five cells, each a run of the points sorted by cell). Its answer is
+    among them when its k-th nearest candidate is nearer than the block's edge (an edge with no
+    cells past it does not count); the few points for which that fails are sorted against
+    every point, as are all points of a small P. numpy only: scipy's cKDTree costs about 0.4 s
+    CPU to import, more than this search takes in all the rounds of planning 8,000 cuts.
+    """
+    P = np.ascontiguousarray(P, dtype=float)
+    n = len(P)
+    k = min(k, n - 1)
+    if k <= 0:
+        return np.zeros((n, 0), dtype=np.int64)
+    if n <= _BRUTE_N:
+        return _nearest_by_sort(P, np.arange(n), k)
+    lo = P.min(axis=0)
+    span = P.max(axis=0) - lo
+    # ~1.5 points a cell over the bounding box; along a line, ~3 points a cell of the line
+    h = max(math.sqrt(float(span[0] * span[1]) * 1.5 / n), 3.0 * float(span.max()) / n, 1e-9)
+    frac = (P - lo) / h
+    cell = np.floor(frac).astype(np.int64)
+    frac -= cell
+    nx, ny = (int(v) + 1 for v in cell.max(axis=0))
+    wide = ny + 4  # two empty cells round the grid, so that every block is inside it
+    key = (cell[:, 0] + 2) * wide + (cell[:, 1] + 2)
+    starts = np.cumsum(np.bincount(key, minlength=(nx + 4) * wide + 1))
+    starts = np.r_[0, starts[:-1]]  # the points of cell c: by[starts[c] : starts[c + 1]]
+    by = np.argsort(key, kind="stable")
+    strip = key[:, None] + (np.arange(-2, 3) * wide - 2)  # first cell of each strip, n x 5
+    begin = starts[strip]
+    size = starts[strip + 5] - begin
+    # distance to the block's edge, each side counted only where there are cells past it
+    left = np.where(cell[:, 0] > 2, frac[:, 0] + 2, np.inf)
+    right = np.where(cell[:, 0] < nx - 3, 3 - frac[:, 0], np.inf)
+    low = np.where(cell[:, 1] > 2, frac[:, 1] + 2, np.inf)
+    high = np.where(cell[:, 1] < ny - 3, 3 - frac[:, 1], np.inf)
+    edge = h * np.minimum(np.minimum(left, right), np.minimum(low, high))
+    edge -= 1e-6 * h + 1e-9 * float(np.abs(P).max())  # room for rounding in the distances
+    bound = np.where(edge > 0, edge * edge, -1.0)
+    xs, ys = np.append(P[:, 0], np.inf), np.append(P[:, 1], np.inf)  # index n: padding
+    by = np.append(by, n)
+    out = np.empty((n, k), dtype=np.int64)
+    exact = np.zeros(n, dtype=bool)
+    longest = size.max(axis=1)
+    rows_by_width = np.argsort(longest, kind="stable")
+    at = 0
+    while at < n:  # rows in chunks of similar width, each chunk padded to its longest strip
+        rows = rows_by_width[at : at + _CHUNK]
+        w = max(int(longest[rows[-1]]), 1)
+        if 5 * w > _CROWDED:
+            rows = rows[: np.searchsorted(longest[rows], _CROWDED // 5, side="right")]
+            if not len(rows):
+                break  # these rows and all after them are sorted against every point
+            w = max(int(longest[rows[-1]]), 1)
+        rows = rows[: max(1, _BLOCK_CELLS // (5 * w))]
+        at += len(rows)
+        step = np.arange(w)
+        idx = np.where(step < size[rows, :, None], begin[rows, :, None] + step, n)
+        cand = by[idx.reshape(len(rows), 5 * w)]
+        dx = xs[cand] - P[rows, 0:1]
+        dy = ys[cand] - P[rows, 1:2]
+        d2 = dx * dx + dy * dy
+        d2[cand == rows[:, None]] = np.inf
+        got, ok = _k_smallest(d2, cand, k)
+        ok &= np.take_along_axis(d2, got[:, -1:], axis=1)[:, 0] < bound[rows]
+        out[rows[ok]] = np.take_along_axis(cand[ok], got[ok], axis=1)
+        exact[rows[ok]] = True
+    rest = np.flatnonzero(~exact)
+    if len(rest):
+        out[rest] = _nearest_by_sort(P, rest, k)
+    return out
+
+
+def _k_smallest(d2: np.ndarray, ids: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The columns of the k smallest of each row of d2, by value then by ids (m x k), and
+    which rows have k finite values. One partition, then a sort of the k taken; a row with
+    more than k values at most its k-th (a tie at the k-th) is sorted whole."""
+    part = np.argpartition(d2, k - 1, axis=1)[:, :k]
+    val = np.take_along_axis(d2, part, axis=1)
+    order = np.lexsort((np.take_along_axis(ids, part, axis=1), val), axis=1)
+    got = np.take_along_axis(part, order, axis=1)
+    kth = np.take_along_axis(val, order[:, -1:], axis=1)
+    tied = np.flatnonzero((d2 <= kth).sum(axis=1) > k)
+    if len(tied):
+        got[tied] = np.lexsort((ids[tied], d2[tied]), axis=1)[:, :k]
+    return got, np.isfinite(kth[:, 0])
+
+
+def _nearest_by_sort(P: np.ndarray, rows: np.ndarray, k: int) -> np.ndarray:
+    """The k nearest other points of P[rows], by distance then index, against every point, in
+    blocks of rows of about _BLOCK_CELLS distances."""
+    n = len(P)
+    out = np.empty((len(rows), k), dtype=np.int64)
+    step = max(1, _BLOCK_CELLS // n)
+    ids = np.arange(n)
+    for a in range(0, len(rows), step):
+        part = rows[a : a + step]
+        dx = P[None, :, 0] - P[part, None, 0]
+        dy = P[None, :, 1] - P[part, None, 1]
+        d2 = dx * dx + dy * dy
+        d2[np.arange(len(part)), part] = np.inf
+        out[a : a + step] = _k_smallest(d2, np.broadcast_to(ids, d2.shape), k)[0]
+    return out
+
+
+_BRUTE_N = 200
+"""Up to this many points the neighbour search sorts every pair (faster than the grid there)."""
+_BLOCK_CELLS = 1 << 20
+"""Distances computed at once by the neighbour search (1 M: 8 MB a float array)."""
+_CHUNK = 2048
+"""Rows of the grid search padded to one width at a time."""
+_CROWDED = 400
+"""A point with a strip of more than a fifth of this many candidates is sorted against every
+point (so a crowd of equal points costs n distances each, not n x n padding)."""
+
+
 def _two_opt(t, E, X, parent, home, rounds=6, k=6):
     """2-opt over the tour `t` (cut ids), neighbour lists with the gain criterion; a move that
     would put a parent before its child is refused, so inner first is kept. The gain of a
     move is checked inline; only a move that gains is checked against inner first and made."""
-    from scipy.spatial import cKDTree
-
     n = len(t)
     if n < 4:
         return t
@@ -183,8 +301,7 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
             children[p].append(c)
     hosts = [q for q in range(n) if children[q]]
     ends_differ = bool((E != X).any())  # closed cuts start and end at one vertex
-    _, neigh = cKDTree(E).query(E, k=min(k + 1, n))
-    neigh = neigh[:, 1:].tolist()
+    neigh = _neighbours(E, k).tolist()
     Ex, Ey, Xx, Xy = E[:, 0].tolist(), E[:, 1].tolist(), X[:, 0].tolist(), X[:, 1].tolist()
     hx, hy = float(home[0]), float(home[1])
 
@@ -269,8 +386,6 @@ def _or_opt(t, E, X, parent, closed, home, rounds=1, k=8, longest=3):
     while one is nearer than what taking the run out saves. A move that would put a parent
     before its child is refused (a cut enclosing more than MANY_CHILDREN others is never moved
     earlier, which bounds that check), so inner first is kept."""
-    from scipy.spatial import cKDTree
-
     n = len(t)
     if n < 5:
         return t
@@ -285,8 +400,7 @@ def _or_opt(t, E, X, parent, closed, home, rounds=1, k=8, longest=3):
         if p >= 0:
             children[p].append(c)
     shut = closed.tolist()
-    _, neigh = cKDTree(E).query(E, k=min(k + 1, n))
-    neigh = neigh[:, 1:].tolist()
+    neigh = _neighbours(E, k).tolist()
     Ex, Ey, Xx, Xy = E[:, 0].tolist(), E[:, 1].tolist(), X[:, 0].tolist(), X[:, 1].tolist()
     hx, hy = float(home[0]), float(home[1])
 
