@@ -269,9 +269,19 @@ class Segments:
     """The edges of some rings, one LineString each, in an R-tree; `labels[i]` names edge i's owner.
 
     With `band`, also the zone within `band` of each owner's paper (`zone`), for telling the
-    places where a thin part meets it apart."""
+    places where a thin part meets it apart.
 
-    def __init__(self, geoms: list[BaseGeometry], band: float | None = None):
+    With `near` (boxes, one row x0, y0, x1, y1 each), only the edges of the rings whose box
+    meets one of them are kept, in their order: every query whose answers lie in those boxes
+    finds what it would among all edges. A lattice's thin parts are a few places of a paper
+    of thousands of rings, and making a line of each of its edges cost more than the rule."""
+
+    def __init__(
+        self,
+        geoms: list[BaseGeometry],
+        band: float | None = None,
+        near: np.ndarray | None = None,
+    ):
         polys: list[Polygon] = []
         owners: list[int] = []
         for label, g in enumerate(geoms):
@@ -283,6 +293,10 @@ class Segments:
         if polys:
             # every ring of every owner at once; an edge joins two points of one ring
             rings, poly = shapely.get_rings(np.asarray(polys, dtype=object), return_index=True)
+            if near is not None:
+                boxes = shapely.box(near[:, 0], near[:, 1], near[:, 2], near[:, 3])
+                kept = np.unique(shapely.STRtree(rings).query(boxes)[1])
+                rings, poly = rings[kept], poly[kept]
             coords, ring = shapely.get_coordinates(rings, return_index=True)
             same = ring[:-1] == ring[1:]
             if same.any():
@@ -291,30 +305,29 @@ class Segments:
                 self.labels = np.asarray(owners)[poly[ring[:-1][same]]]
         self.tree = shapely.STRtree(self.lines)
         self._geoms, self._band = geoms, band
-        self._zones: np.ndarray | None = None
 
-    def _zone_index(self) -> tuple[np.ndarray, shapely.STRtree]:
-        """The zones within the band of each owner's paper, and their R-tree: made on first
-        use (the bridge rule never counts contacts, and the zones are large buffers)."""
-        if self._zones is None:
-            if self._band is None:
-                raise ValueError("Segments made without a band have no zones")
-            zones = np.asarray(self._geoms, dtype=object)
-            simple = (shapely.get_type_id(zones) == 3) & (
-                shapely.get_num_interior_rings(zones) == 0
-            )
-            zones[simple] = shapely.buffer(zones[simple], self._band, quad_segs=QUAD_SEGS)
-            for k in np.flatnonzero(~simple):
-                zones[k] = buffer_rings(zones[k], self._band, QUAD_SEGS, GROW)
-            self._zones, self._zone_tree = zones, shapely.STRtree(zones)
-        return self._zones, self._zone_tree
+    def _zone_index(self, parts: np.ndarray) -> tuple[np.ndarray, shapely.STRtree]:
+        """The zones within the band of each owner's paper where they meet `parts`, and
+        their R-tree (the bridge rule never counts contacts, and the zones are large buffers).
+
+        An owner's hole shrunk by the band lies in the hole's box, so the holes whose box
+        meets no part's are left out: the zone then differs only away from every part. The
+        main paper of a lattice has thousands."""
+        if self._band is None:
+            raise ValueError("Segments made without a band have no zones")
+        zones = np.asarray(self._geoms, dtype=object)
+        simple = (shapely.get_type_id(zones) == 3) & (shapely.get_num_interior_rings(zones) == 0)
+        zones[simple] = shapely.buffer(zones[simple], self._band, quad_segs=QUAD_SEGS)
+        for k in np.flatnonzero(~simple):
+            zones[k] = buffer_rings(_holes_near(zones[k], parts), self._band, QUAD_SEGS, GROW)
+        return zones, shapely.STRtree(zones)
 
     def contacts(self, parts: np.ndarray) -> np.ndarray:
         """For each part, the number of separate places where it lies within the band of the
         owners' paper (the same as within the band of their edges, for a part outside the
         paper's erosion; every thin part is: it lies outside the opening, or in a waist,
         which reaches less than the band into a piece)."""
-        zones, tree = self._zone_index()
+        zones, tree = self._zone_index(parts)
         which, k = tree.query(parts)
         shapely.prepare(zones)
         meets = shapely.intersects(zones[k], parts[which])
@@ -398,16 +411,41 @@ def thin_parts(
     parts = _wider_than_dust(polygons_of(removed), 4 * eps * eps)
     if not parts:
         return []
-    edges = Segments(pieces, r + 3 * eps) if pieces else None
+    # A part's classification looks at the pieces' edges within r + 3 eps of it, and its
+    # reach at the nearest from each of its points: no further than that plus its diagonal.
+    box = shapely.bounds(np.asarray(parts, dtype=object))
+    grow = r + 4 * eps + np.hypot(box[:, 2] - box[:, 0], box[:, 3] - box[:, 1])
+    edges = Segments(pieces, r + 3 * eps, _grown(box, grow)) if pieces else None
     found = _classify(parts, edges, eps, r, contacts, tips)
     found = [t for t in found if keep is None or keep(t)]
     if not found:
         return []
-    sides = Segments([geom])
+    # a width is measured between the sides within 2r of the part
+    box = shapely.bounds(np.asarray([t.polygon for t in found], dtype=object))
+    sides = Segments([geom], near=_grown(box, np.full(len(found), 2.5 * r + eps)))
     shapely.prepare(geom)
     result = [_measure_width(t, sides, geom, r) for t in found]
     result.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return result
+
+
+def _holes_near(geom: BaseGeometry, parts: np.ndarray) -> BaseGeometry:
+    """A polygon `geom` with only the holes whose box meets the box of one of `parts`, on
+    `geom`'s precision grid (anything else as it is)."""
+    if geom.geom_type != "Polygon":
+        return geom
+    holes = np.asarray(geom.interiors, dtype=object)
+    near = np.unique(shapely.STRtree(holes).query(parts)[1])
+    if len(near) == len(holes):
+        return geom
+    kept = Polygon(geom.exterior, holes[near].tolist())
+    grid = float(shapely.get_precision(geom))
+    return shapely.set_precision(kept, grid, mode="pointwise") if grid > 0 else kept
+
+
+def _grown(box: np.ndarray, by: np.ndarray) -> np.ndarray:
+    """Boxes (rows x0, y0, x1, y1) grown by `by` on every side, one amount a row."""
+    return box + np.stack([-by, -by, by, by], axis=1)
 
 
 def _wider_than_dust(polys: list[Polygon], area_over: float = -1.0) -> list[Polygon]:
