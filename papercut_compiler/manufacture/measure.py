@@ -381,8 +381,13 @@ def thin_parts(
     contacts: bool = True,
     tips: float = 0.0,
     rings: int = RINGS,
+    apart: bool = False,
 ) -> list[ThinPart]:
     """Every part of `geom` narrower than 2r (that `keep` accepts), measured; sorted by position.
+
+    With `apart`, `keep` accepts only parts that meet no piece or two pieces or more (the
+    bridge rule), and a polygon whose erosion is one piece has none: every part of it meets
+    that piece, as the paper is connected and a part of it ends on the piece's dilation.
 
     With `contacts` false, parts are only told apart by the pieces they meet (1 contact for
     any), which is all the bridge rule needs, and much cheaper. A part too small to reach
@@ -399,6 +404,10 @@ def thin_parts(
     # a speck of the erosion a grid step across is the buffer's artefact where the shape is
     # just 2r wide, not a place a disc travels: as a piece it made a "bridge" to the rest
     pieces = _wider_than_dust(polygons_of(eroded))
+    if apart and len(pieces) == 1 and geom.geom_type == "Polygon":
+        # no speck either: a part that ends on a speck's dilation alone meets no piece
+        if len(polygons_of(eroded)) == 1:
+            return []
     # The opened boundary lies on the original one wherever the shape is wide; without this
     # margin their float difference leaves hairline slivers along every edge.
     eps = max(20 * GRID, 0.02 * r)

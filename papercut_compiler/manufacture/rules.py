@@ -126,7 +126,9 @@ def bridges(polygon, material, sheet, severity, backend) -> list[Violation]:
     """Necks narrower than min_bridge that hold two parts of the paper together."""
     limit = material.min_bridge
     out = []
-    parts = thin_parts(polygon, limit / 2, backend, lambda p: len(p.pieces) != 1, contacts=False)
+    parts = thin_parts(
+        polygon, limit / 2, backend, lambda p: len(p.pieces) != 1, contacts=False, apart=True
+    )
     for p in parts:
         if p.contacts > 0:
             what = f"bridge {mm(p.width, limit)} mm wide holds two parts together"
