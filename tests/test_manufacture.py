@@ -319,3 +319,41 @@ def test_a_width_just_under_the_limit_reads_as_under_it():
             r"([\d.]+) mm (?:wide|apart).*\(min_\w+ ([\d.]+) mm\)", v.text()
         ).groups()
         assert len(width) > 4 and float(width) < float(limit), v.text()
+
+
+def _distinct_one_by_one(found):
+    """rules._distinct as first written: every violation against every kept one."""
+    from papercut_compiler.manufacture.rules import _PAPER, RULES, _same_place
+
+    kept = []
+    for v in found:
+        family = _PAPER if v.rule in _PAPER else ("point_contact",)
+        if any(_same_place(v, k) for k in kept if k.rule in family):
+            continue
+        kept.append(v)
+    order = {r: i for i, r in enumerate(RULES)}
+    kept.sort(key=lambda v: (order[v.rule], round(v.location[1], 4), round(v.location[0], 4)))
+    return kept
+
+
+def test_distinct_keeps_what_comparing_every_pair_keeps():
+    import random
+
+    from papercut_compiler.manufacture.rules import _distinct
+    from papercut_compiler.manufacture.settings import RULES
+    from papercut_compiler.manufacture.violation import Violation
+
+    rng = random.Random(5)
+    for _ in range(60):
+        found = []
+        for _ in range(rng.randint(0, 80)):
+            x, y = rng.uniform(0, 12), rng.uniform(0, 12)
+            w, h = rng.choice([0.0, rng.uniform(0, 2)]), rng.choice([0.0, rng.uniform(0, 2)])
+            limit = rng.choice([0.3, 0.5, 0.8])
+            part = rng.choice([None, box(x - w, y - h, x + w / 3, y + h / 3)])
+            at = (x + rng.uniform(-0.2, 0.2), y + rng.uniform(-0.2, 0.2))
+            bbox = (min(x - w, at[0]), min(y - h, at[1]), max(x + w / 3, at[0]), max(y + h / 3, at[1]))
+            found.append(
+                Violation(rng.choice(RULES), 0.1, limit, at, bbox, "error", "m", geometry=part)
+            )
+        assert _distinct(found) == _distinct_one_by_one(found)

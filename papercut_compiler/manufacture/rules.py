@@ -327,13 +327,32 @@ _PAPER = ("point_contact", "bridge", "web", "strip")
 
 
 def _distinct(found: list[Violation]) -> list[Violation]:
-    """Drop a paper violation at a place an earlier rule already reported; sort the rest."""
-    kept: list[Violation] = []
-    for v in found:
+    """Drop a paper violation at a place an earlier rule already reported; sort the rest.
+
+    Each violation is compared only with the kept ones whose box, grown by the largest
+    limit, holds its location (an R-tree query for all at once): every other pair fails
+    `_same_place`'s box test, and comparing each with all kept was quadratic (16,000
+    violations of a lattice of holes too small to cut: minutes)."""
+    if not found:
+        return []
+    pad = max(max(v.limit for v in found), 0.0) * 1.001 + 1e-6
+    x0, y0, x1, y1 = np.asarray([v.bbox for v in found], dtype=float).T
+    grown = shapely.box(x0 - pad, y0 - pad, x1 + pad, y1 + pad)
+    at, near = shapely.STRtree(grown).query(
+        shapely.points([v.location for v in found]), predicate="intersects"
+    )
+    around: list[list[int]] = [[] for _ in found]
+    for i, k in zip(at.tolist(), near.tolist(), strict=True):
+        around[i].append(k)
+    kept_at = [False] * len(found)  # only earlier ones are kept yet
+    for i, v in enumerate(found):
         family = _PAPER if v.rule in _PAPER else ("point_contact",)
-        if any(_same_place(v, k) for k in kept if k.rule in family):
+        if any(
+            kept_at[k] and found[k].rule in family and _same_place(v, found[k]) for k in around[i]
+        ):
             continue
-        kept.append(v)
+        kept_at[i] = True
+    kept = [v for v, keep in zip(found, kept_at, strict=True) if keep]
     order = {r: i for i, r in enumerate(RULES)}
     kept.sort(key=lambda v: (order[v.rule], round(v.location[1], 4), round(v.location[0], 4)))
     return kept
