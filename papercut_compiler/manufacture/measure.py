@@ -369,7 +369,13 @@ class Segments:
         idx = self.tree.query(geom, predicate="intersects")
         if len(idx) == 0:
             return shapely.GeometryCollection()
-        clipped = shapely.intersection(self.lines[np.sort(idx)], geom)
+        lines = self.lines[np.sort(idx)]
+        try:
+            clipped = shapely.intersection(lines, geom)
+        except shapely.errors.GEOSException:
+            # GEOS's buffer of a valid part can come back crossing itself, and the clip then
+            # fails ("side location conflict"): the same area, made valid
+            clipped = shapely.intersection(lines, shapely.make_valid(geom))
         return shapely.line_merge(shapely.union_all(clipped))
 
 
