@@ -447,4 +447,13 @@ static struct PyModuleDef module = {
     PyModuleDef_HEAD_INIT, "_curvefit", "The compiled kernel of curves.py's fit.", -1, methods,
 };
 
-PyMODINIT_FUNC PyInit__curvefit(void) { return PyModule_Create(&module); }
+/* ABI: the version of this module's arguments and results; the Python side uses the module only
+   when it matches its own (a module built from an older source is treated as not built). */
+PyMODINIT_FUNC PyInit__curvefit(void) {
+    PyObject *m = PyModule_Create(&module);
+    if (m != NULL && PyModule_AddIntConstant(m, "ABI", 1) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

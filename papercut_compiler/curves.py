@@ -319,13 +319,18 @@ def _presplit(seq: _Seq, a, b, straight, turn, tol):
 # contraction, so they give the same bytes; tests/test_curves_kernel.py checks that.
 
 
+KERNEL_ABI = 1
+"""The version of _curvefit.c's arguments and results that this module calls (its `ABI`)."""
+
+
 def kernel():
-    """The compiled fitting kernel, or None when it was not built (no C compiler at install)."""
+    """The compiled fitting kernel, or None when it was not built (no C compiler at install)
+    or was built from an older source (its ABI is not KERNEL_ABI): numpy gives the same bytes."""
     try:
         from . import _curvefit
     except ImportError:
         return None
-    return _curvefit
+    return _curvefit if getattr(_curvefit, "ABI", None) == KERNEL_ABI else None
 
 
 def _ranges(a: np.ndarray, b: np.ndarray):

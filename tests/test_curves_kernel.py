@@ -179,3 +179,23 @@ def test_the_kernel_follows_the_fits_settings(monkeypatch, classes, rounds, marg
     # the settings were followed: the default ones fit otherwise
     monkeypatch.undo()
     assert compiled.ctrl.tobytes() != fit_paths(paths, closed, 0.002).ctrl.tobytes()
+
+
+def test_a_kernel_built_from_an_older_source_is_not_used(monkeypatch):
+    """A module whose ABI is not curves.KERNEL_ABI (built before its arguments changed, and not
+    rebuilt since) is treated as absent: the numpy fit stands in instead of a TypeError, or
+    worse, on every PDF."""
+    import sys
+    import types
+
+    import papercut_compiler
+
+    for abi in (None, curves.KERNEL_ABI + 1):
+        old = types.ModuleType("papercut_compiler._curvefit")
+        if abi is not None:
+            old.ABI = abi
+        monkeypatch.setitem(sys.modules, "papercut_compiler._curvefit", old)
+        monkeypatch.setattr(papercut_compiler, "_curvefit", old, raising=False)
+        assert curves.kernel() is None
+        f = fit(circle(256))
+        assert f.cubic.all()

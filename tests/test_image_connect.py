@@ -215,3 +215,23 @@ def test_the_kernel_refuses_buffers_of_the_wrong_kind():
         greedy_connect(lab, np.zeros(16, np.int64), np.ones(16, bool), 0)
     with pytest.raises(ValueError, match="free"):
         greedy_connect(lab, np.zeros(16, np.int32), np.ones(15, bool), 0)
+
+
+def test_a_kernel_built_from_an_older_source_says_so(camera, monkeypatch, capsys):
+    """A connectivity kernel without the ABI this module calls is not used, and the warning
+    says to reinstall rather than that there was no compiler."""
+    import sys
+    import types
+
+    from papercut_compiler import image
+    from papercut_compiler.image import connect, connect_fast
+
+    old = types.ModuleType("papercut_compiler.image._greedy")  # no ABI: built before it had one
+    monkeypatch.setitem(sys.modules, "papercut_compiler.image._greedy", old)
+    monkeypatch.setattr(image, "_greedy", old, raising=False)
+    monkeypatch.setattr(connect, "_WARNED", False)
+    assert connect_fast.kernel() is None and connect_fast.stale()
+    paper = camera < 70
+    result = connect_components(paper, camera)
+    assert "built from an older source" in capsys.readouterr().err
+    assert np.array_equal(result.paper, connect_components(paper, camera, strategy="paper").paper)

@@ -93,17 +93,22 @@ def connect_components(
 
 def _fast_kernel() -> bool:
     """Whether the compiled kernel is there; if not, say once that `paper` stands in."""
-    from .connect_fast import kernel
+    from .connect_fast import kernel, stale
 
     global _WARNED
     if kernel() is not None:
         return True
     if not _WARNED:
         _WARNED = True
+        why = (
+            "was built from an older source (run `pip install -e .` again)"
+            if stale()
+            else "was not built (no C compiler when the package was installed)"
+        )
         print(
-            "papercut: warning: the compiled connectivity kernel was not built (no C compiler "
-            "when the package was installed); images are connected with strategy: paper, "
-            "slower and slightly different. Reinstall with a C compiler to get the default.",
+            f"papercut: warning: the compiled connectivity kernel {why}; images are connected "
+            "with strategy: paper, slower and slightly different. Reinstall with a C compiler "
+            "to get the default.",
             file=sys.stderr,
         )
     return False

@@ -22,14 +22,27 @@ from __future__ import annotations
 
 import numpy as np
 
+KERNEL_ABI = 1
+"""The version of _greedy.c's arguments and results that this module calls (its `ABI`)."""
+
 
 def kernel():
-    """The compiled module, or None when it was not built."""
+    """The compiled module, or None when it was not built or was built from an older source
+    (its ABI is not KERNEL_ABI)."""
     try:
         from . import _greedy
     except ImportError:
         return None
-    return _greedy
+    return _greedy if getattr(_greedy, "ABI", None) == KERNEL_ABI else None
+
+
+def stale() -> bool:
+    """Whether a compiled module is there but was built from an older source."""
+    try:
+        from . import _greedy
+    except ImportError:
+        return False
+    return getattr(_greedy, "ABI", None) != KERNEL_ABI
 
 
 def greedy_connect(lab: np.ndarray, cost: np.ndarray, free: np.ndarray, n: int):
