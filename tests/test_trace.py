@@ -196,10 +196,9 @@ def test_a_mask_of_specks_is_not_rounded_beyond_twice_its_outline():
 def test_the_connected_camera_traced_and_fitted_keeps_its_pixels(camera_1024):
     """The curves the PDF gets of the one-piece 1024² camera (bench/trace.py's hardest mask) at
     a 0.2 px tolerance, fitted at twice it as the emitters do, rasterised at the pixel centres:
-    IoU above potrace's (0.9924) against the mask, and fewer segments than the outline has
-    vertices by far. The issue's target is 0.995: the smoothing's bound at 0.25 px reached
-    0.9955, but it is back at 0.3 px (vectorize.MAX_SHIFT, for the dahlia's repair), where
-    this mask gives 0.99498."""
+    IoU at least 0.995 against the mask (potrace's is 0.9924; 0.99498 with the smoothing's bound
+    at 0.3 px instead of vectorize.MAX_SHIFT's 0.25), and fewer segments than the outline has
+    vertices by far."""
     from papercut_compiler.curves import fit_paths
 
     paper = camera_1024 < 100
@@ -215,5 +214,5 @@ def test_the_connected_camera_traced_and_fitted_keeps_its_pixels(camera_1024):
         curves.append(np.column_stack([s[:, 0] - 0.5, place.rows - s[:, 1] - 0.5]))
     got = inside(curves, connected.shape)
     iou = (got & connected).sum() / (got | connected).sum()
-    assert iou >= 0.9945, iou
+    assert iou >= 0.995, iou
     assert fitted.segments < sum(map(len, rings)) / 3

@@ -16,7 +16,7 @@ def test_the_dahlia_is_repaired_without_strips_or_necks(tmp_path):
     "0.00 mm strips" and two necks next to them, on paper a millimetre wide: the strip rule
     took the tips of shallow corners for loops where, once the repaired design was on the
     precision grid, a crumb of it made a second contact (manufacture/measure.py CRUMB). Its
-    repair should push holes apart and nothing else, as at 0.3 px before."""
+    repair should push holes apart and nothing else, as at 0.3 px."""
     result = run_cli("build", str(SCENES / "flower_positive.yaml"), "-o", str(tmp_path), "--no-cache")
     assert result.returncode == 0, result.stderr
     report = json.loads((tmp_path / "flower_positive.json").read_text())["manufacturability"]

@@ -28,13 +28,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-MAX_SHIFT = 0.3
-"""How far (px) smoothing may move a vertex of the raw outline. At 0.25 the curves' IoU on
-bench/trace.py's 1024² connected camera mask (0.2 px tolerance) was 0.9955 instead of 0.9950,
-but flower_positive's repair went from 7 changes to 16: five "0.00 mm strips" on wide paper,
-which were the strip rule counting a crumb of the precision grid as a contact (fixed in
-manufacture/measure.py, CRUMB), and two webs between holes of 0.487 mm that 0.3 measures
-over 0.5 mm (with the crumbs fixed, 0.25 still gives 9 web repairs there to 0.3's 7)."""
+MAX_SHIFT = 0.25
+"""How far (px) smoothing may move a vertex of the raw outline. Not the most the bounds allow
+(0.3): a vertex moved less leaves the curve fit more room before it crosses a pixel centre, and
+on bench/trace.py's 1024² connected camera mask the curves' IoU at a 0.2 px tolerance is 0.9955
+instead of 0.99498 at 0.3, for 1-2 % more segments. (At first 0.25 made flower_positive's repair
+widen "0.00 mm strips" on wide paper; that was the strip rule counting a crumb of the precision
+grid as a contact, fixed there: manufacture/measure.py CRUMB, tests/test_trace_repairs.py.) The
+outline stays nearer the pixels: flower_positive has two gaps between holes of 0.487 mm that
+0.3 measures just over its 0.5 mm web, and its repair pushes them apart (9 pushes to 7)."""
 
 MAX_SIMPLIFY = 0.05
 """The largest Douglas-Peucker tolerance (px); MAX_SHIFT + MAX_SIMPLIFY < 0.354. Small: it only
