@@ -165,14 +165,14 @@ in the order the search visits them."""
 def _neighbours(P: np.ndarray, k: int) -> np.ndarray:
     """The k nearest other points of each point of P (n x 2), nearest first, ties by index.
 
-    An n x k array, k cut to n - 1. Exact: row i is what sorting every other point by squared
-    distance to P[i], then by index, begins with. The points are bucketed on a grid of about
-    1.5 points a cell, and each point's candidates are the points of the 5 x 5 cells round its
-    own (five strips of five cells, each a run of the points sorted by cell). Its answer is
-    among them when its k-th nearest candidate is nearer than the block's edge (an edge with no
-    cells past it does not count); the few points for which that fails are sorted against
-    every point, as are all points of a small P. numpy only: scipy's cKDTree costs about 0.4 s
-    CPU to import, more than this search takes in all the rounds of planning 8,000 cuts.
+    An n x k array, k cut to n - 1. Exact: each row is what sorting every other point by
+    squared distance, then by index, begins with. A small P is that sort. Otherwise a point
+    with k or more equal points has the first k of them; the others are bucketed on a grid of
+    about 1.5 points a cell (_grid_pass), and a point whose 5 x 5 cells round its own are
+    crowded is searched again on a grid finer by the crowding, up to _LEVELS times; what is
+    left (a point whose k-th candidate is not provably its k-th nearest) is sorted against
+    every point. numpy only: scipy's cKDTree costs about 0.4 s CPU to import, more than this
+    search takes in all the rounds of planning 8,000 cuts.
     """
     P = np.ascontiguousarray(P, dtype=float)
     n = len(P)
@@ -181,62 +181,118 @@ def _neighbours(P: np.ndarray, k: int) -> np.ndarray:
         return np.zeros((n, 0), dtype=np.int64)
     if n <= _BRUTE_N:
         return _nearest_by_sort(P, np.arange(n), k)
-    lo = P.min(axis=0)
-    span = P.max(axis=0) - lo
+    out = np.empty((n, k), dtype=np.int64)
+    todo = _equal_points(P, k, out)
+    span = P.max(axis=0) - P.min(axis=0)
     # ~1.5 points a cell over the bounding box; along a line, ~3 points a cell of the line
-    h = max(math.sqrt(float(span[0] * span[1]) * 1.5 / n), 3.0 * float(span.max()) / n, 1e-9)
+    h = max(math.sqrt(float(span[0] * span[1]) * 1.5 / n), 3.0 * float(span.max()) / n)
+    # (rows, cell side, the largest side too fine for them and the smallest too coarse so far)
+    queue = [(todo, h, 0.0, math.inf)] if len(todo) else []
+    rest = [todo[:0]]
+    finest, coarsest = _FINEST * float(span.max()), 4 * float(span.max())
+    for _ in range(_LEVELS):
+        later = []
+        for rows, side, fine, coarse in queue:
+            few = len(rows) * n <= _BLOCK_CELLS  # one block of the sort: cheaper than a grid
+            if few or not (finest < side < coarsest) or coarse < 1.5 * fine:
+                rest.append(rows)
+                continue
+            (crowd, most), lonely = _grid_pass(P, rows, side, k, out)
+            # crowded: cells as much finer as the most crowded asks (2 to 64 times), or
+            # halfway (in log) to the side that was too fine; lonely: 4 times coarser, or
+            # halfway to the side that was too coarse
+            if len(crowd):
+                down = side / min(64.0, max(2.0, math.sqrt(most / (25 * 1.5))))
+                later.append((crowd, math.sqrt(fine * side) if fine else down, fine, side))
+            if len(lonely):
+                up = math.sqrt(side * coarse) if coarse < math.inf else 4 * side
+                later.append((lonely, up, side, coarse))
+        queue = later
+    rest = np.sort(np.concatenate([*rest, *(rows for rows, *_ in queue)]))
+    if len(rest):
+        out[rest] = _nearest_by_sort(P, rest, k)
+    return out
+
+
+def _equal_points(P: np.ndarray, k: int, out: np.ndarray) -> np.ndarray:
+    """Fill the rows of `out` of the points of P with k or more others equal to them (the
+    first k of those by index: nothing is nearer, and ties go by index); the other rows."""
+    n = len(P)
+    by = np.lexsort((np.arange(n), P[:, 1], P[:, 0]))
+    q = P[by]
+    new = np.r_[True, np.any(q[1:] != q[:-1], axis=1)]
+    group = np.cumsum(new) - 1
+    first = np.flatnonzero(new)
+    size = np.diff(np.r_[first, n])[group]
+    many = size > k
+    if not many.any():
+        return np.arange(n)
+    rows = by[many]
+    cand = by[first[group[many]][:, None] + np.arange(k + 1)]  # the group's first k + 1
+    keep = cand != rows[:, None]
+    keep[keep.all(axis=1), k] = False  # not among them: its first k
+    out[rows] = cand[keep].reshape(len(rows), k)
+    return np.sort(by[~many])
+
+
+def _grid_pass(P, rows, h, k, out):
+    """Fill the rows of `out` (at `rows` of P) whose answer a grid of cells of side h proves.
+
+    Each row's candidates are the points of the 5 x 5 cells round its own (five strips of
+    five cells, each a run of the points sorted by cell); the answer is exact when its k-th
+    candidate is nearer than the block's edge (an edge with no cells past it does not count).
+    Returns ((the rows whose block held more than _CROWDED candidates, the most any held),
+    the other rows it could not prove)."""
+    n = len(P)
+    lo = P.min(axis=0)
     frac = (P - lo) / h
     cell = np.floor(frac).astype(np.int64)
     frac -= cell
     nx, ny = (int(v) + 1 for v in cell.max(axis=0))
     wide = ny + 4  # two empty cells round the grid, so that every block is inside it
     key = (cell[:, 0] + 2) * wide + (cell[:, 1] + 2)
-    starts = np.cumsum(np.bincount(key, minlength=(nx + 4) * wide + 1))
-    starts = np.r_[0, starts[:-1]]  # the points of cell c: by[starts[c] : starts[c + 1]]
     by = np.argsort(key, kind="stable")
-    strip = key[:, None] + (np.arange(-2, 3) * wide - 2)  # first cell of each strip, n x 5
-    begin = starts[strip]
-    size = starts[strip + 5] - begin
+    sorted_keys = key[by]
+    strip = key[rows, None] + (np.arange(-2, 3) * wide - 2)  # first cell of each strip
+    begin = np.searchsorted(sorted_keys, strip)  # the points of a strip: by[begin : end]
+    size = np.searchsorted(sorted_keys, strip + 5) - begin
     # distance to the block's edge, each side counted only where there are cells past it
-    left = np.where(cell[:, 0] > 2, frac[:, 0] + 2, np.inf)
-    right = np.where(cell[:, 0] < nx - 3, 3 - frac[:, 0], np.inf)
-    low = np.where(cell[:, 1] > 2, frac[:, 1] + 2, np.inf)
-    high = np.where(cell[:, 1] < ny - 3, 3 - frac[:, 1], np.inf)
+    c, f = cell[rows], frac[rows]
+    left = np.where(c[:, 0] > 2, f[:, 0] + 2, np.inf)
+    right = np.where(c[:, 0] < nx - 3, 3 - f[:, 0], np.inf)
+    low = np.where(c[:, 1] > 2, f[:, 1] + 2, np.inf)
+    high = np.where(c[:, 1] < ny - 3, 3 - f[:, 1], np.inf)
     edge = h * np.minimum(np.minimum(left, right), np.minimum(low, high))
-    edge -= 1e-6 * h + 1e-9 * float(np.abs(P).max())  # room for rounding in the distances
+    edge -= 1e-6 * h + 1e-12 * float(np.abs(P).max())  # room for rounding in the distances
     bound = np.where(edge > 0, edge * edge, -1.0)
     xs, ys = np.append(P[:, 0], np.inf), np.append(P[:, 1], np.inf)  # index n: padding
     by = np.append(by, n)
-    out = np.empty((n, k), dtype=np.int64)
-    exact = np.zeros(n, dtype=bool)
     longest = size.max(axis=1)
-    rows_by_width = np.argsort(longest, kind="stable")
+    total = size.sum(axis=1)
+    crowded = total > _CROWDED
+    order = np.flatnonzero(~crowded)
+    order = order[np.argsort(longest[order], kind="stable")]
+    proved = np.zeros(len(rows), dtype=bool)
     at = 0
-    while at < n:  # rows in chunks of similar width, each chunk padded to its longest strip
-        rows = rows_by_width[at : at + _CHUNK]
-        w = max(int(longest[rows[-1]]), 1)
-        if 5 * w > _CROWDED:
-            rows = rows[: np.searchsorted(longest[rows], _CROWDED // 5, side="right")]
-            if not len(rows):
-                break  # these rows and all after them are sorted against every point
-            w = max(int(longest[rows[-1]]), 1)
-        rows = rows[: max(1, _BLOCK_CELLS // (5 * w))]
-        at += len(rows)
+    while at < len(order):  # rows in chunks of similar width, each padded to its longest strip
+        part = order[at : at + _CHUNK]
+        w = max(int(longest[part[-1]]), -(-k // 5))  # at least k columns
+        part = part[: max(1, _BLOCK_CELLS // (5 * w))]
+        at += len(part)
         step = np.arange(w)
-        idx = np.where(step < size[rows, :, None], begin[rows, :, None] + step, n)
-        cand = by[idx.reshape(len(rows), 5 * w)]
-        dx = xs[cand] - P[rows, 0:1]
-        dy = ys[cand] - P[rows, 1:2]
+        idx = np.where(step < size[part, :, None], begin[part, :, None] + step, n)
+        cand = by[idx.reshape(len(part), 5 * w)]
+        me = rows[part]
+        dx = xs[cand] - P[me, 0:1]
+        dy = ys[cand] - P[me, 1:2]
         d2 = dx * dx + dy * dy
-        d2[cand == rows[:, None]] = np.inf
+        d2[cand == me[:, None]] = np.inf
         got, ok = _k_smallest(d2, cand, k)
-        ok &= np.take_along_axis(d2, got[:, -1:], axis=1)[:, 0] < bound[rows]
-        out[rows[ok]] = np.take_along_axis(cand[ok], got[ok], axis=1)
-        exact[rows[ok]] = True
-    rest = np.flatnonzero(~exact)
-    if len(rest):
-        out[rest] = _nearest_by_sort(P, rest, k)
-    return out
+        ok &= np.take_along_axis(d2, got[:, -1:], axis=1)[:, 0] < bound[part]
+        out[me[ok]] = np.take_along_axis(cand[ok], got[ok], axis=1)
+        proved[part[ok]] = True
+    most = int(total[crowded].max()) if crowded.any() else 0
+    return (rows[crowded], most) if most else (rows[:0], 0), rows[~crowded & ~proved]
 
 
 def _k_smallest(d2: np.ndarray, ids: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -278,8 +334,12 @@ _BLOCK_CELLS = 1 << 20
 _CHUNK = 2048
 """Rows of the grid search padded to one width at a time."""
 _CROWDED = 400
-"""A point with a strip of more than a fifth of this many candidates is sorted against every
-point (so a crowd of equal points costs n distances each, not n x n padding)."""
+"""A point with more candidates than this in its 25 cells is searched again on a finer grid."""
+_LEVELS = 12
+"""Grids a point is searched on (finer for a crowded one, coarser for a lonely one) before it
+is sorted against every point."""
+_FINEST = 1e-9
+"""The smallest cell, as a fraction of P's extent (the cells on an axis fit in an int64)."""
 
 
 def _two_opt(t, E, X, parent, home, rounds=6, k=6):

@@ -90,11 +90,37 @@ def test_neighbours_of_thousands_on_the_grid(layout):
         assert plan._neighbours(P, 6).tolist() == _brute(P, 6)
 
 
-def test_a_block_with_a_crowd_is_sorted_against_every_point(monkeypatch):
-    # 600 equal points and a scatter: the crowd's blocks are over _CROWDED and take the sort
+def test_a_block_with_a_crowd_is_searched_again(monkeypatch):
+    # 600 equal points, a crowd of 600 in 0.01 mm and a scatter: the crowds' blocks are over
+    # _CROWDED, the equal points take the first k of their own, the other crowd a finer grid
     rng = np.random.default_rng(3)
-    P = np.vstack([np.full((600, 2), 50.0), rng.random((900, 2)) * 100])
+    P = np.vstack([np.full((600, 2), 50.0), 20 + rng.random((600, 2)) / 100, rng.random((900, 2)) * 100])
     monkeypatch.setattr(plan, "_CROWDED", 200)
+    assert plan._neighbours(P, 8).tolist() == _brute(P, 8)
+
+
+def _sampled(P: np.ndarray, got: np.ndarray, k: int, rows: np.ndarray) -> None:
+    for i in rows.tolist():
+        d = P - P[i]
+        d2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+        d2[i] = np.inf
+        assert got[i].tolist() == np.lexsort((np.arange(len(P)), d2))[:k].tolist(), i
+
+
+def test_lonely_points_beside_a_crowd():
+    # 30,000 points in a 2 mm square and 2,500 over a metre: on the first grid over 2,048
+    # lonely points have no other point in their strips (fewer candidates than k); they are
+    # searched on coarser grids, the crowd on finer ones
+    rng = np.random.default_rng(11)
+    P = np.vstack([rng.random((30_000, 2)) * 2, 100 + rng.random((2500, 2)) * 1000])
+    got = plan._neighbours(P, 8)
+    _sampled(P, got, 8, np.r_[rng.choice(30_000, 100, replace=False), 30_000 + np.arange(2500)[::10]])
+
+
+def test_crowds_within_crowds():
+    # crowds of 300 points 1, 0.1, ... 1e-6 mm wide at one corner, and a scatter
+    rng = np.random.default_rng(12)
+    P = np.vstack([100 + rng.random((300, 2)) * 10.0**-e for e in range(7)] + [rng.random((300, 2)) * 500])
     assert plan._neighbours(P, 8).tolist() == _brute(P, 8)
 
 
