@@ -153,8 +153,7 @@ def _printed_warnings() -> int:
 
 
 _WARM = (
-    "numpy", "shapely", "scipy.sparse", "scipy.sparse.csgraph", "scipy.spatial",
-    "reportlab.pdfgen.canvas",
+    "numpy", "shapely", "reportlab.pdfgen.canvas",
     "papercut_compiler.precheck", "papercut_compiler.plan", "papercut_compiler.curves",
     "papercut_compiler.manufacture.stage", "papercut_compiler.evaluate",
 )

@@ -211,7 +211,7 @@ WARM_CHECK = textwrap.dedent("""\
     from papercut_compiler.schema.scene import scene_model
 
     def state():
-        return "scipy.spatial" in sys.modules, scene_model().__pydantic_complete__
+        return "shapely" in sys.modules, scene_model().__pydantic_complete__
 
     def forked():
         with ProcessPoolExecutor(max_workers=1) as pool:

@@ -156,12 +156,14 @@ def test_a_plan_with_ties_is_the_same_in_every_process():
 
 
 IMPORTS_OF_A_BUILD = """
-import sys
+import sys, tempfile
 import numpy as np
-from papercut_compiler import pipeline
+from papercut_compiler.cli import main
 from papercut_compiler.devices.settings import Machine
 from papercut_compiler.plan import plan_paths
-pipeline.compile_scene('scenes/operators.yaml')
+# papercut build, as the command line runs it (the batch imports what builds need first)
+with tempfile.TemporaryDirectory() as out:
+    assert main(['build', 'scenes/operators.yaml', '--no-cache', '-q', '-o', out]) == 0
 # and a plan of more cuts than the sort takes, so that the grid runs too
 rng = np.random.default_rng(1)
 rings = [np.array([[0, 0], [100, 0], [100, 100], [0, 100]], float)]
