@@ -4,8 +4,8 @@ What `scipy.sparse.csgraph.connected_components(..., directed=False)` gives (the
 label for each node, the components numbered in the order of their lowest node), without
 importing scipy, whose import costs about 0.4 s of CPU (a third of a small scene's cold
 build). The places that group touching shapes (regions.union_parts, the motifs' clusters, the
-bridges' candidate pairs) are on nearly every build's path; with this, a scene without a
-photograph imports scipy only for the cut plan's 2-opt (plan.py's cKDTree).
+bridges' candidate pairs) are on nearly every build's path; with this and the cut plan's own
+neighbour search (plan._neighbours), a scene without a photograph imports no scipy.
 """
 
 from __future__ import annotations
