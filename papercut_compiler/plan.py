@@ -342,6 +342,21 @@ _FINEST = 1e-9
 """The smallest cell, as a fraction of P's extent (the cells on an axis fit in an int64)."""
 
 
+def _tour_state(t, parent):
+    """What 2-opt and Or-opt keep while they edit the tour `t` (cut ids): the tour as a list,
+    each cut's place in it, each cut's parent (-1 for none) and the cuts each one encloses."""
+    t = t.tolist()
+    pos = [0] * len(t)
+    for p, c in enumerate(t):
+        pos[c] = p
+    par = parent.tolist()
+    children: list[list[int]] = [[] for _ in range(len(par))]
+    for c, p in enumerate(par):
+        if p >= 0:
+            children[p].append(c)
+    return t, pos, par, children
+
+
 def _two_opt(t, E, X, parent, home, rounds=6, k=6):
     """2-opt over the tour `t` (cut ids), neighbour lists with the gain criterion; a move that
     would put a parent before its child is refused, so inner first is kept. The gain of a
@@ -350,15 +365,7 @@ def _two_opt(t, E, X, parent, home, rounds=6, k=6):
     if n < 4:
         return t
     hyp = math.hypot
-    t = t.tolist()
-    pos = [0] * n
-    for p, c in enumerate(t):
-        pos[c] = p
-    par = parent.tolist()
-    children: list[list[int]] = [[] for _ in range(n)]
-    for c, p in enumerate(par):
-        if p >= 0:
-            children[p].append(c)
+    t, pos, par, children = _tour_state(t, parent)
     hosts = [q for q in range(n) if children[q]]
     ends_differ = bool((E != X).any())  # closed cuts start and end at one vertex
     neigh = _neighbours(E, k).tolist()
@@ -450,15 +457,7 @@ def _or_opt(t, E, X, parent, closed, home, rounds=1, k=8, longest=3):
     if n < 5:
         return t
     hyp = math.hypot
-    t = t.tolist()
-    pos = [0] * n
-    for p, c in enumerate(t):
-        pos[c] = p
-    par = parent.tolist()
-    children: list[list[int]] = [[] for _ in range(n)]
-    for c, p in enumerate(par):
-        if p >= 0:
-            children[p].append(c)
+    t, pos, par, children = _tour_state(t, parent)
     shut = closed.tolist()
     neigh = _neighbours(E, k).tolist()
     Ex, Ey, Xx, Xy = E[:, 0].tolist(), E[:, 1].tolist(), X[:, 0].tolist(), X[:, 1].tolist()
