@@ -307,6 +307,30 @@ def test_a_save_checks_again_without_dropping_the_rules_of_the_same_text(server,
     server.run(go())
 
 
+def _found(ds) -> list:
+    return sorted((d.code, d.range.start.line, d.message) for d in ds)
+
+
+async def _comments_reuse_or_move(c, path, text: str, code: int):
+    """Open `path` (whose rules find a bridge and a hole), then add a comment at the end (the
+    worker's memory answers: the same diagnostics, the same exit `code`) and one on top (every
+    line one lower: measured again, each diagnostic one line down). Returns the uri and the
+    first diagnostics."""
+    uri = c.open(path)
+    first = await c.evaluated_for(uri, 1)
+    before = _found(await c.latest(uri))
+    assert {"bridge", "hole"} <= {k for k, _, _ in before}, before
+    v = c.change(uri, text + "# a comment\n")
+    notice = await c.evaluated_for(uri, v)
+    assert notice.reused and notice.code == first.code == code
+    assert _found(await c.latest(uri)) == before
+    v = c.change(uri, "# a comment\n" + text)
+    notice = await c.evaluated_for(uri, v)
+    assert not notice.reused
+    assert _found(await c.latest(uri)) == [(k, line + 1, m) for k, line, m in before]
+    return uri, before
+
+
 def test_a_design_left_as_it_was_reuses_its_check(server, tmp_path):
     """The thin neck fails its rules; the worker reuses its recent outcome when nothing it
     depends on changed (a comment at the end), and checks again when a position moved (a
@@ -314,29 +338,15 @@ def test_a_design_left_as_it_was_reuses_its_check(server, tmp_path):
     path, text = _thin_neck(tmp_path)
     c = server.client
 
-    def found(ds) -> list:
-        return sorted((d.code, d.range.start.line, d.message) for d in ds)
-
     async def go():
-        uri = c.open(path)
-        first = await c.evaluated_for(uri, 1)
-        before = found(await c.latest(uri))
-        assert {"bridge", "hole"} <= {code for code, _, _ in before}
-        v = c.change(uri, text + "# a comment\n")
-        notice = await c.evaluated_for(uri, v)
-        assert notice.reused and notice.code == first.code == 1
-        assert found(await c.latest(uri)) == before
-        v = c.change(uri, "# a comment\n" + text)
-        notice = await c.evaluated_for(uri, v)
-        assert not notice.reused
-        assert found(await c.latest(uri)) == [(k, line + 1, m) for k, line, m in before]
+        uri, before = await _comments_reuse_or_move(c, path, text, code=1)
         v = c.change(uri, text.replace("size: [30, 0.3]", "size: [30, 0.35]"))
         notice = await c.evaluated_for(uri, v)
         assert not notice.reused
-        assert "0.35" in " ".join(m for k, _, m in found(await c.latest(uri)) if k == "bridge")
+        assert "0.35" in " ".join(m for k, _, m in _found(await c.latest(uri)) if k == "bridge")
         v = c.change(uri, text)  # an undo: the first outcome again, from the worker's memory
         notice = await c.evaluated_for(uri, v)
-        assert notice.reused and found(await c.latest(uri)) == before
+        assert notice.reused and _found(await c.latest(uri)) == before
 
     server.run(go())
 
@@ -370,33 +380,19 @@ def test_a_layered_design_left_as_it_was_reuses_its_check(server, tmp_path):
     path.write_text(LAYERED)
     c = server.client
 
-    def found(ds) -> list:
-        return sorted((d.code, d.range.start.line, d.message) for d in ds)
-
     async def go():
-        uri = c.open(path)
-        first = await c.evaluated_for(uri, 1)
-        before = found(await c.latest(uri))
-        assert {"bridge", "hole"} <= {code for code, _, _ in before}, before
+        uri, before = await _comments_reuse_or_move(c, path, LAYERED, code=0)
         assert all(m.startswith("layer 1 (necks): ") for k, _, m in before if k in ("bridge", "hole"))
-        v = c.change(uri, LAYERED + "# a comment\n")
-        notice = await c.evaluated_for(uri, v)
-        assert notice.reused and notice.code == first.code == 0
-        assert found(await c.latest(uri)) == before
-        v = c.change(uri, "# a comment\n" + LAYERED)
-        notice = await c.evaluated_for(uri, v)
-        assert not notice.reused
-        assert found(await c.latest(uri)) == [(k, line + 1, m) for k, line, m in before]
         v = c.change(uri, LAYERED.replace("{design: frame}", "{design: frame, name: back}"))
         notice = await c.evaluated_for(uri, v)
         assert not notice.reused
         v = c.change(uri, LAYERED.replace("size: [30, 0.3]", "size: [30, 0.35]"))
         notice = await c.evaluated_for(uri, v)
         assert not notice.reused
-        assert "0.35" in " ".join(m for k, _, m in found(await c.latest(uri)) if k == "bridge")
+        assert "0.35" in " ".join(m for k, _, m in _found(await c.latest(uri)) if k == "bridge")
         v = c.change(uri, LAYERED)  # an undo
         notice = await c.evaluated_for(uri, v)
-        assert notice.reused and found(await c.latest(uri)) == before
+        assert notice.reused and _found(await c.latest(uri)) == before
 
     server.run(go())
 
