@@ -41,16 +41,22 @@ def _parents(rings, closed):
     return parent
 
 
-@settings(derandomize=True, max_examples=30, deadline=None)
-@given(st.integers(0, 10_000), st.integers(1, 120), st.sampled_from([10.0, 300.0, 5000.0]))
-def test_every_step_takes_the_nearest_allowed_vertex(seed, n, spread):
+def _candidates(seed, n, spread):
+    """A design and the walk's inputs: every vertex of a closed ring and both ends of an open
+    path as candidate entries, their owners and offsets, and the tool's home."""
     rings, closed = _design(seed, n, spread)
     parent = _parents(rings, closed)
     cand = np.vstack([r if closed[i] else r[[0, -1]] for i, r in enumerate(rings)])
     sizes = np.array([len(r) if closed[i] else 2 for i, r in enumerate(rings)])
     off = np.concatenate([[0], np.cumsum(sizes)])
     owner = np.repeat(np.arange(len(rings)), sizes)
-    home = np.array([0.0, spread])
+    return rings, closed, parent, cand, owner, off, np.array([0.0, spread])
+
+
+@settings(derandomize=True, max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 120), st.sampled_from([10.0, 300.0, 5000.0]))
+def test_every_step_takes_the_nearest_allowed_vertex(seed, n, spread):
+    rings, closed, parent, cand, owner, off, home = _candidates(seed, n, spread)
     order, entry = _greedy(cand, owner, off, parent, closed, home)
     assert sorted(order.tolist()) == list(range(len(rings)))
     done = np.zeros(len(rings), dtype=bool)
@@ -79,13 +85,7 @@ def _check_order(t, parent, n):
 @settings(derandomize=True, max_examples=30, deadline=None)
 @given(st.integers(0, 10_000), st.integers(4, 150), st.sampled_from([10.0, 300.0]))
 def test_local_search_never_lengthens_and_keeps_inner_first(seed, n, spread):
-    rings, closed = _design(seed, n, spread)
-    parent = _parents(rings, closed)
-    cand = np.vstack([r if closed[i] else r[[0, -1]] for i, r in enumerate(rings)])
-    sizes = np.array([len(r) if closed[i] else 2 for i, r in enumerate(rings)])
-    off = np.concatenate([[0], np.cumsum(sizes)])
-    owner = np.repeat(np.arange(len(rings)), sizes)
-    home = np.array([0.0, spread])
+    rings, closed, parent, cand, owner, off, home = _candidates(seed, n, spread)
     t, entry = _greedy(cand, owner, off, parent, closed, home)
     E = cand[off[:-1] + entry]
     X = np.where(closed[:, None], E, cand[off[1:] - 1 - entry])
