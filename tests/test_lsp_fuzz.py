@@ -114,7 +114,9 @@ def test_a_document_closed_while_it_is_checked_and_opened_again(server, tmp_path
     another text: nothing of the closed one is published or logged as a traceback; the
     reopened text gets its own diagnostics. (The server went by the document's URI and
     version, which start again at 1 when it is opened again: the closed text's check
-    published an empty set as version 1 of the reopened, broken one.)"""
+    published an empty set as version 1 of the reopened, broken one. Then the test itself
+    raced, in CI: the sets the server sent just before it handled the close could arrive after
+    the reopening; the client now waits for the close's own set before it opens again.)"""
     import asyncio
 
     path = tmp_path / "closed.yaml"
@@ -129,10 +131,7 @@ def test_a_document_closed_while_it_is_checked_and_opened_again(server, tmp_path
             uri = c.open(path, text=broken)
             c.change(uri, text)
             await asyncio.sleep(pause)  # the check, or the evaluation, is running
-            c.client.text_document_did_close(
-                types.DidCloseTextDocumentParams(types.TextDocumentIdentifier(uri))
-            )
-            _drain(c, uri)
+            await c.close(uri)  # what the server sent before the close may arrive after it
             uri = c.open(path, text=broken)
             found = await c.diagnostics_for(uri, 1)
             assert [d.message for d in found] and all("circel" in d.message for d in found), found
@@ -140,10 +139,7 @@ def test_a_document_closed_while_it_is_checked_and_opened_again(server, tmp_path
             for p in _drain(c, uri):
                 assert p.version == 1 and all("circel" in d.message for d in p.diagnostics), p
             assert not [line for line in c.log[logged:] if "Traceback" in line]
-            c.client.text_document_did_close(
-                types.DidCloseTextDocumentParams(types.TextDocumentIdentifier(uri))
-            )
-            _drain(c, uri)
+            await c.close(uri)
 
     server.run(go())
 

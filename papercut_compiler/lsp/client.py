@@ -161,6 +161,22 @@ class SceneClient:
         )
         return self.versions[uri]
 
+    async def close(self, uri: str, timeout: float = 60) -> list[types.PublishDiagnosticsParams]:
+        """Close `uri` and wait for the server's empty set that says it is closed (the only
+        set without a version). What was published before it, some perhaps still on its way
+        when the close was sent, is taken from the queue and returned: whatever comes after
+        belongs to a later opening."""
+        self.client.text_document_did_close(
+            types.DidCloseTextDocumentParams(text_document=types.TextDocumentIdentifier(uri=uri))
+        )
+        queue = self._queue(self.diagnostics, uri)
+        before = []
+        while True:
+            params = await asyncio.wait_for(queue.get(), timeout)
+            if params.version is None and not params.diagnostics:
+                return before
+            before.append(params)
+
     def save(self, uri: str) -> None:
         self.client.text_document_did_save(
             types.DidSaveTextDocumentParams(text_document=types.TextDocumentIdentifier(uri=uri))
