@@ -14,9 +14,13 @@ after the build and not part of it unless the scene asks for PNG (a layered scen
 is its own column: it is one of its outputs).
 
 Figures are CPU milliseconds (`time.process_time`); the machine is shared, so CPU is the
-steadier figure; each scene's wall time and the load average are printed too. The summary
-prints the 2-second target's misses and the build minus its imports (what a `-j 1` batch,
-which imports once, pays per scene).
+steadier figure; each scene's wall time and the load average are printed too. A scene's CPU
+and wall seconds are its process's without the preview; "start" is the rest of the process
+that is not the build (the interpreter's start-up, `site`, this script's own imports, the exit).
+The summary prints the 2-second target's misses and the build minus its imports (what a `-j 1`
+batch, which imports once, pays per scene), and whether the package's modules had bytecode:
+without it (PYTHONDONTWRITEBYTECODE set and no `__pycache__`), every process compiles each
+module it imports, which is part of "imports".
 """
 
 from __future__ import annotations
@@ -163,6 +167,9 @@ def child(scene: str) -> None:
         png(job)
         preview = (time.perf_counter() - t, time.process_time() - c)
     print(json.dumps({"build": total, "spans": spans, "preview": preview}))
+    import gc
+
+    gc.freeze()  # as `papercut` does (cli.run): its exit does not free the build's objects
 
 
 class _TimedKinds(dict):
@@ -225,8 +232,29 @@ def run(scene: str) -> dict:
         raise SystemExit(f"{scene}: the build failed:\n{out.stderr[-2000:]}")
     data = json.loads(out.stdout.strip().splitlines()[-1])
     cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
-    data["scene"], data["process"] = scene, (wall, cpu)
+    preview = data["preview"] or (0.0, 0.0)  # made after the build, in the same process
+    data["scene"], data["process"] = scene, (wall - preview[0], cpu - preview[1])
     return data
+
+
+def bytecode() -> str:
+    """Whether the package's modules have bytecode a fresh process can load, as one line: a
+    module without a current `.pyc` is compiled again by every process that imports it."""
+    from importlib.util import cache_from_source
+
+    sources = sorted((ROOT / "papercut_compiler").rglob("*.py"))
+    stale = []
+    for source in sources:
+        cached = Path(cache_from_source(str(source)))
+        if not cached.exists() or cached.stat().st_mtime < source.stat().st_mtime:
+            stale.append(source)
+    if not stale:
+        return f"bytecode: all {len(sources)} modules of papercut_compiler have a current .pyc"
+    why = ("PYTHONDONTWRITEBYTECODE is set, so nothing writes them"
+           if os.environ.get("PYTHONDONTWRITEBYTECODE") else "the first process writes them")
+    return (f"bytecode: {len(stale)} of {len(sources)} modules of papercut_compiler have no current "
+            f".pyc ({why}): each process compiles the ones it imports, inside 'imports'; "
+            f"`python -m compileall -q papercut_compiler` writes them")
 
 
 def columns(data: dict) -> dict[str, float]:
@@ -314,6 +342,7 @@ def main() -> None:
     found = sorted(q.relative_to(ROOT).as_posix() for q in (ROOT / "scenes").rglob("*.yaml"))
     chosen = found if ns.all else ns.scenes or ["scenes/portrait.yaml"]
     load = os.getloadavg()[0]
+    compiled = bytecode()  # before the children run, which may write .pyc files
     start = time.perf_counter()
     results = []
     for scene in chosen:
@@ -330,6 +359,7 @@ def main() -> None:
     fixed = sum(d["process"][1] - d["build"][1] + d["spans"].get("imports", [0, 0])[1] for d in results)
     print(f"sum of the builds without start-up and imports: {builds:.2f} s CPU "
           f"(start-up and imports: {fixed / len(results):.2f} s CPU a scene)")
+    print(compiled)
     if ns.json:
         Path(ns.json).write_text(json.dumps(results, indent=1))
 

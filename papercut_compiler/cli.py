@@ -819,5 +819,20 @@ def main(argv: list[str] | None = None) -> int:
     return code
 
 
+def run() -> int:
+    """The command line's entry point (`papercut`, `python -m papercut_compiler`): `main()`,
+    then the process's objects are frozen out of the garbage collector, so that the
+    interpreter's exit does not walk and free the tens of thousands of objects a build leaves
+    (pydantic's validators, numpy's and shapely's modules, the design): a tenth of a second of
+    CPU per run, for memory the process is about to give back anyway. Atexit handlers still
+    run and the standard streams are still flushed; outputs are written and closed before
+    `main()` returns. `main()` itself leaves the collector alone (tests call it in-process)."""
+    code = main()
+    import gc
+
+    gc.freeze()
+    return code
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(run())
