@@ -106,15 +106,67 @@ def polygon_mask(
 ) -> np.ndarray:
     """Pixels whose centres lie inside the polygon; StepError if it leaves the image."""
     import numpy as np
-    from skimage import draw
 
     pts = np.array([point_px(p, shape) for p in points], dtype=np.float64)
     if not _inside(pts, shape):
         raise StepError(f"the polygon leaves the {shape[1]} x {shape[0]} image", *loc)
-    # skimage puts pixel centres at integer coordinates; ours are at +0.5.
-    rr, cc = draw.polygon(pts[:, 1] - 0.5, pts[:, 0] - 0.5, shape)
-    mask = np.zeros(shape, bool)
-    mask[rr, cc] = True
+    mask = polygon_pixels(pts[:, 0] - 0.5, pts[:, 1] - 0.5, shape)
     if not mask.any():
         raise StepError("the polygon covers no pixel", *loc)
+    return mask
+
+
+def polygon_pixels(xs: np.ndarray, ys: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """The pixels (x = column, y = row, at integer coordinates) inside or on the closed polygon
+    of vertices `xs`, `ys`: the same pixels as skimage.draw.polygon (O'Rourke's crossing test
+    with its edge and vertex cases), by the same arithmetic, but evaluated only for the edges
+    that straddle each row instead of for every edge at every pixel of the bounding box (a
+    polygon around most of a photograph: 10 vertices, 50 ms in skimage, 3 ms here).
+
+    A pixel (c, r) is drawn when it is a vertex (within 1e-12), or when the edges that straddle
+    row r upwards cross it right of c an odd number of times, or those that straddle it
+    downwards cross it left of c an odd number of times (odd one way and even the other is a
+    point on an edge)."""
+    import math
+
+    import numpy as np
+
+    h, w = shape
+    xs = np.ascontiguousarray(xs, np.float64)
+    ys = np.ascontiguousarray(ys, np.float64)
+    mask = np.zeros((h, w), bool)
+    r0, r1 = int(max(0, ys.min())), min(h - 1, int(math.ceil(ys.max())))
+    c0, c1 = int(max(0, xs.min())), min(w - 1, int(math.ceil(xs.max())))
+    if r1 < r0 or c1 < c0:
+        return mask
+    # edge k runs from vertex k - 1 (x1, y1 in skimage's loop) to vertex k (x0, y0); it
+    # straddles row r upwards when lo <= r < hi, downwards when lo < r <= hi
+    xa, ya, xb, yb = xs, ys, np.roll(xs, 1), np.roll(ys, 1)
+    lo, hi = np.minimum(ya, yb), np.maximum(ya, yb)
+    first = np.maximum(np.ceil(lo), r0)
+    last = np.minimum(np.floor(hi), r1)
+    counts = np.where(lo < hi, np.maximum(last - first + 1, 0), 0).astype(np.int64)
+    edges = np.repeat(np.arange(len(xs)), counts)
+    starts = np.cumsum(counts) - counts
+    rows = np.arange(len(edges)) - np.repeat(starts, counts) + first.astype(np.int64)[edges]
+    order = np.argsort(rows, kind="stable")  # each row's pairs together, for reduceat
+    edges, rows = edges[order], rows[order]
+    cols = np.arange(c0, c1 + 1, dtype=np.float64)
+    crossings = np.zeros((r1 - r0 + 1, len(cols)), np.uint8)  # parity: bit 0 right, 1 left
+    step = max(1, (1 << 20) // len(cols))  # (edge, row) pairs at a time: a few MB of floats
+    for s in range(0, len(edges), step):
+        k, r = edges[s : s + step], rows[s : s + step]
+        heads = np.flatnonzero(np.r_[True, r[1:] != r[:-1]])
+        y0, y1 = ya[k] - r, yb[k] - r
+        x0, x1 = xa[k][:, None] - cols, xb[k][:, None] - cols
+        q = (x0 * y1[:, None] - x1 * y0[:, None]) / (y1 - y0)[:, None]
+        right = ((y0 > 0) != (y1 > 0))[:, None] & (q > 0)
+        left = ((y0 < 0) != (y1 < 0))[:, None] & (q < 0)
+        bits = right.view(np.uint8) | (left.view(np.uint8) << 1)
+        crossings[r[heads] - r0] ^= np.bitwise_xor.reduceat(bits, heads, axis=0)
+    mask[r0 : r1 + 1, c0 : c1 + 1] = crossings != 0
+    for x, y in zip(xs.tolist(), ys.tolist(), strict=True):
+        c, r = round(x), round(y)
+        if r0 <= r <= r1 and c0 <= c <= c1 and abs(x - c) < 1e-12 and abs(y - r) < 1e-12:
+            mask[r, c] = True
     return mask

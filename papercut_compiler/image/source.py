@@ -41,7 +41,7 @@ def read_mask(path: Path, shape: tuple[int, int], max_pixels: int) -> np.ndarray
     import cv2
 
     rgb = read_image(path, max_pixels)
-    mask = rgb.max(axis=2) >= 128
+    mask = np.maximum(np.maximum(rgb[..., 0], rgb[..., 1]), rgb[..., 2]) >= 128
     if mask.shape != shape:
         mask = (
             cv2.resize(mask.astype(np.uint8), (shape[1], shape[0]), interpolation=cv2.INTER_NEAREST)

@@ -23,10 +23,12 @@ def value(rgb: np.ndarray, mode: str = "max") -> np.ndarray:
     """The value (0..255, float32) of each pixel: `max` of R, G, B, Rec. 601 `luminance`, or
     `min` of R, G, B. For a warm subject (an orange flower) max is its red, nearly flat over
     it; min is its blue, where the shading between petals shows most."""
+    # Two elementwise passes over the channels instead of numpy's reduction along the last
+    # axis of length 3, which costs 20 times as much; a min or max is exact either way.
     if mode == "max":  # of the channels as they are: the same numbers, a third of the floats
-        return rgb.max(axis=2).astype(np.float32)
+        return np.maximum(np.maximum(rgb[..., 0], rgb[..., 1]), rgb[..., 2]).astype(np.float32)
     if mode == "min":
-        return rgb.min(axis=2).astype(np.float32)
+        return np.minimum(np.minimum(rgb[..., 0], rgb[..., 1]), rgb[..., 2]).astype(np.float32)
     if mode == "luminance":
         return rgb.astype(np.float32) @ _LUMA
     raise ValueError(f"unknown value mode {mode!r}")

@@ -1,0 +1,86 @@
+"""The image steps' shortcuts give exactly what the library calls they replace gave.
+
+Each shortcut is compared, pixel for pixel, with the call it stands in for, on seeded random
+inputs (bounded: a few hundred small cases) and on the example photographs: a difference in a
+single pixel would change a scene's cut."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from skimage import data, draw
+
+from papercut_compiler.image.coords import polygon_mask, polygon_pixels
+from papercut_compiler.image.threshold import value
+
+
+def _skimage_polygon(xs: np.ndarray, ys: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    rr, cc = draw.polygon(ys, xs, shape)
+    mask = np.zeros(shape, bool)
+    mask[rr, cc] = True
+    return mask
+
+
+@st.composite
+def polygons(draw_: st.DrawFn):
+    """A small image and a polygon on it whose vertices fall on the awkward places: on pixel
+    centres (vertices and edges through them), on pixel corners, at percentages of the size
+    (inexact binary fractions), anywhere, and a little outside."""
+    h = draw_(st.integers(1, 30))
+    w = draw_(st.integers(1, 30))
+    n = draw_(st.integers(3, 10))
+    kind = draw_(st.sampled_from(["centres", "corners", "percent", "anywhere"]))
+    if kind == "centres":
+        xs = draw_(st.lists(st.integers(-1, w), min_size=n, max_size=n))
+        ys = draw_(st.lists(st.integers(-1, h), min_size=n, max_size=n))
+        return (h, w), np.array(xs, float), np.array(ys, float)
+    if kind == "corners":
+        xs = draw_(st.lists(st.integers(0, w), min_size=n, max_size=n))
+        ys = draw_(st.lists(st.integers(0, h), min_size=n, max_size=n))
+        return (h, w), np.array(xs, float) - 0.5, np.array(ys, float) - 0.5
+    if kind == "percent":
+        xs = draw_(st.lists(st.integers(0, 100), min_size=n, max_size=n))
+        ys = draw_(st.lists(st.integers(0, 100), min_size=n, max_size=n))
+        return (h, w), np.array(xs) * w / 100 - 0.5, np.array(ys) * h / 100 - 0.5
+    coord = st.floats(-1.5, 31.5, allow_nan=False)
+    xs = draw_(st.lists(coord, min_size=n, max_size=n))
+    ys = draw_(st.lists(coord, min_size=n, max_size=n))
+    return (h, w), np.array(xs), np.array(ys)
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(polygons())
+def test_polygon_pixels_are_skimages(case):
+    shape, xs, ys = case
+    assert np.array_equal(polygon_pixels(xs, ys, shape), _skimage_polygon(xs, ys, shape))
+
+
+def test_polygon_pixels_on_a_photograph_sized_polygon():
+    """The edges scene's polygon around the cup, at the coffee photograph's size, and a long
+    zigzag whose edges each cross every row (the pairs are taken in several chunks)."""
+    shape = (400, 600)
+    cup = [(30, 0), (76, 0), (92, 30), (95, 62), (85, 92), (60, 100), (30, 100), (14, 85),
+           (11, 60), (18, 35)]
+    pct = [[f"{x}%", f"{y}%"] for x, y in cup]
+    xs = np.array([x * 600 / 100 for x, _ in cup]) - 0.5
+    ys = np.array([y * 400 / 100 for _, y in cup]) - 0.5
+    assert np.array_equal(polygon_mask(pct, shape), _skimage_polygon(xs, ys, shape))
+    rng = np.random.default_rng(7)
+    zx = np.sort(rng.uniform(0, 599, 60))
+    zy = np.where(np.arange(60) % 2 == 0, 0.25, 398.75)
+    zs = polygon_pixels(zx, zy, shape)
+    assert np.array_equal(zs, _skimage_polygon(zx, zy, shape)) and zs.any()
+
+
+def test_value_min_and_max_are_numpys_reductions():
+    """The channel min and max by two elementwise passes: the reduction's numbers, on the
+    photographs and on blurred (float) pixels."""
+    rng = np.random.default_rng(3)
+    for rgb in (data.astronaut(), data.coffee(), data.chelsea()):
+        floats = rgb.astype(np.float32) + rng.uniform(-0.5, 0.5, rgb.shape).astype(np.float32)
+        for image in (rgb, floats):
+            for mode, reduce in (("max", np.max), ("min", np.min)):
+                got = value(image, mode)
+                assert got.dtype == np.float32
+                assert np.array_equal(got, reduce(image, axis=2).astype(np.float32))
