@@ -102,27 +102,61 @@ def panel_scale(stack: Stack, dpi: float) -> float:
 def coverage(paper: BaseGeometry, size: tuple[int, int], scale: float, sheet_h: float) -> np.ndarray:
     """The share of each pixel that `paper` covers (float32, rows top to bottom): the polygon
     rings filled even-odd at SUPERSAMPLE times the resolution, then averaged down."""
-    import cv2
-    import numpy as np
+    return _Coverage(size, scale, sheet_h).mask(paper)
 
-    from ..regions import polygons_of
 
-    w, h = size
-    fine = SUPERSAMPLE * scale
-    one = 1 << SUBPIXEL_BITS
-    rings = []
-    for poly in polygons_of(paper):
-        for ring in (poly.exterior, *poly.interiors):
-            xy = np.asarray(ring.coords, dtype=np.float64)[:, :2]
-            px = np.empty_like(xy)
-            px[:, 0] = xy[:, 0] * fine - 0.5  # pixel centres at integer coordinates
-            px[:, 1] = (sheet_h - xy[:, 1]) * fine - 0.5
-            rings.append(np.round(px * one).astype(np.int32))
-    big = np.zeros((h * SUPERSAMPLE, w * SUPERSAMPLE), np.uint8)
-    if rings:
-        cv2.fillPoly(big, rings, 255, cv2.LINE_8, SUBPIXEL_BITS)
-    small = cv2.resize(big, (w, h), interpolation=cv2.INTER_AREA)
-    return small.astype(np.float32) * np.float32(1 / 255)
+class _Coverage:
+    """Draws coverage masks of one size, reusing one supersampled canvas (a fresh one per mask
+    cost its page faults each time) and turning bytes into shares through a table."""
+
+    def __init__(self, size: tuple[int, int], scale: float, sheet_h: float) -> None:
+        import numpy as np
+
+        self.size = size
+        self.fine = SUPERSAMPLE * scale
+        self.sheet_h = sheet_h
+        w, h = size
+        self.big = np.zeros((h * SUPERSAMPLE, w * SUPERSAMPLE), np.uint8)
+        self.used = False
+        # the same float32 product as `byte.astype(float32) * float32(1 / 255)`, once per byte
+        self.share = np.arange(256, dtype=np.float32) * np.float32(1 / 255)
+
+    def mask(self, paper: BaseGeometry) -> np.ndarray:
+        import cv2
+        import numpy as np
+
+        from ..regions import polygons_of
+
+        one = 1 << SUBPIXEL_BITS
+        rings = []
+        for poly in polygons_of(paper):
+            for ring in (poly.exterior, *poly.interiors):
+                xy = np.asarray(ring.coords, dtype=np.float64)[:, :2]
+                px = np.empty_like(xy)
+                px[:, 0] = xy[:, 0] * self.fine - 0.5  # pixel centres at integer coordinates
+                px[:, 1] = (self.sheet_h - xy[:, 1]) * self.fine - 0.5
+                rings.append(np.round(px * one).astype(np.int32))
+        if self.used:
+            self.big.fill(0)
+        if rings:
+            cv2.fillPoly(self.big, rings, 255, cv2.LINE_8, SUBPIXEL_BITS)
+            self.used = True
+        small = cv2.resize(self.big, self.size, interpolation=cv2.INTER_AREA)
+        return self.share[small]
+
+
+def masks_of(stack: Stack, size: tuple[int, int], scale: float) -> list[np.ndarray]:
+    """Each layer's coverage mask; layers of the same paper (the spacer frames, each the same
+    shape) share one array, drawn once."""
+    draw = _Coverage(size, scale, stack.sheet_h)
+    drawn: dict[bytes, np.ndarray] = {}
+    out = []
+    for layer in stack.layers:
+        key = layer.paper.wkb
+        if key not in drawn:
+            drawn[key] = draw.mask(layer.paper)
+        out.append(drawn[key])
+    return out
 
 
 def _soft(mask: np.ndarray, depth_mm: float, scale: float) -> np.ndarray:
@@ -175,12 +209,31 @@ def backlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
     view[:] = PANEL
     for layer, mask, gap in reversed(list(zip(stack.layers, masks, _gaps(stack), strict=True))):
         lit = _soft(view, gap, scale)
-        m = mask[:, :, None]
-        view = m * (lit * _glow(layer.color, layer.opacity)) + (1 - m) * view
+        if lit is view:
+            lit = view.copy()
+        # lit * glow, each row as one run of w * 3 values (broadcasting the 3 channels is slow)
+        rows = lit.reshape(h, w * 3)
+        np.multiply(rows, np.tile(_glow(layer.color, layer.opacity), w), out=rows)
+        _blend(view, lit, mask)
     paper = np.zeros((h, w), np.float32)
     for mask in masks:
         np.maximum(paper, mask, out=paper)
     return _expose(view, paper)
+
+
+def _blend(view: np.ndarray, lit: np.ndarray, mask: np.ndarray) -> None:
+    """view = mask * lit + (1 - mask) * view, in place, with the float32 rounding of that
+    formula: where the mask is 1 it gives lit exactly, where it is 0 the view exactly, so only
+    the pixels of a paper's edge are computed (a sheet has few)."""
+    import cv2
+    import numpy as np
+
+    cv2.copyTo(lit, (mask == 1).view(np.uint8), view)
+    edge = np.flatnonzero((mask > 0) & (mask < 1))
+    if edge.size:
+        m = mask.reshape(-1)[edge][:, None]
+        flat = view.reshape(-1, 3)
+        flat[edge] = m * lit.reshape(-1, 3)[edge] + (1 - m) * flat[edge]
 
 
 def _glow(color: str, opacity: float) -> np.ndarray:
@@ -219,20 +272,67 @@ def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
     back_z = (layers[-1].z + layers[-1].thickness + _gaps(stack)[-1]) if layers else 0.0
     surfaces = [(layer.z, layer.color, mask) for layer, mask in zip(layers, masks, strict=True)]
     surfaces.append((back_z, BOX_BACK, np.ones((h, w), np.float32)))
-    view = np.zeros((h, w, 3), np.float32)
+    shade = _Shades(layers, masks, [z for z, _, _ in surfaces], scale)
+    planes = np.zeros((3, h, w), np.float32)  # the view, a plane per channel
     seen = np.ones((h, w), np.float32)  # the share of each pixel not yet covered by paper in front
+    share = np.empty((h, w), np.float32)
+    light = np.empty((h, w), np.float32)
     for j, (z, color, mask) in enumerate(surfaces):
-        share = seen * mask
+        np.multiply(seen, mask, out=share)
+        casters = range(max(0, j - MAX_SHADOW_CASTERS), j)
         if not share.any():  # hidden behind the paper in front
+            shade.skip(casters, z)
             continue
-        light = np.full((h, w), FRONT_LIGHT, np.float32)
-        for k in range(max(0, j - MAX_SHADOW_CASTERS), j):
-            front = layers[k]
-            depth = z - (front.z + front.thickness)
-            light *= 1 - FRONT_SHADOW * _soft(masks[k], depth, scale)
-        view += (share * light)[:, :, None] * np.asarray(linear_rgb(color), np.float32)
-        seen = seen * (1 - mask)
-    return view
+        light.fill(FRONT_LIGHT)
+        for k in casters:
+            np.multiply(light, shade.factor(k, z), out=light)
+        np.multiply(share, light, out=share)
+        for plane, c in zip(planes, linear_rgb(color), strict=True):
+            plane += share * np.float32(c)
+        seen *= 1 - mask
+    return np.stack(planes, axis=-1)
+
+
+class _Shades:
+    """The share of the front light that each caster leaves on a surface behind it,
+    1 - FRONT_SHADOW * its shadow there; the same paper at the same depth (the spacer frames,
+    one shape at a regular spacing) is blurred once and kept until its last use."""
+
+    def __init__(self, layers, masks: list[np.ndarray], zs: list[float], scale: float) -> None:
+        self.layers, self.masks, self.scale = layers, masks, scale
+        self.same = [next(i for i in range(k + 1) if masks[i] is masks[k]) for k in range(len(masks))]
+        self.left: dict[tuple[int, float], int] = {}
+        for j, z in enumerate(zs):
+            for k in range(max(0, j - MAX_SHADOW_CASTERS), j):
+                key = self._key(k, z)
+                self.left[key] = self.left.get(key, 0) + 1
+        self.kept: dict[tuple[int, float], np.ndarray] = {}
+
+    def _key(self, k: int, z: float) -> tuple[int, float]:
+        front = self.layers[k]
+        return self.same[k], z - (front.z + front.thickness)
+
+    def factor(self, k: int, z: float) -> np.ndarray:
+        """1 - FRONT_SHADOW * the shadow of caster `k` on the surface at depth `z`."""
+        import numpy as np
+
+        key = self._key(k, z)
+        self.left[key] -= 1
+        got = self.kept.pop(key, None) if self.left[key] == 0 else self.kept.get(key)
+        if got is None:
+            got = np.multiply(_soft(self.masks[k], key[1], self.scale), np.float32(FRONT_SHADOW))
+            np.subtract(np.float32(1), got, out=got)
+            if self.left[key] > 0 and len(self.kept) < MAX_SHADOW_CASTERS:
+                self.kept[key] = got
+        return got
+
+    def skip(self, casters: range, z: float) -> None:
+        """The surface at depth `z` is hidden: its uses of the casters' shadows are not made."""
+        for k in casters:
+            key = self._key(k, z)
+            self.left[key] -= 1
+            if self.left[key] == 0:
+                self.kept.pop(key, None)
 
 
 def render_lightbox(stack: Stack, dpi: float) -> bytes:
@@ -246,7 +346,7 @@ def render_lightbox(stack: Stack, dpi: float) -> bytes:
     scale = panel_scale(stack, dpi)
     w = max(1, round(stack.sheet_w * scale))
     h = max(1, round(stack.sheet_h * scale))
-    masks = [coverage(layer.paper, (w, h), scale, stack.sheet_h) for layer in stack.layers]
+    masks = masks_of(stack, (w, h), scale)
     views = [_srgb8(backlit(stack, masks, scale)), _srgb8(frontlit(stack, masks, scale))]
     if stack.light == "front":
         views.reverse()
