@@ -5,6 +5,7 @@ warnings; per-layer files that the usual tools open; a cached build equal to a c
 from __future__ import annotations
 
 import json
+import math
 import re
 import subprocess
 import sys
@@ -621,3 +622,44 @@ def test_format_picks_the_stacks_previews_too(tmp_path):
     ]
     result = run_cli("build", str(path), "-o", str(tmp_path / "o2"), "--format", "lightbx")
     assert result.returncode == 2 and "did you mean 'lightbox'?" in result.stderr
+
+
+_ERODE_R = st.sampled_from([0.01, 0.1, 0.25, 0.3, 0.5, 1.0])
+
+
+@settings(derandomize=True, max_examples=150, deadline=None)
+@given(
+    kind=st.sampled_from(["strip", "star", "disc"]),
+    r=_ERODE_R,
+    across=st.floats(1.5, 2.5),  # the shape's width in units of r: around where erosion empties it
+    angle=st.floats(0, 90),
+    seed=st.integers(0, 10_000),
+)
+def test_stack_findings_erosion_test_equals_the_buffer(kind, r, across, angle, seed):
+    """The stack's warnings tell whether a part of paper erodes to nothing without GEOS's buffer
+    where that is certain; the answer is always the buffer's, on shapes around the width where
+    the erosion empties them."""
+    import random
+
+    import shapely
+    from shapely.geometry import Point, Polygon, box
+
+    from papercut_compiler.layers.checks import _Part
+
+    rnd = random.Random(seed)
+    width = across * r
+    if kind == "strip":
+        shape = box(0, 0, width, width * rnd.uniform(1, 20))
+    elif kind == "disc":
+        shape = Point(0, 0).buffer(width / 2, rnd.choice([4, 8, 16, 64]))
+    else:
+        n = rnd.randint(5, 30)
+        pts = [
+            (width * rnd.uniform(0.2, 1) * math.cos(2 * math.pi * i / n), width * rnd.uniform(0.2, 1) * math.sin(2 * math.pi * i / n))
+            for i in range(n)
+        ]
+        shape = Polygon(pts)
+        if not shape.is_valid:
+            return
+    shape = shapely.affinity.rotate(shape, angle)
+    assert _Part(shape).eroded(r) == shape.buffer(-r).is_empty

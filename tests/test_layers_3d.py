@@ -621,3 +621,70 @@ def test_any_stack_renders_a_light_box(specs, light):
     corner = (W - 0.5, H - 0.5)
     if not covered.buffer(2).contains(Point(corner)):
         assert at(back, scale, *corner).min() >= 240
+
+
+def test_srgb_table_gives_the_formulas_bytes():
+    """The sRGB bytes through the table are the transfer function's: at every step of the
+    table and the float32 on either side of it, and on a dense sweep past both ends."""
+    _, step = lightbox._srgb_table()
+    edges = step[np.isfinite(step)]
+    assert edges.size == 255  # one step per byte past 0
+    near = np.concatenate([edges, np.nextafter(edges, np.float32(0)), np.nextafter(edges, np.float32(2))])
+    sweep = np.linspace(-0.5, 1.5, 200_001, dtype=np.float32)
+    for x in (near, sweep, np.float32([0.0, -0.0, 1.0, 0.0031308, 1e-30])):
+        assert np.array_equal(lightbox._srgb8(x), lightbox._srgb8_formula(x))
+
+
+def _backlit_by_formula(stack: Stack, masks: list, scale: float) -> np.ndarray:
+    """The lit-from-behind view as its docstring states it, one whole-image formula a layer."""
+    h, w = masks[0].shape
+    view = np.empty((h, w, 3), np.float32)
+    view[:] = lightbox.PANEL
+    for layer, mask, gap in reversed(list(zip(stack.layers, masks, lightbox._gaps(stack), strict=True))):
+        lit = lightbox._soft(view, gap, scale)
+        m = mask[:, :, None]
+        view = m * (lit * lightbox._glow(layer.color, layer.opacity)) + (1 - m) * view
+    return lightbox._expose(view, np.max(masks, axis=0))
+
+
+def _frontlit_by_formula(stack: Stack, masks: list, scale: float) -> np.ndarray:
+    h, w = masks[0].shape
+    layers = stack.layers
+    back_z = layers[-1].z + layers[-1].thickness + lightbox._gaps(stack)[-1]
+    surfaces = [(layer.z, layer.color, mask) for layer, mask in zip(layers, masks, strict=True)]
+    surfaces.append((back_z, lightbox.BOX_BACK, np.ones((h, w), np.float32)))
+    view = np.zeros((h, w, 3), np.float32)
+    seen = np.ones((h, w), np.float32)
+    for j, (z, color, mask) in enumerate(surfaces):
+        share = seen * mask
+        if not share.any():
+            continue
+        light = np.full((h, w), lightbox.FRONT_LIGHT, np.float32)
+        for k in range(max(0, j - lightbox.MAX_SHADOW_CASTERS), j):
+            depth = z - (layers[k].z + layers[k].thickness)
+            light *= 1 - lightbox.FRONT_SHADOW * lightbox._soft(masks[k], depth, scale)
+        view += (share * light)[:, :, None] * np.asarray(lightbox.linear_rgb(color), np.float32)
+        seen = seen * (1 - mask)
+    return view
+
+
+def test_views_are_their_formulas_exactly():
+    """Both views equal, to the bit, the plain whole-image formulas they are computed faster
+    than (edge pixels only, in place, shadows shared), on a stack with repeated spacer frames
+    (the same paper at a regular spacing), a MultiPolygon and more layers than shadow casters."""
+    base = sample_stack()
+    spacer = frame(4)
+    layers = []
+    z = 0.0
+    for k, layer in enumerate(base.layers * 2):
+        layers.append(StackLayer(f"{layer.name}{k}", layer.paper, layer.color, z, 0.3, layer.opacity))
+        layers.append(StackLayer(f"spacer{k}", spacer, "#c9bfae", z + 0.3, 2.0, 1.0))
+        z += 2.3
+    stack = Stack(tuple(layers), W, H)
+    scale = lightbox.panel_scale(stack, 40)
+    size = (round(W * scale), round(H * scale))
+    masks = lightbox.masks_of(stack, size, scale)
+    for layer, mask in zip(stack.layers, masks, strict=True):
+        assert np.array_equal(mask, lightbox.coverage(layer.paper, size, scale, H))
+    assert np.array_equal(lightbox.backlit(stack, masks, scale), _backlit_by_formula(stack, masks, scale))
+    assert np.array_equal(lightbox.frontlit(stack, masks, scale), _frontlit_by_formula(stack, masks, scale))

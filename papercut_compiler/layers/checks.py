@@ -18,18 +18,49 @@ def stack_findings(papers: list, min_holes: list[float], tolerance: float) -> li
     front: Any = None
     for k, paper in enumerate(papers):
         if front is not None:
-            visible = overlay("difference", paper, front)
-            parts = [p for p in polygons_of(visible) if not p.buffer(-dust / 2).is_empty]
+            visible = [_Part(p) for p in polygons_of(overlay("difference", paper, front))]
+            parts = [p for p in visible if not p.eroded(dust / 2)]
             if not parts:
                 out.append(
                     (k, "its paper is hidden entirely by the layers in front of it (cutting it is wasted)")
                 )
             else:
-                narrow = [p for p in parts if p.buffer(-min_holes[k] / 2).is_empty]
+                narrow = [p.polygon for p in parts if p.eroded(min_holes[k] / 2)]
                 if narrow:
                     out.append((k, _narrow_message(narrow, min_holes[k])))
-        front = paper if front is None else overlay("union", front, paper)
+        if k + 1 < len(papers):  # the union of every layer is not needed
+            front = paper if front is None else overlay("union", front, paper)
     return out
+
+
+class _Part:
+    """A part of paper seen from the front, and whether eroding it by a distance leaves
+    nothing (`polygon.buffer(-r).is_empty`), told without the buffer where that is certain."""
+
+    def __init__(self, polygon: Any) -> None:
+        self.polygon = polygon
+        x0, y0, x1, y1 = polygon.bounds
+        self.short = min(x1 - x0, y1 - y0)
+        self._depth: float | None = None
+
+    def eroded(self, r: float) -> bool:
+        # GEOS erodes a ring whose envelope is under 2 r across to nothing, before any work
+        if self.short < 1.99 * r:
+            return True
+        # a point of the part farther than r from its outline is left by the erosion (GEOS's
+        # approximates arcs by chords, which keeps slightly more, and simplifies the outline
+        # by 1% of r at most before offsetting it)
+        if self.depth > 1.05 * r:
+            return False
+        return self.polygon.buffer(-r).is_empty
+
+    @property
+    def depth(self) -> float:
+        """The distance from an interior point of the part to its outline (GEOS's interior
+        point: the middle of a widest horizontal chord)."""
+        if self._depth is None:
+            self._depth = self.polygon.boundary.distance(self.polygon.representative_point())
+        return self._depth
 
 
 def _narrow_message(parts: list, min_hole: float) -> str:

@@ -20,6 +20,7 @@ Deterministic: the same stack gives the same bytes (no metadata in the PNG, fixe
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import TYPE_CHECKING
 
@@ -78,12 +79,60 @@ def linear_rgb(color: str) -> tuple[float, float, float]:
 
 
 def _srgb8(linear: np.ndarray) -> np.ndarray:
-    """Linear RGB floats -> sRGB bytes."""
+    """Linear RGB floats -> sRGB bytes (float32 through `_srgb_table`, the same bytes as the
+    formula of `_srgb8_formula` and a few times faster)."""
+    import numpy as np
+
+    table = _srgb_table() if linear.dtype == np.float32 else None
+    if table is None:
+        return _srgb8_formula(linear)
+    base, step = table
+    c = np.clip(linear, np.float32(0), np.float32(1))
+    at = (c * np.float32(SRGB_BINS)).astype(np.int32)  # exact: SRGB_BINS is a power of two
+    out = base[at]
+    out += c >= step[at]
+    return out
+
+
+def _srgb8_formula(linear: np.ndarray) -> np.ndarray:
+    """Linear RGB floats -> sRGB bytes, by the sRGB transfer function."""
     import numpy as np
 
     c = np.clip(linear, 0.0, 1.0)
     s = np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
     return np.round(s * 255.0).astype(np.uint8)
+
+
+SRGB_BINS = 4096
+"""Float32 shares 0..1 are split into this many equal bins for `_srgb_table` (a power of two, so
+a share's bin is exact; narrower than the closest two steps of the sRGB bytes, 1 / 3294)."""
+
+
+@functools.cache
+def _srgb_table() -> tuple[np.ndarray, np.ndarray] | None:
+    """For each bin of SRGB_BINS (and 1.0 last): the byte `_srgb8_formula` gives its first
+    float32, and the least float32 of the bin where the byte is one more (inf when none),
+    found by bisection on the floats' bit patterns (ordered as the floats are, for floats >= 0).
+    The formula is monotonic, so a share's byte is the first plus whether it reaches that
+    float. None (the formula is used) if some bin held two steps, which it cannot."""
+    import numpy as np
+
+    first = np.arange(SRGB_BINS + 1, dtype=np.float32) / np.float32(SRGB_BINS)
+    lo = first.view(np.int32).copy()
+    hi = np.append(lo[1:] - 1, lo[-1])  # the last float32 of each bin
+    base = _srgb8_formula(first)
+    top = _srgb8_formula(hi.view(np.float32))
+    if np.any(top.astype(int) - base > 1):
+        return None
+    steps = top > base
+    a, b = lo.copy(), hi.copy()  # the byte is base at a; at b it is base + 1 where the bin steps
+    while np.any(b - a > 1):
+        mid = a + (b - a) // 2
+        up = _srgb8_formula(mid.view(np.float32)) > base
+        a = np.where(up, a, mid)
+        b = np.where(up, mid, b)
+    step = np.where(steps, b.view(np.float32), np.float32(np.inf)).astype(np.float32)
+    return base, step
 
 
 def panel_scale(stack: Stack, dpi: float) -> float:
