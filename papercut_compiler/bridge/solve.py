@@ -171,6 +171,17 @@ class _Builder:
 
     def build(self, c: Candidate) -> Bridge | str:
         """The bridge along candidate `c`, or the reason it fails (a key of REASONS)."""
+        got = self._build(c, defer=False)
+        return got if isinstance(got, str) else got[0]
+
+    def _build(self, c: Candidate, defer: bool) -> str | tuple[Bridge, Callable[[], bool] | None]:
+        """`build`, the reason or (the bridge, None). With `defer`, the slit test
+        (`_leaves_slit`, the costly one) is left to the caller when the answer would turn on
+        it alone: (the bridge, a function telling whether a slit refuses it, as "clearance").
+
+        The tests run in an order that gives the same answer as slit, then avoid, then the
+        bridges placed (`_near_placed`): one near a bridge placed and clear of `avoid` is
+        refused for its clearance whatever the slit test says, so that test is skipped."""
         import shapely
         from shapely.geometry import Point, Polygon
 
@@ -216,11 +227,16 @@ class _Builder:
         for k, g in local.items():
             if k not in (c.i, c.j) and shapely.distance(corridor, g) < clear:
                 return "clearance"
-        if self._leaves_slit(corridor, paper, (x0 - m, y0 - m, x1 + m, y1 + m)):
+        crossed = self.avoid is not None and self.avoid.intersects(corridor)
+        if not crossed and self._near_placed(corridor):
             return "clearance"
-        if self.avoid is not None and self.avoid.intersects(corridor):
-            return "avoid"
-        if self._near_placed(corridor):
+
+        def slit() -> bool:
+            return self._leaves_slit(corridor, paper, (x0 - m, y0 - m, x1 + m, y1 + m))
+
+        if crossed:
+            return "clearance" if slit() else "avoid"
+        if not defer and slit():
             return "clearance"
         # overlap the ends' paper, so that the union joins them whatever the rounding (the
         # corridor's ends follow the outlines only to the grid: grown by a few grid steps)
@@ -230,7 +246,7 @@ class _Builder:
         polygon = max(
             (g for g in polygons_of(joined) if g.distance(mid) < 1e-6), key=lambda g: g.area
         )
-        return Bridge(c.i, c.j, c.a, c.b, w, polygon, corridor.area)
+        return Bridge(c.i, c.j, c.a, c.b, w, polygon, corridor.area), slit if defer else None
 
     def _depth(self, p, k: int, out, n, h) -> float | None:
         """How far beyond the end point `p` (along `out`, into piece k) the bridge must reach
@@ -327,14 +343,28 @@ class _Builder:
     def orbit(self, c: Candidate, maps: list) -> list[Bridge] | str:
         """The bridge along `c` and its images under `maps`, all placed; or the reason one
         fails (and none is placed). An image that falls on a bridge already in the orbit (a
-        bridge through the centre, or on a mirror line) is the same bridge."""
+        bridge through the centre, or on a mirror line) is the same bridge.
+
+        The slit tests are left to the end (`_build`'s `defer`): an orbit is mostly refused
+        because an image comes within the clearance of the bridge, and then whether one of
+        them leaves a slit does not change the answer ("clearance" either way)."""
         from .symmetry import apply
 
         start = len(self.placed)
-        got = self.build(c)
+        got = self._build(c, defer=True)
         if isinstance(got, str):
             return got
-        self.place(got)
+        self.place(got[0])
+        slits = [got[1]]
+
+        def refused(why: str) -> str:
+            """The orbit's answer when a build fails for `why`: "clearance" if a bridge built
+            before it leaves a slit (the first refusal, had the slits been tested in turn)."""
+            self.forget(start)
+            if why != "clearance" and any(s() for s in slits):
+                return "clearance"
+            return why
+
         ends = np.array([c.a, c.b], float)
         seen = _distinct(np.stack([ends, *(apply(m, ends) for m in maps)]))
         # the nearest images are built first: they are the ones that collide with this bridge,
@@ -348,14 +378,17 @@ class _Builder:
         for k in near:
             i, j = self.index.owners(seen[k])
             (ax, ay), (bx, by) = seen[k]
-            other = self.build(
-                Candidate(c.length, int(i), int(j), (float(ax), float(ay)), (float(bx), float(by)))
+            other = self._build(
+                Candidate(c.length, int(i), int(j), (float(ax), float(ay)), (float(bx), float(by))),
+                defer=True,
             )
             if isinstance(other, str):
-                self.forget(start)
-                return other
-            self.place(other)
-            built[k] = other
+                return refused(other)
+            self.place(other[0])
+            slits.append(other[1])
+            built[k] = other[0]
+        if any(s() for s in slits):
+            return refused("clearance")
         self.forget(start + 1)
         for k in sorted(built):
             self.place(built[k])

@@ -72,12 +72,15 @@ def symmetry_groups(
         pts = pts[:: int(math.ceil(len(pts) / 4000))]
 
     few = pts[:: max(1, len(pts) // 200)]
+    tiny = few[:: max(1, len(few) // 12)]
 
     def fits(m: np.ndarray) -> bool:
-        for sample in (few, pts):  # most maps fail on a few points already
+        """Whether every sample point, mapped by m, lies within `tolerance` of an outline
+        (of a segment: a `dwithin` query, which finds that faster than the nearest one)."""
+        for sample in (tiny, few, pts):  # most maps fail on a few points already
             mapped = shapely.points(apply(m, sample))
-            _, dist = index.seg_tree.query_nearest(mapped, return_distance=True, all_matches=False)
-            if np.max(dist) > tolerance:
+            near, _ = index.seg_tree.query(mapped, predicate="dwithin", distance=tolerance)
+            if not np.bincount(near, minlength=len(sample)).all():
                 return False
         return True
 
