@@ -196,9 +196,14 @@ def rays_many(
     width: float,
     reaches: np.ndarray,
     directions: np.ndarray | None = None,
+    samples: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> list[list[Candidate]]:
-    """`rays` for each of `pieces` (with its reach), cast all at once."""
-    pts, normal, which = samples_many(index, pieces, width / 2)
+    """`rays` for each of `pieces` (with its reach), cast all at once. `samples`:
+    `samples_many(index, pieces, width / 2)` when the caller has it already (casting the
+    same pieces in several directions), as it is made otherwise."""
+    if samples is None:
+        samples = samples_many(index, pieces, width / 2)
+    pts, normal, which = samples
     if directions is None:
         origins, dirs = pts, normal
     else:

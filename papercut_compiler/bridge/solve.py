@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .candidates import Candidate, centred, pair_lines, rays, rays_many
+from .candidates import Candidate, centred, pair_lines, rays, rays_many, samples_many
 from .paper import PaperIndex
 
 if TYPE_CHECKING:
@@ -361,7 +361,7 @@ class _Builder:
             """The orbit's answer when a build fails for `why`: "clearance" if a bridge built
             before it leaves a slit (the first refusal, had the slits been tested in turn)."""
             self.forget(start)
-            if why != "clearance" and any(s() for s in slits):
+            if why != "clearance" and any(s() for s in slits if s is not None):
                 return "clearance"
             return why
 
@@ -387,7 +387,7 @@ class _Builder:
             self.place(other[0])
             slits.append(other[1])
             built[k] = other[0]
-        if any(s() for s in slits):
+        if any(s() for s in slits if s is not None):
             return refused("clearance")
         self.forget(start + 1)
         for k in sorted(built):
@@ -658,8 +658,11 @@ def _stencil_pools(index: PaperIndex, options: Options, reaches, directions) -> 
 
     n = len(index.pieces)
     islands = np.arange(1, n)
-    cast = [rays_many(index, islands, options.width, reaches[islands], d) for d in directions]
-    normal_rays = rays_many(index, islands, options.width, reaches[islands])
+    samples = samples_many(index, islands, options.width / 2)  # the same for every direction
+    cast = [
+        rays_many(index, islands, options.width, reaches[islands], d, samples) for d in directions
+    ]
+    normal_rays = rays_many(index, islands, options.width, reaches[islands], samples=samples)
     found = {int(k): [c[q] for c in cast] for q, k in enumerate(islands)}
     glyph: dict[int, object] = {}
     for k in range(1, n):

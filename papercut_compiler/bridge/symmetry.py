@@ -56,6 +56,15 @@ def apply(m: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return pts @ m[:, :2].T + m[:, 2]
 
 
+def lands_on(index: PaperIndex, points: np.ndarray, tolerance: float) -> bool:
+    """Whether every point lies within `tolerance` of an outline segment: a `dwithin` query,
+    which finds that faster than the distances to the nearest segments would."""
+    import shapely
+
+    near, _ = index.seg_tree.query(shapely.points(points), predicate="dwithin", distance=tolerance)
+    return bool(np.bincount(near, minlength=len(points)).all())
+
+
 def symmetry_groups(
     index: PaperIndex, tolerance: float = TOLERANCE, count: int = 1
 ) -> list[tuple[list[np.ndarray], str]]:
@@ -75,14 +84,8 @@ def symmetry_groups(
     tiny = few[:: max(1, len(few) // 12)]
 
     def fits(m: np.ndarray) -> bool:
-        """Whether every sample point, mapped by m, lies within `tolerance` of an outline
-        (of a segment: a `dwithin` query, which finds that faster than the nearest one)."""
-        for sample in (tiny, few, pts):  # most maps fail on a few points already
-            mapped = shapely.points(apply(m, sample))
-            near, _ = index.seg_tree.query(mapped, predicate="dwithin", distance=tolerance)
-            if not np.bincount(near, minlength=len(sample)).all():
-                return False
-        return True
+        # most maps fail on a few points already
+        return all(lands_on(index, apply(m, sample), tolerance) for sample in (tiny, few, pts))
 
     if fits(_rotation(GOLDEN, c)):
         order = max(2, count)
