@@ -62,7 +62,7 @@ def feather_weight(region: np.ndarray, band: float | None) -> np.ndarray | None:
     import cv2
 
     if band is None:
-        ys, xs = np.nonzero(region)
+        ys, xs = np.flatnonzero(region.any(axis=1)), np.flatnonzero(region.any(axis=0))
         if len(xs) == 0:
             return None
         band = min(xs.max() - xs.min() + 1, ys.max() - ys.min() + 1) / 8
