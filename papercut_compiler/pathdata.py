@@ -19,8 +19,19 @@ _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 _NUMBER_SEP = re.compile(r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)[\s,]*")
 _SEP = re.compile(r"[\s,]*")
 _ATOMIC = r"((?>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?))[\s,]*"  # no backtracking: 12 is not 1 2
-_GROUPS = {k: re.compile(_ATOMIC * k) for k in (1, 2, 4, 6)}
-"""A whole segment's numbers in one match (the fast path; the slow one locates a problem)."""
+_GROUPS: dict[int, re.Pattern[str]] = {}
+"""k -> the pattern of k numbers in a row: a whole segment's numbers in one match (the fast
+path; the slow one locates a problem). Compiled on first use: the four cost milliseconds,
+which every scene would pay at import, path data or not."""
+
+
+def _group(k: int) -> re.Pattern[str]:
+    pattern = _GROUPS.get(k)
+    if pattern is None:
+        pattern = _GROUPS[k] = re.compile(_ATOMIC * k)
+    return pattern
+
+
 _COMMANDS = frozenset("MmLlHhVvCcSsQqTtAaZz")
 _NO_LETTERS = str.maketrans("", "", "MmLlHhVvCcSsQqTtAa")
 _ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
@@ -119,7 +130,7 @@ def parse_path_data(d: str, max_segments: int = MAX_SEGMENTS) -> PathData:
         want = _ARGS[up]
         group_at = pos
         args: list[float] = []
-        fast = _GROUPS[want].match(d, pos) if up != "A" else None
+        fast = _group(want).match(d, pos) if up != "A" else None
         if fast is not None:
             args = [float(v) for v in fast.groups()]
             if math.isfinite(sum(args)):

@@ -33,12 +33,12 @@ _STANDARD_TAGS = {
 }
 _SCALAR_TAGS = _STANDARD_TAGS - {_YAML + "map", _YAML + "seq"}
 
-_NOT_ALLOWED = re.compile(
-    "[^\t\n\r\x20-\x7e\xa0-\u2027\u202a-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]"
-)
+_NOT_ALLOWED = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\u2028\u2029\ud800-\udfff\ufffe\uffff]")
 """Characters a scene may not contain: what YAML 1.1 refuses (C0 and C1 controls, DEL,
-U+FFFE, U+FFFF), and the line breaks besides CR and LF (U+0085, U+2028, U+2029), so that
-lines are counted one way by the parser, the messages and the editor."""
+surrogates, U+FFFE, U+FFFF), and the line breaks besides CR and LF (U+0085, U+2028, U+2029),
+so that lines are counted one way by the parser, the messages and the editor. Written as the
+characters refused rather than the complement of those allowed: the same set, but `re`
+compiles a negated class spanning the whole of Unicode in tens of milliseconds."""
 
 MAX_CHARACTER_ERRORS = 20
 """Characters named one by one before the rest are counted in one message."""
