@@ -22,9 +22,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .cache import DEFAULT_MAX_BYTES, RemoteSpec, file_sha256
+from .cache.local import DEFAULT_MAX_BYTES, file_sha256
 
 if TYPE_CHECKING:
+    from .cache.remote import RemoteSpec
     from .shards import Split
 
 MANIFEST = "manifest.json"
@@ -112,13 +113,16 @@ def _build_one(scene: str, sub: str, options: BuildOptions) -> SceneResult:
     import time
     import traceback
 
-    from .cache import open_cache
     from .emit.report import sha256
     from .errors import PapercutError
     from .pipeline import compile_scene, write_outputs
 
     _warm_imports()  # once per process, so that the first scene's time is its own
-    cache = open_cache(options.cache_dir, options.cache_max, options.cache_remote) if options.cache_dir else None
+    cache = None
+    if options.cache_dir:
+        from .cache import open_cache
+
+        cache = open_cache(options.cache_dir, options.cache_max, options.cache_remote)
     start = time.process_time()
     printed = _printed_warnings()
     try:

@@ -341,7 +341,7 @@ def test_a_node_that_fails_its_schema_still_gets_its_checks(tmp_path):
 
 def test_check_imports_no_numpy_shapely_or_opencv(tmp_path):
     """Every pre-check at once (an image header and a font included): none of them loads
-    the geometry libraries."""
+    the geometry libraries, nor the PDF writer."""
     scene = _scene(tmp_path, "{kind: union, a: a, b: b}")
     nodes = "\n".join(f"  {name}: {CASES[name][0]}" for name in sorted(CASES))
     scene.write_text(scene.read_text() + "nodes:\n" + nodes + "\n  a: {kind: circle, radius: 3}\n")
@@ -351,8 +351,8 @@ def test_check_imports_no_numpy_shapely_or_opencv(tmp_path):
         "from papercut_compiler.errors import SceneError\n"
         f"try:\n    check_scene({str(scene)!r})\nexcept SceneError as e:\n"
         "    assert len(e.diagnostics) > 20, e\n"
-        "heavy = sorted(m for m in ('numpy', 'shapely', 'cv2', 'skimage', 'scipy') if m in sys.modules)\n"
-        "print(heavy)\n"
+        "heavy = ('numpy', 'shapely', 'cv2', 'skimage', 'scipy', 'reportlab')\n"
+        "print(sorted(m for m in heavy if m in sys.modules))\n"
     )
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True
