@@ -227,8 +227,9 @@ def keep_width(geom: BaseGeometry, width: float, tolerance: float) -> BaseGeomet
     # what is left of a copy the width nearly removed, a speck hardly wider than the disc
     parts = np.asarray(shapely.get_parts(out), dtype=object)
     if len(parts):
-        thin = shapely.is_empty(shapely.buffer(parts, -SPECK * r, quad_segs=2))
         small = shapely.area(parts) < SPECK_DISCS * math.pi * r * r
+        thin = np.zeros(len(parts), bool)  # only a small part can be a speck: erode those
+        thin[small] = shapely.is_empty(shapely.buffer(parts[small], -SPECK * r, quad_segs=2))
         out = shapely.MultiPolygon(list(parts[~(thin & small)]))
     # The overlays leave runs of vertices microns apart, where GEOS's buffer (as the
     # manufacturability check erodes) can split off a speck; they move nothing visible.
@@ -239,10 +240,13 @@ def _fill_new_islands(out: BaseGeometry, before: BaseGeometry) -> BaseGeometry:
     """`out` with the enclosures that `before` did not have filled: where copies left the
     space between them open only by slits narrower than the width, the closing shuts it, and
     what it encloses (paper between holes, or a gap between paper motifs) would fall out."""
+    parts = shapely.get_parts(out)
+    if not shapely.get_num_interior_rings(parts).any():  # no enclosure at all (the usual case)
+        return shapely.MultiPolygon([q for q in parts if q.geom_type == "Polygon"])
     old = [Polygon(ring) for q in shapely.get_parts(before) for ring in getattr(q, "interiors", [])]
     tree = shapely.STRtree(old) if old else None
     polys = []
-    for q in shapely.get_parts(out):
+    for q in parts:
         if q.geom_type != "Polygon":
             continue
         if not q.interiors:
@@ -282,6 +286,8 @@ def _joined(eroded: BaseGeometry, r: float, near: float) -> BaseGeometry:
     """`eroded` (the centres of the discs of radius r that make a shape) with every two parts
     closer than `near` joined along the line between their nearest points: dilated by r, two
     such parts would overlap in a waist, or leave a gap between them narrower than the width."""
+    if eroded.geom_type == "Polygon":  # the common case: nothing to join
+        return eroded
     parts = [q for q in shapely.get_parts(eroded) if q.geom_type == "Polygon"]
     if len(parts) < 2:
         return eroded
