@@ -42,9 +42,48 @@ def cores(poly: Polygon, width: float) -> list[Polygon]:
     return polygons_of(shapely.buffer(poly, -width / 2, quad_segs=2))
 
 
+def one_core(poly: Polygon, width: float) -> bool:
+    """Whether `poly` has exactly one core, decided from its rings without building it.
+
+    True when `_one_core` would build one (the same conditions: many holes, far apart, an
+    outline that erodes to one polygon, holes that grow without closing round paper). A
+    convex hole cannot close round paper as it grows, so only the others are grown; and the
+    core itself, which `settle` never looks at when there is one, is not assembled or
+    validated. Under these conditions it is one valid polygon: every grown hole lies at least
+    one half-width inside the eroded outline and from every other grown hole.
+    """
+    import shapely
+
+    if len(poly.interiors) < MANY_HOLES:
+        return False
+    far = _far_apart(poly, width)
+    if far is None:
+        return False
+    holes = far[1]
+    bent = holes[~_convex(shapely.get_exterior_ring(holes))]
+    return bent.size == 0 or _grow_simply(bent, width / 2) is not None
+
+
 def _one_core(poly: Polygon, width: float) -> Polygon | None:
     """The single core of `poly` when its holes are far apart (see `cores`), else None."""
     import numpy as np
+    import shapely
+
+    far = _far_apart(poly, width)
+    if far is None:
+        return None
+    shell, holes = far
+    grown = _grow_simply(holes, width / 2)
+    if grown is None:
+        return None  # a hole that closes round paper as it grows: that paper is a core
+    core = shapely.polygons(shapely.get_exterior_ring(shell), holes=shapely.get_exterior_ring(grown))
+    return core if bool(np.all(shapely.is_valid(core))) else None
+
+
+def _far_apart(poly: Polygon, width: float):
+    """(the outline eroded by width/2, the holes as polygons) when the outline erodes to one
+    polygon and every hole is SPACING half-widths from the outline and from every other hole;
+    else None."""
     import shapely
 
     r = width / 2
@@ -59,9 +98,44 @@ def _one_core(poly: Polygon, width: float) -> Polygon | None:
     near, other = shapely.STRtree(holes).query(holes, predicate="dwithin", distance=SPACING * r)
     if (near != other).any():
         return None
+    return shell, holes
+
+
+def _grow_simply(holes, r: float):
+    """Each hole grown by `r`, or None when one of them does not stay a polygon without holes
+    (it closes round paper, or comes apart)."""
+    import shapely
+
     grown = shapely.buffer(holes, r, quad_segs=2)
     kinds = shapely.get_type_id(grown)
     if (kinds != 3).any() or (shapely.get_num_interior_rings(grown) > 0).any():
-        return None  # a hole that closes round paper as it grows: that paper is a core
-    core = shapely.polygons(shapely.get_exterior_ring(shell), holes=shapely.get_exterior_ring(grown))
-    return core if bool(np.all(shapely.is_valid(core))) else None
+        return None
+    return grown
+
+
+def _convex(rings):
+    """For each closed ring of a valid polygon, whether it turns one way only: convex. (A
+    simple ring whose consecutive edges never turn both left and right is convex.)"""
+    import numpy as np
+    import shapely
+
+    xy, ring = shapely.get_coordinates(rings, return_index=True)
+    n = len(rings)
+    if not len(xy):
+        return np.ones(n, dtype=bool)
+    edge = np.diff(xy, axis=0)
+    within = ring[1:] == ring[:-1]  # the edges of each ring, not the step between two rings
+    edge, owner = edge[within], ring[1:][within]
+    # the turn at every vertex: an edge against the next one of its ring, the last against the first
+    nxt = np.roll(np.arange(len(edge)), -1)
+    first = np.ones(len(edge), dtype=bool)
+    first[1:] = owner[1:] != owner[:-1]
+    starts = np.flatnonzero(first)
+    ends = np.append(starts[1:], len(edge)) - 1
+    nxt[ends] = starts
+    turn = edge[:, 0] * edge[nxt, 1] - edge[:, 1] * edge[nxt, 0]
+    left = np.zeros(n, dtype=bool)
+    right = np.zeros(n, dtype=bool)
+    left[owner[turn > 0]] = True
+    right[owner[turn < 0]] = True
+    return ~(left & right)

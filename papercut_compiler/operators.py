@@ -60,16 +60,17 @@ def _formulas():
         return overlay("difference", x, y)
 
     # Each row is the cell table of ALGEBRA.md rewritten so that a large operand meets only one
-    # overlay: A OVER B keeps A and the part of B outside fill(A), and so on.
+    # overlay: A OVER B keeps A and the part of B outside fill(A), and so on. fA and fB are
+    # called for the fills, so that a row that needs neither (union) makes neither.
     return {
         "a": lambda A, B, fA, fB: A,
         "b": lambda A, B, fA, fB: B,
         "union": lambda A, B, fA, fB: union(A, B),
-        "and": lambda A, B, fA, fB: union(inter(A, fB), inter(B, fA)),
-        "over": lambda A, B, fA, fB: union(A, minus(B, fA)),
-        "under": lambda A, B, fA, fB: union(B, minus(A, fB)),
-        "within": lambda A, B, fA, fB: union(inter(A, fB), B),
-        "without": lambda A, B, fA, fB: union(A, inter(B, fA)),
+        "and": lambda A, B, fA, fB: union(inter(A, fB()), inter(B, fA())),
+        "over": lambda A, B, fA, fB: union(A, minus(B, fA())),
+        "under": lambda A, B, fA, fB: union(B, minus(A, fB())),
+        "within": lambda A, B, fA, fB: union(inter(A, fB()), B),
+        "without": lambda A, B, fA, fB: union(A, inter(B, fA())),
         "intersect": lambda A, B, fA, fB: inter(A, B),
         "difference": lambda A, B, fA, fB: minus(A, B),
     }
@@ -83,7 +84,7 @@ def combine(op: str, a, b):
     global _FORMULAS
     if _FORMULAS is None:
         _FORMULAS = _formulas()
-    return _FORMULAS[op](a, b, fill_of(a), fill_of(b))
+    return _FORMULAS[op](a, b, lambda: fill_of(a), lambda: fill_of(b))
 
 
 def _checked(op: str, make, A, B, ctx: EvalContext):

@@ -178,7 +178,17 @@ def _clean(geom: BaseGeometry) -> BaseGeometry:
     if not geom.is_valid:
         geom = polygonal(shapely.make_valid(geom))
     rounded = shapely.set_precision(geom, GRID, mode="pointwise")
+    if _same_points(geom, rounded):  # on the grid already (an overlay's result): as valid as before
+        return polygonal(rounded)
     return polygonal(rounded if rounded.is_valid else shapely.set_precision(geom, GRID))
+
+
+def _same_points(a: BaseGeometry, b: BaseGeometry) -> bool:
+    """Whether `a` and `b` have the very same vertices in the same order."""
+    import numpy as np
+    import shapely
+
+    return np.array_equal(shapely.get_coordinates(a), shapely.get_coordinates(b))
 
 
 def _clean_polygons(polys: list) -> np.ndarray:
@@ -192,7 +202,12 @@ def _clean_polygons(polys: list) -> np.ndarray:
     for k in np.flatnonzero(bad).tolist():
         parts[k] = polygonal(shapely.make_valid(parts[k]))
     rounded = shapely.set_precision(parts, GRID, mode="pointwise")
-    broken = ~shapely.is_valid(rounded)
+    # only a polygon that rounding moved can have been broken by it
+    before, at = shapely.get_coordinates(parts, return_index=True)
+    moved = np.zeros(len(parts), dtype=bool)
+    moved[at[(before != shapely.get_coordinates(rounded)).any(axis=1)]] = True
+    broken = np.zeros(len(parts), dtype=bool)
+    broken[moved] = ~shapely.is_valid(rounded[moved])
     for k in np.flatnonzero(broken).tolist():
         rounded[k] = shapely.set_precision(parts[k], GRID)
     return np.asarray([polygonal(g) for g in rounded], dtype=object)
@@ -242,7 +257,9 @@ class Settled:
 
     `cores[i]` are the connected parts of `polygons[i]` eroded by half the dust width, one per
     piece of real paper: a polygon with two cores is two pieces joined only by a neck
-    narrower than dust. A polygon with none is dust, and is not among `polygons`.
+    narrower than dust. A polygon with none is dust, and is not among `polygons`. `cores[i]`
+    is None for a polygon whose one core was counted from its rings (cores.one_core) and
+    never built.
     """
 
     polygons: list
@@ -252,7 +269,7 @@ class Settled:
     @property
     def count(self) -> int:
         """How many pieces of paper wider than dust."""
-        return sum(len(c) for c in self.cores)
+        return sum(1 if c is None else len(c) for c in self.cores)
 
     def pieces(self) -> tuple[list[PieceInfo], list[Polygon]]:
         """Each piece's place and area, and its polygon, largest first (for a polygon of
@@ -261,7 +278,7 @@ class Settled:
 
         out = []
         for poly, cores in zip(self.polygons, self.cores, strict=True):
-            if len(cores) == 1:
+            if cores is None or len(cores) == 1:
                 out.append(poly)
                 continue
             for core in cores:
@@ -281,7 +298,9 @@ def settle(geom: BaseGeometry, tolerance: float | None = None) -> Settled:
     """
     import math
 
-    from .cores import cores as cores_of
+    import shapely
+
+    from .cores import one_core
 
     width = dust_width(tolerance)
     polys = _fill_dust_holes(polygons_of(_clean(geom)), width)
@@ -289,7 +308,11 @@ def settle(geom: BaseGeometry, tolerance: float | None = None) -> Settled:
     for poly in polys:
         if poly.area < math.pi / 4 * width * width:
             continue
-        mine = cores_of(poly, width)
+        if one_core(poly, width):
+            kept.append(poly)
+            cores.append(None)
+            continue
+        mine = polygons_of(shapely.buffer(poly, -width / 2, quad_segs=2))
         if mine:
             kept.append(poly)
             cores.append(mine)
@@ -320,17 +343,24 @@ def _fill_dust_holes(polys: list, width: float) -> list:
 
     if not any(p.interiors for p in polys):
         return polys
+    # a point inside each polygon, to find the polygons (islands) that lie in another's hole
+    marks = shapely.STRtree(shapely.point_on_surface(polys)) if len(polys) > 1 else None
     out, islands_in = [], []
-    for poly in polys:
+    for k, poly in enumerate(polys):
         keep = []
         rings = list(poly.interiors)
-        others = [q for q in polys if q is not poly]
-        for ring, hole, dust in zip(rings, *_dust_holes(rings, width), strict=True):
+        holes, dusts = _dust_holes(rings, width)
+        within: dict[int, list] = {}
+        if marks is not None and rings:
+            ring_at, poly_at = marks.query(holes, predicate="contains")
+            for h, q in sorted(zip(ring_at.tolist(), poly_at.tolist(), strict=True)):
+                if q != k:
+                    within.setdefault(h, []).append(polys[q])
+        for h, (ring, hole, dust) in enumerate(zip(rings, holes, dusts, strict=True)):
             if dust:
                 continue
-            inside = [q for q in others if hole.contains(q.representative_point())]
-            if inside:
-                islands_in.append((hole, inside))
+            if h in within:
+                islands_in.append((hole, within[h]))
             keep.append(ring)
         if len(keep) < len(poly.interiors):
             # the rings are on the grid already; the new polygon gets the grid's precision
