@@ -47,20 +47,18 @@ def one_core(poly: Polygon, width: float) -> bool:
 
     True when `_one_core` would build one (the same conditions: many holes, far apart, an
     outline that erodes to one polygon, holes that grow without closing round paper). A
-    convex hole cannot close round paper as it grows, so only the others are grown; and the
-    core itself, which `settle` never looks at when there is one, is not assembled or
-    validated. Under these conditions it is one valid polygon: every grown hole lies at least
-    one half-width inside the eroded outline and from every other grown hole.
+    hole star-shaped about its centroid cannot close round paper as it grows, so only the
+    others are grown; and the core itself, which `settle` never looks at when there is one,
+    is not assembled or validated. Under these conditions it is one valid polygon: every grown
+    hole lies at least one half-width inside the eroded outline and from every other one.
     """
-    import shapely
-
     if len(poly.interiors) < MANY_HOLES:
         return False
     far = _far_apart(poly, width)
     if far is None:
         return False
     holes = far[1]
-    bent = holes[~_convex(shapely.get_exterior_ring(holes))]
+    bent = holes[~_star(holes)]
     return bent.size == 0 or _grow_simply(bent, width / 2) is not None
 
 
@@ -113,29 +111,24 @@ def _grow_simply(holes, r: float):
     return grown
 
 
-def _convex(rings):
-    """For each closed ring of a valid polygon, whether it turns one way only: convex. (A
-    simple ring whose consecutive edges never turn both left and right is convex.)"""
+def _star(holes):
+    """For each hole (a polygon of a valid polygon's ring), whether it is star-shaped about its
+    centroid: the centroid lies strictly on the inner side of every edge. Such a hole grown by
+    any amount stays star-shaped about the same point, so it never closes round paper. (Every
+    convex hole is one.)"""
     import numpy as np
     import shapely
 
-    xy, ring = shapely.get_coordinates(rings, return_index=True)
-    n = len(rings)
-    if not len(xy):
-        return np.ones(n, dtype=bool)
+    centre = shapely.get_coordinates(shapely.centroid(holes))
+    xy, ring = shapely.get_coordinates(shapely.get_exterior_ring(holes), return_index=True)
     edge = np.diff(xy, axis=0)
-    within = ring[1:] == ring[:-1]  # the edges of each ring, not the step between two rings
-    edge, owner = edge[within], ring[1:][within]
-    # the turn at every vertex: an edge against the next one of its ring, the last against the first
-    nxt = np.roll(np.arange(len(edge)), -1)
-    first = np.ones(len(edge), dtype=bool)
-    first[1:] = owner[1:] != owner[:-1]
-    starts = np.flatnonzero(first)
-    ends = np.append(starts[1:], len(edge)) - 1
-    nxt[ends] = starts
-    turn = edge[:, 0] * edge[nxt, 1] - edge[:, 1] * edge[nxt, 0]
-    left = np.zeros(n, dtype=bool)
-    right = np.zeros(n, dtype=bool)
-    left[owner[turn > 0]] = True
-    right[owner[turn < 0]] = True
-    return ~(left & right)
+    keep = (ring[1:] == ring[:-1]) & (edge != 0).any(axis=1)  # the edges of each ring, not the step between rings
+    start, edge, owner = xy[:-1][keep], edge[keep], ring[1:][keep]
+    to = centre[owner] - start
+    side = edge[:, 0] * to[:, 1] - edge[:, 1] * to[:, 0]
+    n = len(holes)
+    left, right, on = (np.zeros(n, dtype=bool) for _ in range(3))
+    left[owner[side > 0]] = True
+    right[owner[side < 0]] = True
+    on[owner[side == 0]] = True  # NaN (an empty centroid) is neither: such a hole is grown
+    return (left ^ right) & ~on & ~np.isnan(centre).any(axis=1)
