@@ -56,6 +56,20 @@ def test_polygon_pixels_are_skimages(case):
     assert np.array_equal(polygon_pixels(xs, ys, shape), _skimage_polygon(xs, ys, shape))
 
 
+def test_polygon_pixels_in_small_groups_and_passes(monkeypatch):
+    """The same pixels when the (edge, row) pairs are taken a few at a time: groups of edges
+    and passes of pairs split rows between them, and their crossings still add up."""
+    from papercut_compiler.image import coords
+
+    rng = np.random.default_rng(11)
+    shape = (37, 41)
+    xs, ys = rng.uniform(-0.5, 40.5, 25), rng.uniform(-0.5, 36.5, 25)
+    want = _skimage_polygon(xs, ys, shape)
+    monkeypatch.setattr(coords, "GROUP_PAIRS", 7)
+    monkeypatch.setattr(coords, "PASS_FLOATS", 90)
+    assert np.array_equal(polygon_pixels(xs, ys, shape), want) and want.any()
+
+
 def test_polygon_pixels_on_a_photograph_sized_polygon():
     """The edges scene's polygon around the cup, at the coffee photograph's size, and a long
     zigzag whose edges each cross every row (the pairs are taken in several chunks)."""

@@ -116,6 +116,15 @@ def polygon_mask(
     return mask
 
 
+PASS_FLOATS = 1 << 18
+"""How many floats each array of a pass of `polygon_pixels` holds (2 MB): its memory is
+bounded whatever the polygon."""
+
+GROUP_PAIRS = 1 << 20
+"""How many (edge, row) pairs `polygon_pixels` lists at a time (a polygon of many long edges
+has up to vertices x rows of them)."""
+
+
 def polygon_pixels(xs: np.ndarray, ys: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """The pixels (x = column, y = row, at integer coordinates) inside or on the closed polygon
     of vertices `xs`, `ys`: the same pixels as skimage.draw.polygon (O'Rourke's crossing test
@@ -146,24 +155,29 @@ def polygon_pixels(xs: np.ndarray, ys: np.ndarray, shape: tuple[int, int]) -> np
     first = np.maximum(np.ceil(lo), r0)
     last = np.minimum(np.floor(hi), r1)
     counts = np.where(lo < hi, np.maximum(last - first + 1, 0), 0).astype(np.int64)
-    edges = np.repeat(np.arange(len(xs)), counts)
-    starts = np.cumsum(counts) - counts
-    rows = np.arange(len(edges)) - np.repeat(starts, counts) + first.astype(np.int64)[edges]
-    order = np.argsort(rows, kind="stable")  # each row's pairs together, for reduceat
-    edges, rows = edges[order], rows[order]
     cols = np.arange(c0, c1 + 1, dtype=np.float64)
     crossings = np.zeros((r1 - r0 + 1, len(cols)), np.uint8)  # parity: bit 0 right, 1 left
-    step = max(1, (1 << 20) // len(cols))  # (edge, row) pairs at a time: a few MB of floats
-    for s in range(0, len(edges), step):
-        k, r = edges[s : s + step], rows[s : s + step]
-        heads = np.flatnonzero(np.r_[True, r[1:] != r[:-1]])
-        y0, y1 = ya[k] - r, yb[k] - r
-        x0, x1 = xa[k][:, None] - cols, xb[k][:, None] - cols
-        q = (x0 * y1[:, None] - x1 * y0[:, None]) / (y1 - y0)[:, None]
-        right = ((y0 > 0) != (y1 > 0))[:, None] & (q > 0)
-        left = ((y0 < 0) != (y1 < 0))[:, None] & (q < 0)
-        bits = right.view(np.uint8) | (left.view(np.uint8) << 1)
-        crossings[r[heads] - r0] ^= np.bitwise_xor.reduceat(bits, heads, axis=0)
+    ends = np.cumsum(counts)
+    step = max(1, PASS_FLOATS // len(cols))  # (edge, row) pairs a pass
+    k0 = 0
+    while k0 < len(xs):  # the edges in groups of about GROUP_PAIRS (edge, row) pairs
+        k1 = max(k0 + 1, int(np.searchsorted(ends, ends[k0] - counts[k0] + GROUP_PAIRS, "right")))
+        n = counts[k0:k1]
+        edges = np.repeat(np.arange(k0, min(k1, len(xs))), n)
+        rows = np.arange(len(edges)) - np.repeat(np.cumsum(n) - n, n) + first[edges].astype(np.int64)
+        order = np.argsort(rows, kind="stable")  # each row's pairs together, for reduceat
+        edges, rows = edges[order], rows[order]
+        for s in range(0, len(edges), step):
+            k, r = edges[s : s + step], rows[s : s + step]
+            heads = np.flatnonzero(np.r_[True, r[1:] != r[:-1]])
+            y0, y1 = ya[k] - r, yb[k] - r
+            x0, x1 = xa[k][:, None] - cols, xb[k][:, None] - cols
+            q = (x0 * y1[:, None] - x1 * y0[:, None]) / (y1 - y0)[:, None]
+            right = ((y0 > 0) != (y1 > 0))[:, None] & (q > 0)
+            left = ((y0 < 0) != (y1 < 0))[:, None] & (q < 0)
+            bits = right.view(np.uint8) | (left.view(np.uint8) << 1)
+            crossings[r[heads] - r0] ^= np.bitwise_xor.reduceat(bits, heads, axis=0)
+        k0 = k1
     mask[r0 : r1 + 1, c0 : c1 + 1] = crossings != 0
     for x, y in zip(xs.tolist(), ys.tolist(), strict=True):
         c, r = round(x), round(y)
