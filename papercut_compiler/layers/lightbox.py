@@ -326,6 +326,7 @@ def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
     seen = np.ones((h, w), np.float32)  # the share of each pixel not yet covered by paper in front
     share = np.empty((h, w), np.float32)
     light = np.empty((h, w), np.float32)
+    part = np.empty((h, w), np.float32)  # one buffer for the products below, not one each
     for j, (z, color, mask) in enumerate(surfaces):
         np.multiply(seen, mask, out=share)
         casters = range(max(0, j - MAX_SHADOW_CASTERS), j)
@@ -337,8 +338,8 @@ def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
             np.multiply(light, shade.factor(k, z), out=light)
         np.multiply(share, light, out=share)
         for plane, c in zip(planes, linear_rgb(color), strict=True):
-            plane += share * np.float32(c)
-        seen *= 1 - mask
+            plane += np.multiply(share, np.float32(c), out=part)
+        seen *= np.subtract(np.float32(1), mask, out=part)
     return np.stack(planes, axis=-1)
 
 
@@ -369,7 +370,9 @@ class _Shades:
         self.left[key] -= 1
         got = self.kept.pop(key, None) if self.left[key] == 0 else self.kept.get(key)
         if got is None:
-            got = np.multiply(_soft(self.masks[k], key[1], self.scale), np.float32(FRONT_SHADOW))
+            shadow = _soft(self.masks[k], key[1], self.scale)
+            got = shadow if shadow is not self.masks[k] else np.empty_like(shadow)
+            np.multiply(shadow, np.float32(FRONT_SHADOW), out=got)
             np.subtract(np.float32(1), got, out=got)
             if self.left[key] > 0 and len(self.kept) < MAX_SHADOW_CASTERS:
                 self.kept[key] = got
@@ -400,11 +403,11 @@ def render_lightbox(stack: Stack, dpi: float) -> bytes:
     if stack.light == "front":
         views.reverse()
     pad = max(4, round(min(w, h) * 0.04))
-    canvas = np.empty((h + 2 * pad, 2 * w + 3 * pad, 3), np.uint8)
-    canvas[:] = _srgb8(np.asarray(linear_rgb(CANVAS), np.float32))
-    canvas[pad : pad + h, pad : pad + w] = views[0]
-    canvas[pad : pad + h, 2 * pad + w : 2 * pad + 2 * w] = views[1]
-    ok, data = cv2.imencode(".png", canvas[:, :, ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 6])
+    canvas = np.empty((h + 2 * pad, 2 * w + 3 * pad, 3), np.uint8)  # blue, green, red: OpenCV's order
+    canvas[:] = _srgb8(np.asarray(linear_rgb(CANVAS), np.float32))[::-1]
+    canvas[pad : pad + h, pad : pad + w] = views[0][:, :, ::-1]
+    canvas[pad : pad + h, 2 * pad + w : 2 * pad + 2 * w] = views[1][:, :, ::-1]
+    ok, data = cv2.imencode(".png", canvas, [cv2.IMWRITE_PNG_COMPRESSION, 6])
     if not ok:  # pragma: no cover - OpenCV refuses only an empty image
         raise RuntimeError("OpenCV could not encode the light-box PNG")
     return data.tobytes()
