@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import shutil
 import struct
 import subprocess
@@ -644,7 +645,11 @@ def _backlit_by_formula(stack: Stack, masks: list, scale: float) -> np.ndarray:
         lit = lightbox._soft(view, gap, scale)
         m = mask[:, :, None]
         view = m * (lit * lightbox._glow(layer.color, layer.opacity)) + (1 - m) * view
-    return lightbox._expose(view, np.max(masks, axis=0))
+    luminance = view @ np.asarray([0.2126, 0.7152, 0.0722], np.float32)
+    bright = float(np.percentile(luminance[np.max(masks, axis=0) > 0.5], 90))
+    gain = -math.log(1 - lightbox.EXPOSURE_TARGET) / bright
+    g = np.float32(min(max(gain, lightbox.EXPOSURE_RANGE[0]), lightbox.EXPOSURE_RANGE[1]))
+    return (1 - np.exp(-g * view)) / (1 - np.exp(-g))
 
 
 def _frontlit_by_formula(stack: Stack, masks: list, scale: float) -> np.ndarray:

@@ -298,7 +298,8 @@ def _glow(color: str, opacity: float) -> np.ndarray:
 
 def _expose(view: np.ndarray, paper: np.ndarray) -> np.ndarray:
     """The lit-from-behind view's tone curve, its gain set from the light through the paper
-    (`paper`: the share of each pixel covered by some layer; see EXPOSURE_TARGET)."""
+    (`paper`: the share of each pixel covered by some layer; see EXPOSURE_TARGET). Computed in
+    `view`'s own array, which it returns."""
     import numpy as np
 
     luminance = view @ np.asarray([0.2126, 0.7152, 0.0722], np.float32)
@@ -309,7 +310,12 @@ def _expose(view: np.ndarray, paper: np.ndarray) -> np.ndarray:
         if bright > 0:
             gain = -math.log(1 - EXPOSURE_TARGET) / bright
     g = np.float32(min(max(gain, EXPOSURE_RANGE[0]), EXPOSURE_RANGE[1]))
-    return (1 - np.exp(-g * view)) / (1 - np.exp(-g))
+    # (1 - exp(-g view)) / (1 - exp(-g)), each step in place
+    np.multiply(view, -g, out=view)
+    np.exp(view, out=view)
+    np.subtract(np.float32(1), view, out=view)
+    np.divide(view, 1 - np.exp(-g), out=view)
+    return view
 
 
 def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
