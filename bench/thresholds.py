@@ -10,8 +10,9 @@ ratio; the outputs are compared too (they must be equal: these are exact shortcu
   not: two elementwise passes against numpy's reduction along the channel axis;
 - the edges scene's polygon around the cup on the coffee photograph (600 x 400):
   `coords.polygon_pixels` against `skimage.draw.polygon`;
-- the flower scenes' whole threshold stage (blur, value, foreground, the DoG layer, merge),
-  with the reduction against without.
+- the flower scenes' whole threshold stage (blur, value, foreground, the DoG layer, merge)
+  on their GrabCut foreground, as now (channel passes, the blurs in the foreground's window)
+  against as before (the reduction, the blurs over the whole image).
 """
 
 from __future__ import annotations
@@ -53,17 +54,20 @@ def skimage_polygon(xs, ys, shape):
     return mask
 
 
-def flower_stage(big, fg, value):
+def flower_stage(big, fg, value, windowed):
     """blur 1px, value min, white outside the foreground, the DoG layer (sigma 1.5px, k 4,
-    threshold 3, width 1px, all at upsample 2), merged."""
-    values = np.where(fg, value(threshold.blur(big, 2.0), "min"), 255.0)
+    threshold 3, width 1px, all at upsample 2), merged, cleared outside the foreground; the
+    blurs in the foreground's window (`windowed`) or over the whole image."""
+    keep = fg if windowed else None
+    values = np.where(fg, value(threshold.blur(big, 2.0, keep=keep), "min"), 255.0)
     original = np.where(fg, value(big, "min"), 255.0)
-    paper = edges.difference_of_gaussians(original, 3.0, 4, 3, 2.0)
-    return values, threshold.multilayer_threshold([threshold.Layer(paper)], values.shape)
+    paper = edges.difference_of_gaussians(original, 3.0, 4, 3, 2.0, keep=keep)
+    return values, threshold.multilayer_threshold([threshold.Layer(paper)], values.shape) & fg
 
 
 def main(argv=None) -> None:
-    import cv2
+    from papercut_compiler.image.foreground import grabcut
+    from papercut_compiler.image.pipeline import upsampled
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=int, default=5)
@@ -71,10 +75,9 @@ def main(argv=None) -> None:
     print(f"load average {os.getloadavg()[0]:.1f}; CPU ms, best of {args.runs}")
     rgb = read_image(ROOT / "scenes" / "images" / "dahlia.jpg", 10**9)
     h, w = rgb.shape[:2]
-    big = cv2.resize(rgb, (w * 2, h * 2), interpolation=cv2.INTER_CUBIC)
+    rect = (0.24 * w, 0.14 * h, 0.72 * w, 0.86 * h)  # the flower scenes' foreground
+    big, fg = upsampled(rgb, grabcut(rgb, rect, iterations=4), 2)
     soft = threshold.blur(big, 2.0)
-    fg = np.zeros(big.shape[:2], bool)
-    fg[int(0.14 * 2 * h) : int(0.86 * 2 * h), int(0.24 * 2 * w) : int(0.72 * 2 * w)] = True
 
     rows = []
     for name, image in (("uint8", big), ("blurred float32", soft)):
@@ -91,8 +94,8 @@ def main(argv=None) -> None:
     old, t_old = best_ms(lambda: skimage_polygon(xs, ys, shape), args.runs)
     rows.append(("the cup's polygon, 600 x 400", t_new, t_old, np.array_equal(new, old)))
 
-    new, t_new = best_ms(lambda: flower_stage(big, fg, threshold.value), args.runs)
-    old, t_old = best_ms(lambda: flower_stage(big, fg, reduction_value), args.runs)
+    new, t_new = best_ms(lambda: flower_stage(big, fg, threshold.value, True), args.runs)
+    old, t_old = best_ms(lambda: flower_stage(big, fg, reduction_value, False), args.runs)
     same = all(np.array_equal(a, b) for a, b in zip(new, old, strict=True))
     rows.append(("the flower scenes' threshold stage", t_new, t_old, same))
 

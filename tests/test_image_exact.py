@@ -98,3 +98,59 @@ def test_value_min_and_max_are_numpys_reductions():
                 got = value(image, mode)
                 assert got.dtype == np.float32
                 assert np.array_equal(got, reduce(image, axis=2).astype(np.float32))
+
+
+def _photos():
+    """The skimage photographs and the flower scenes' one, at their sizes and at sizes whose
+    widths are no multiple of a vector's lanes."""
+    import cv2
+
+    from papercut_compiler.image.source import read_image
+
+    dahlia = read_image(ROOT / "scenes" / "images" / "dahlia.jpg", 10**9)
+    out = [data.astronaut(), data.coffee(), data.chelsea(), dahlia]
+    out.append(cv2.resize(dahlia, (1280, 854), interpolation=cv2.INTER_CUBIC))
+    out.append(cv2.resize(data.coffee(), (1021, 767), interpolation=cv2.INTER_AREA))
+    return out
+
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parent.parent
+
+
+@st.composite
+def windows(draw_: st.DrawFn):
+    """A photograph, a foreground (an ellipse anywhere on it, or two), and blur settings."""
+    photo = draw_(st.integers(0, 5))
+    blobs = draw_(st.lists(st.tuples(st.floats(0, 1), st.floats(0, 1), st.floats(0.02, 0.5),
+                                     st.floats(0.02, 0.5)), min_size=1, max_size=2))
+    sigma = draw_(st.sampled_from([0.3, 0.8, 1.0, 1.5, 2.0, 3.0, 3.5, 6.0, 12.0]))
+    k = draw_(st.sampled_from([1.6, 2.0, 4.0]))
+    width = draw_(st.sampled_from([1.0, 2.0, 3.0, 5.0]))
+    return photo, blobs, sigma, k, width
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(windows())
+def test_blurs_in_the_foregrounds_window_are_the_whole_images(case):
+    """Blurring (three channels) and the difference of Gaussians (one) only in the window
+    around the foreground give, at every foreground pixel, the whole image's floats and
+    lines: the foreground scenes' values and DoG layers are unchanged by the shortcut."""
+    from papercut_compiler.image.edges import difference_of_gaussians
+    from papercut_compiler.image.threshold import blur
+
+    photo, blobs, sigma, k, width = case
+    rgb = _PHOTOS[photo]
+    h, w = rgb.shape[:2]
+    yy, xx = np.mgrid[0:h, 0:w]
+    fg = np.zeros((h, w), bool)
+    for cx, cy, rx, ry in blobs:
+        fg |= ((xx - cx * w) / (rx * w)) ** 2 + ((yy - cy * h) / (ry * h)) ** 2 <= 1
+    if not fg.any():
+        fg[h // 2, w // 2] = True
+    assert np.array_equal(blur(rgb, sigma, keep=fg)[fg], blur(rgb, sigma)[fg])
+    one = value(rgb, "min")
+    whole = difference_of_gaussians(one, sigma, k, 3.0, width)
+    assert np.array_equal(difference_of_gaussians(one, sigma, k, 3.0, width, keep=fg)[fg], whole[fg])
+
+
+_PHOTOS = _photos()

@@ -29,11 +29,28 @@ def canny(values: np.ndarray, low: float = 50, high: float = 150, width: float =
 
 
 def difference_of_gaussians(
-    values: np.ndarray, sigma: float = 1.0, k: float = 1.6, threshold: float = 2.0, width: float = 1
+    values: np.ndarray,
+    sigma: float = 1.0,
+    k: float = 1.6,
+    threshold: float = 2.0,
+    width: float = 1,
+    keep: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Gooch-style DoG lines: G(sigma) - G(k sigma) below -threshold (in value units 0..255)."""
+    """Gooch-style DoG lines: G(sigma) - G(k sigma) below -threshold (in value units 0..255).
+
+    With `keep` (a mask: the foreground), the blurs are made only in the window around it
+    (threshold.window) and the lines are those of the whole image at the pixels of `keep`;
+    elsewhere they are unspecified (the caller clears them)."""
     import cv2
 
+    from .threshold import gaussian_radius, window
+
+    if keep is not None:
+        reach = gaussian_radius(max(sigma, k * sigma)) + max(int(round(width)), 1)
+        rows, cols = window(keep, reach)
+        out = np.zeros(values.shape, bool)
+        out[rows, cols] = difference_of_gaussians(values[rows, cols], sigma, k, threshold, width)
+        return out
     img = values.astype(np.float32)
     narrow = cv2.GaussianBlur(img, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE)
     wide = cv2.GaussianBlur(img, (0, 0), k * sigma, borderType=cv2.BORDER_REPLICATE)

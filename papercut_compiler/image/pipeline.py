@@ -103,12 +103,19 @@ def _inside(pt: tuple[float, float], shape: tuple[int, int], *loc: object) -> tu
 
 
 def layer(
-    spec: Any, values: np.ndarray, original: np.ndarray, pixel_mm: float, up: int = 1
+    spec: Any,
+    values: np.ndarray,
+    original: np.ndarray,
+    pixel_mm: float,
+    up: int = 1,
+    fg: np.ndarray | None = None,
 ) -> Layer:
     """One layer of the node as a Layer: its paper pixels, its region and its merge.
 
     `up` is the node's upsample: the images are that many times the photograph's size, its
-    region is drawn on the photograph's pixels, and its px lengths are the photograph's."""
+    region is drawn on the photograph's pixels, and its px lengths are the photograph's.
+    `fg` is the foreground, if any: a layer's paper outside it is unspecified (it is cleared
+    after the merge), which lets the difference of Gaussians blur only around it."""
     shape = values.shape
     region = None
     if spec.rect is not None:
@@ -129,7 +136,9 @@ def layer(
         paper = canny(original, spec.low, spec.high, px(spec.width))
     else:
         sigma = max(px(spec.sigma), 0.3)
-        paper = difference_of_gaussians(original, sigma, spec.k, spec.threshold, px(spec.width))
+        paper = difference_of_gaussians(
+            original, sigma, spec.k, spec.threshold, px(spec.width), keep=fg
+        )
     return Layer(paper, region, spec.merge)
 
 
@@ -181,7 +190,7 @@ def run_image(node: Any, ctx: EvalContext):
     specks = area_pixels(node.connect.drop_specks_below, pixel_mm) * up * up
     pixel_mm /= up
     with at("blur"):
-        values = value(blur(rgb, px(node.blur)), node.value)
+        values = value(blur(rgb, px(node.blur), keep=fg), node.value)
     original = value(rgb, node.value)
     if fg is not None:
         # Outside the foreground the image is white: no paper, and no path may cross it.
@@ -190,7 +199,7 @@ def run_image(node: Any, ctx: EvalContext):
     layers = []
     for i, spec in enumerate(node.layers):
         with at("layers", i):
-            layers.append(layer(spec, values, original, pixel_mm, up))
+            layers.append(layer(spec, values, original, pixel_mm, up, fg))
     with at():
         paper = multilayer_threshold(layers, (h, w))
     free = fg if fg is not None else np.ones((h, w), bool)

@@ -34,15 +34,55 @@ def value(rgb: np.ndarray, mode: str = "max") -> np.ndarray:
     raise ValueError(f"unknown value mode {mode!r}")
 
 
-def blur(image: np.ndarray, sigma: float) -> np.ndarray:
-    """Gaussian blur with `sigma` in pixels, to remove high frequencies before thresholding."""
+def blur(image: np.ndarray, sigma: float, keep: np.ndarray | None = None) -> np.ndarray:
+    """Gaussian blur with `sigma` in pixels, to remove high frequencies before thresholding.
+
+    With `keep` (a mask: the foreground), only the window around it is blurred (`window`):
+    the pixels of `keep` get the floats a blur of the whole image gives them, and the others
+    are unspecified (the caller whitens them)."""
     import cv2
 
     if sigma <= 0:
         return image.astype(np.float32)
+    if keep is not None:
+        rows, cols = window(keep, gaussian_radius(sigma))
+        out = image.astype(np.float32)
+        out[rows, cols] = blur(image[rows, cols], sigma)
+        return out
     return cv2.GaussianBlur(
         image.astype(np.float32), (0, 0), sigma, borderType=cv2.BORDER_REPLICATE
     )
+
+
+def gaussian_radius(sigma: float) -> int:
+    """How far cv2.GaussianBlur's kernel reaches on float images for `sigma` (its size is
+    sigma * 8 + 1, rounded to an odd integer), a pixel more for safety."""
+    return (int(round(sigma * 8 + 1)) | 1) // 2 + 1
+
+
+WINDOW_ALIGN = 64
+"""A window's first column is a multiple of this many pixels (see `window`)."""
+
+
+def window(keep: np.ndarray, radius: int) -> tuple[slice, slice]:
+    """The rows and columns of the image to filter so that a filter reaching `radius` pixels
+    gives each pixel of `keep` the value it gets when the whole image is filtered.
+
+    The window holds `keep`'s bounding box and `radius` more on each side (so each kept
+    pixel's taps are all inside it, or beyond the image's edge where the window's edge is the
+    image's). Its first column is a multiple of WINDOW_ALIGN and it runs to the image's right
+    edge, so each column keeps its place among OpenCV's vector lanes and its tail of scalar
+    columns: OpenCV's SIMD loops and their scalar tails can differ in the last bit, and a
+    window cut anywhere else moves columns from one to the other (tests/test_image_exact.py
+    compares the two on photographs)."""
+    rows = np.flatnonzero(keep.any(axis=1))
+    cols = np.flatnonzero(keep.any(axis=0))
+    h, w = keep.shape
+    if len(rows) == 0:
+        return slice(0, 0), slice(0, 0)
+    y0, y1 = max(int(rows[0]) - radius, 0), min(int(rows[-1]) + 1 + radius, h)
+    x0 = max(int(cols[0]) - radius, 0) // WINDOW_ALIGN * WINDOW_ALIGN
+    return slice(y0, y1), slice(x0, w)
 
 
 def threshold(values: np.ndarray, lo: float, hi: float, *loc: object) -> np.ndarray:
