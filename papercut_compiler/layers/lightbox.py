@@ -40,6 +40,9 @@ MAX_SHADOW_CASTERS = 6
 most, the nearest (farther ones are blurred to a faint shade; this bounds the work)."""
 SUPERSAMPLE = 3
 """Each mask is drawn at this many times the resolution, then averaged down (antialiasing)."""
+SPARSE = 8
+"""A surface of the front-lit view seen in under 1 / SPARSE of the pixels is lit pixel by pixel
+where it is seen, not over the whole image (the same products, fewer of them)."""
 SUBPIXEL_BITS = 4
 """Fractional bits of the polygon coordinates given to OpenCV's fill."""
 
@@ -255,7 +258,7 @@ def backlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
 
     h, w = masks[0].shape if masks else (1, 1)
     view = np.empty((h, w, 3), np.float32)
-    view[:] = PANEL
+    view[:] = np.tile(np.asarray(PANEL, np.float32), (w, 1))  # row by row: faster than a 3-vector
     for layer, mask, gap in reversed(list(zip(stack.layers, masks, _gaps(stack), strict=True))):
         lit = _soft(view, gap, scale)
         if lit is view:
@@ -339,12 +342,23 @@ def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
         if not share.any():  # hidden behind the paper in front
             shade.skip(casters, z)
             continue
-        light.fill(FRONT_LIGHT)
-        for k in casters:
-            np.multiply(light, shade.factor(k, z), out=light)
-        np.multiply(share, light, out=share)
-        for plane, c in zip(planes, linear_rgb(color), strict=True):
-            plane += np.multiply(share, np.float32(c), out=part)
+        color_ = [np.float32(c) for c in linear_rgb(color)]
+        seen_at = np.flatnonzero(share) if np.count_nonzero(share) < share.size // SPARSE else None
+        if seen_at is not None:  # a surface seen in few pixels (a spacer behind the front frame)
+            got = share.reshape(-1)[seen_at]
+            light_at = np.full(got.shape, FRONT_LIGHT, np.float32)
+            for k in casters:
+                np.multiply(light_at, shade.factor(k, z).reshape(-1)[seen_at], out=light_at)
+            np.multiply(got, light_at, out=got)
+            for plane, c in zip(planes, color_, strict=True):
+                plane.reshape(-1)[seen_at] += got * c
+        else:
+            light.fill(FRONT_LIGHT)
+            for k in casters:
+                np.multiply(light, shade.factor(k, z), out=light)
+            np.multiply(share, light, out=share)
+            for plane, c in zip(planes, color_, strict=True):
+                plane += np.multiply(share, c, out=part)
         seen *= np.subtract(np.float32(1), mask, out=part)
     return np.stack(planes, axis=-1)
 
@@ -409,10 +423,13 @@ def render_lightbox(stack: Stack, dpi: float) -> bytes:
     if stack.light == "front":
         views.reverse()
     pad = max(4, round(min(w, h) * 0.04))
-    canvas = np.empty((h + 2 * pad, 2 * w + 3 * pad, 3), np.uint8)  # blue, green, red: OpenCV's order
-    canvas[:] = _srgb8(np.asarray(linear_rgb(CANVAS), np.float32))[::-1]
-    canvas[pad : pad + h, pad : pad + w] = views[0][:, :, ::-1]
-    canvas[pad : pad + h, 2 * pad + w : 2 * pad + 2 * w] = views[1][:, :, ::-1]
+    width = 2 * w + 3 * pad
+    canvas = np.empty((h + 2 * pad, width, 3), np.uint8)
+    # one row of the colour copied to every row (numpy broadcasts a 3-vector slowly)
+    canvas[:] = np.tile(_srgb8(np.asarray(linear_rgb(CANVAS), np.float32)), (width, 1))
+    canvas[pad : pad + h, pad : pad + w] = views[0]
+    canvas[pad : pad + h, 2 * pad + w : 2 * pad + 2 * w] = views[1]
+    canvas = cv2.cvtColor(canvas, cv2.COLOR_RGB2BGR)  # OpenCV's channel order
     ok, data = cv2.imencode(".png", canvas, [cv2.IMWRITE_PNG_COMPRESSION, 6])
     if not ok:  # pragma: no cover - OpenCV refuses only an empty image
         raise RuntimeError("OpenCV could not encode the light-box PNG")
