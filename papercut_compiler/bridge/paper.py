@@ -122,14 +122,12 @@ class PaperIndex:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The first boundary each ray meets beyond `skip`: (distance, piece, segment), with
         distance inf (and piece -1) where a ray meets none within `length`."""
-        import shapely
 
         m = len(origins)
         length = np.broadcast_to(np.asarray(length, float), (m,))
         start = origins + dirs * skip
         end = origins + dirs * length[:, None]
-        rays = shapely.linestrings(np.stack([start, end], axis=1))
-        r, s = self.seg_tree.query(rays, predicate="intersects")
+        r, s = self._crossing(start, end)
         best = np.full(m, np.inf)
         seg = np.full(m, -1)
         if len(r):
@@ -148,6 +146,46 @@ class PaperIndex:
             seg[r[first]] = s[first]
         piece = np.where(seg >= 0, self.seg_owner[np.maximum(seg, 0)], -1)
         return best, piece, seg
+
+    def _crossing(self, start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(ray, segment) of every boundary segment that the segment start-end (rows)
+        intersects, as a `intersects` query of the segment tree finds them, but faster: the
+        tree gives the pairs whose boxes meet, and GEOS's own test (the signs of four
+        orientations, `LineIntersector`) decides them in numpy where every sign it needs is
+        certain in floating point; the query decides the few others (a ray through a vertex,
+        or along a segment)."""
+        import shapely
+
+        rays = shapely.linestrings(np.stack([start, end], axis=1))
+        if len(rays) < FEW:
+            return self.seg_tree.query(rays, predicate="intersects")
+        r, s = self.seg_tree.query(rays)
+        if len(r) == 0:
+            return r, s
+        # the segment's ends on one side of the ray (most pairs): no intersection
+        a, b = (start[:, 0][r], start[:, 1][r]), (end[:, 0][r], end[:, 1][r])
+        c = (self.seg_a[:, 0][s], self.seg_a[:, 1][s])
+        d = (self.seg_b[:, 0][s], self.seg_b[:, 1][s])
+        pq1, pq1_sure = _orientation(a, b, c)
+        pq2, pq2_sure = _orientation(a, b, d)
+        open_ = ~(pq1_sure & pq2_sure & (pq1 * pq2 > 0))
+        r, s = r[open_], s[open_]
+        a, b, c, d = ((x[open_], y[open_]) for x, y in (a, b, c, d))
+        pq1, pq1_sure, pq2, pq2_sure = pq1[open_], pq1_sure[open_], pq2[open_], pq2_sure[open_]
+        # the ray's ends on one side of the segment: none either; else they cross
+        qp1, qp1_sure = _orientation(c, d, a)
+        qp2, qp2_sure = _orientation(c, d, b)
+        apart = qp1_sure & qp2_sure & (qp1 * qp2 > 0)
+        sure = pq1_sure & pq2_sure & qp1_sure & qp2_sure
+        cross = sure & (pq1 * pq2 < 0) & (qp1 * qp2 < 0)
+        unsure = np.flatnonzero(~apart & ~cross)
+        if len(unsure):  # the query itself, for the rays concerned (it differs from
+            # shapely.intersects on a ray of no length)
+            mine = np.unique(r[unsure])
+            qr, qs = self.seg_tree.query(rays[mine], predicate="intersects")
+            n = len(self.segments)
+            cross[unsure] = np.isin(r[unsure] * n + s[unsure], mine[qr] * n + qs)
+        return r[cross], s[cross]
 
     def owners(self, points: np.ndarray) -> np.ndarray:
         """The piece whose boundary is nearest each point (points on outlines: their piece)."""
@@ -179,3 +217,22 @@ class PaperIndex:
         norm = np.hypot(t[:, 0], t[:, 1])
         norm[norm == 0] = 1.0
         return t / norm[:, None]
+
+
+FEW = 64
+"""Fewer rays than this (a bridge's ends) go to the `intersects` query at once: numpy's fixed
+costs exceed what it saves there."""
+
+SURE = 1e-12
+"""An orientation determinant larger than this times the sum of its two products' sizes has
+its sign right in floating point (the rounding error is a few 1e-16 of that sum); a smaller
+one is left to GEOS, which finds its sign exactly."""
+
+
+def _orientation(a, b, c) -> tuple[np.ndarray, np.ndarray]:
+    """The sign of the orientation of c to the line a-b (each a pair of x and y arrays; GEOS's
+    `Orientation::index`, its determinant in the same form) and whether that sign is certain."""
+    left = (a[0] - c[0]) * (b[1] - c[1])
+    right = (a[1] - c[1]) * (b[0] - c[0])
+    det = left - right
+    return np.sign(det), np.abs(det) > SURE * (np.abs(left) + np.abs(right))
