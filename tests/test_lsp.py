@@ -18,7 +18,6 @@ from lsprotocol import types
 
 from papercut_compiler.lsp.client import SceneClient
 from papercut_compiler.lsp.evaluation import STOP_AFTER
-from papercut_compiler.lsp.server import DEBOUNCE
 from papercut_compiler.registry import KINDS, node_types
 
 SCENE = """\
@@ -110,6 +109,7 @@ def test_design_diagnostics_follow_the_text_and_vanish_when_fixed(server, tmp_pa
         [d] = await c.latest(uri)
         assert d.code == "falls-apart" and d.severity == types.DiagnosticSeverity.Error
         assert "falls apart into 2 pieces" in d.message
+        await c.figures_for(uri, v)  # a hover waits for them only so long (a loaded machine)
         hover = await c.client.text_document_hover_async(
             types.HoverParams(text_document=doc(uri), position=pos(text, "a: disc", 4))
         )
@@ -233,7 +233,7 @@ def test_hover_definition_references_and_rename(server, tmp_path, scene):
 
     async def go():
         uri = c.open(scene)
-        await c.evaluated_for(uri, 1)
+        await c.figures_for(uri, 1)  # they follow the whole check
         at = pos(SCENE, "a: disc", 4)
         hover = await c.client.text_document_hover_async(
             types.HoverParams(text_document=doc(uri), position=at)
@@ -326,7 +326,10 @@ def _slow_photographs(copies: int = 6) -> str:
 
 def test_a_long_evaluation_is_stopped_when_the_text_changes(server, tmp_path, scene):
     """A photograph takes seconds: an edit during its evaluation ends that worker, and the
-    new text is evaluated by the spare at once; the stopped evaluation publishes nothing."""
+    new text is evaluated by the spare at once; the stopped evaluation publishes nothing.
+    (The edit comes STOP_AFTER after the server says the worker has the job: it slept a
+    fixed time after the check once, and on a loaded machine the evaluation had not run
+    that long yet, or had not started, and was left to finish.)"""
     (tmp_path / "images").mkdir()
     shutil.copy(SCENES / "images" / "astronaut.png", tmp_path / "images")
     portrait = tmp_path / "portrait.yaml"
@@ -337,10 +340,8 @@ def test_a_long_evaluation_is_stopped_when_the_text_changes(server, tmp_path, sc
         simple = c.open(scene)
         before = (await c.evaluated_for(simple, 1)).stopped
         uri = c.open(portrait)
-        # its check first (seconds, on a loaded machine): the evaluation starts after it and
-        # must have run for STOP_AFTER when the edit comes
-        await c.diagnostics_for(uri, 1)
-        await asyncio.sleep(DEBOUNCE + STOP_AFTER + 1)
+        await c.evaluating_for(uri, 1)  # the server started its clock before it said so
+        await asyncio.sleep(STOP_AFTER)  # the evaluation has run this long when the edit comes
         queue = c._queue(c.evaluated, uri)
         early = [queue.get_nowait() for _ in range(queue.qsize())]  # its evaluation, maybe
         assert not any(n.final for n in early), "the photograph was checked too fast for this test"

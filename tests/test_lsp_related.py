@@ -279,7 +279,9 @@ def test_scene_errors_have_their_kind_as_code(server, tmp_path):
 def test_a_save_checks_again_without_dropping_the_rules_of_the_same_text(server, tmp_path):
     """Saving an unchanged text evaluates it again (the files it names may have changed), and
     what its rules found stays published meanwhile; a save while its evaluation runs starts no
-    second one."""
+    second one. (A save that came after the whole check but before the figures that follow it
+    was taken for one during the evaluation and started nothing: the test slept two seconds
+    to be past the figures, which a loaded machine may not be.)"""
     path, _ = _thin_neck(tmp_path)
     c = server.client
 
@@ -293,16 +295,55 @@ def test_a_save_checks_again_without_dropping_the_rules_of_the_same_text(server,
         save(uri)  # at once, as editors do after a change: the open's evaluation goes on
         await c.evaluated_for(uri, 1)
         queue = c._queue(c.evaluated, uri)
-        await asyncio.sleep(DEBOUNCE + 2)  # time for a second evaluation to say it ended
+        # a window for a second evaluation to say it ended, had the first save started one (no
+        # notice marks its absence: a slow machine can only let this pass, never fail it)
+        await asyncio.sleep(DEBOUNCE + 2)
         assert queue.empty()  # the first save started no evaluation of its own
         _drain(c, uri)
-        save(uri)
+        save(uri)  # after the whole check, figures or not: evaluated again
         notice = await c.evaluated_for(uri, 1)
         sets = _drain(c, uri)
         assert len(sets) >= 3  # the check's, the verdict's, the rules'
         for p in sets:
             assert {"bridge", "hole"} <= {d.code for d in p.diagnostics}, p
         assert notice.stage == "final"
+
+    server.run(go())
+
+
+def _many_holes(count: int) -> str:
+    """A square with `count` small round holes, each a node: its figures (every node's,
+    measured after the whole check) take a moment to come."""
+    holes = [
+        f"  h{i}: {{kind: circle, center: [{16 + (i % 20) * 8.6:.1f}, {16 + (i // 20) * 11}], radius: 2}}\n"
+        for i in range(count)
+    ]
+    return (
+        "version: 1\nname: many holes\nsheet: {width: 200mm, height: 200mm, margin: 5mm}\nnodes:\n"
+        "  sq: {kind: rectangle, center: [100, 100], size: [180, 180]}\n"
+        + "".join(holes)
+        + f"  holes: {{kind: group, of: [{', '.join(f'h{i}' for i in range(count))}]}}\n"
+        "design: {kind: difference, a: sq, b: holes}\n"
+    )
+
+
+def test_a_save_right_after_the_whole_check_evaluates_again(server, tmp_path):
+    """A save the server reads after the whole check's notice but before the figures that
+    follow it is evaluated again: the evaluation that ended has read the files already. (The
+    server took it for a save during that evaluation and evaluated nothing: it counted the
+    evaluation as running until its figures had come.) The figures of three hundred nodes
+    take a tenth of a second or more, so the save sent on the notice lands before them."""
+    path = tmp_path / "many.yaml"
+    path.write_text(_many_holes(300))
+    c = server.client
+
+    async def go():
+        uri = c.open(path)
+        first = await c.evaluated_for(uri, 1)
+        assert first.code == 0
+        c.save(uri)  # at once: the figures are being measured
+        again = await c.evaluated_for(uri, 1)
+        assert again.final and again.code == 0 and again.reused  # the same files, remembered
 
     server.run(go())
 

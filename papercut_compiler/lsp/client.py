@@ -2,8 +2,9 @@
 the benchmark (bench/editor.py), and trying the server by hand.
 
 It starts the server as a subprocess, initializes it, and keeps what the server sends unasked:
-published diagnostics by document, and the `papercut/evaluated` notices, in queues a caller
-can wait on.
+published diagnostics by document, and the `papercut/evaluated`, `papercut/evaluating` and
+`papercut/figures` notices, in queues a caller can wait on: points in the server's work to
+wait for, where a clock would be a guess.
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ class SceneClient:
         self.client = LanguageClient("papercut-test-client", "1")
         self.diagnostics: dict[str, asyncio.Queue] = {}
         self.evaluated: dict[str, asyncio.Queue] = {}
+        self.evaluating: dict[str, asyncio.Queue] = {}  # the worker has a version's job
+        self.figures: dict[str, asyncio.Queue] = {}  # a version's figures (for hover) came
         self.versions: dict[str, int] = {}
         self.shown: asyncio.Queue = asyncio.Queue()  # pages the server asked to show
 
@@ -68,6 +71,14 @@ class SceneClient:
             self._queue(self.evaluated, params.uri).put_nowait(params)
             if self.received is not None:
                 self.received.append(("evaluated", params))
+
+        @self.client.feature("papercut/evaluating")
+        def evaluating(params: Any) -> None:
+            self._queue(self.evaluating, params.uri).put_nowait(params)
+
+        @self.client.feature("papercut/figures")
+        def figures(params: Any) -> None:
+            self._queue(self.figures, params.uri).put_nowait(params)
 
     @staticmethod
     def _queue(table: dict, uri: str) -> asyncio.Queue:
@@ -199,6 +210,22 @@ class SceneClient:
         while True:
             notice = await asyncio.wait_for(self._queue(self.evaluated, uri).get(), timeout)
             if notice.version == version and (notice.final or not final):
+                return notice
+
+    async def evaluating_for(self, uri: str, version: int, timeout: float = 120) -> Any:
+        """Wait until the worker has been given the job of `uri` at `version` (the server
+        then counts how long it runs, for stopping it). The notice."""
+        while True:
+            notice = await asyncio.wait_for(self._queue(self.evaluating, uri).get(), timeout)
+            if notice.version == version:
+                return notice
+
+    async def figures_for(self, uri: str, version: int, timeout: float = 120) -> Any:
+        """Wait until the figures of `uri` at `version` have come (after its whole check):
+        a hover from then on shows them. The notice."""
+        while True:
+            notice = await asyncio.wait_for(self._queue(self.figures, uri).get(), timeout)
+            if notice.version == version:
                 return notice
 
     async def latest(self, uri: str) -> list[types.Diagnostic]:

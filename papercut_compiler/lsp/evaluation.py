@@ -123,10 +123,12 @@ class Evaluator:
         job: dict,
         on_answer: Callable[[dict], Awaitable[None] | None],
         wanted: Callable[[], bool] = lambda: True,
+        on_start: Callable[[], None] = lambda: None,
     ) -> bool:
-        """Run `job`, calling `on_answer` with each answer (diagnostics, then the figures,
-        which come last), unless it is no longer `wanted` once its turn comes. False if it
-        was not run, or was cancelled (or its worker died) before the end."""
+        """Run `job`, calling `on_start` once the worker has it and `on_answer` with each
+        answer (diagnostics, then the figures, which come last), unless it is no longer
+        `wanted` once its turn comes. False if it was not run, or was cancelled (or its
+        worker died) before the end."""
         async with self.lock:
             worker = await self._worker()
             if not await worker.warmed() or not wanted():
@@ -138,6 +140,7 @@ class Evaluator:
                     await worker.send(job)
                 except (BrokenPipeError, ConnectionResetError):
                     return False
+                on_start()
                 while True:
                     answer = await worker.receive()
                     if answer is None:

@@ -14,6 +14,10 @@ may show it, the benchmark and the tests wait for it):
 3. then the manufacturability rules (and repair), which measure the whole design again and
    can take seconds on a large one.
 
+Two more notices mark points a client can wait on (the tests do, instead of a clock): a
+`papercut/evaluating` notice when the worker has been given a version's job, and a
+`papercut/figures` one when the figures hover shows for that version have come.
+
 Every set published for a version of the text holds only what was found on that version: the
 design's diagnostics of an earlier text are dropped when the text changes, not kept until the
 new evaluation replaces them, so no diagnostic outlives its fix (its position would be the old
@@ -63,6 +67,7 @@ class Document:
     pending: asyncio.Task | None = None
     changed: float = float("-inf")  # when the text last changed (time.monotonic)
     evaluating: int | None = None  # the version whose evaluation is due or running
+    ticket: int = 0  # counts the evaluations asked for; `evaluating` is the last one's
 
 
 def _check(path: str, text: str, allow_dirs: tuple[str, ...], wanted=lambda: True):
@@ -191,10 +196,18 @@ def build_server(
         state.changed = now
         if not (same and state.evaluating == version):
             state.evaluating = version
+            state.ticket += 1
             # the pause, if any, runs while the text is checked
             state.pending = asyncio.ensure_future(
                 evaluate_later(
-                    uri, state, version, doc_path(doc), text, checked, 0 if paused else DEBOUNCE
+                    uri,
+                    state,
+                    version,
+                    doc_path(doc),
+                    text,
+                    checked,
+                    0 if paused else DEBOUNCE,
+                    state.ticket,
                 )
             )
         result = await checked
@@ -219,16 +232,29 @@ def build_server(
         text: str,
         checked: asyncio.Future,
         pause: float,
+        ticket: int,
     ) -> None:
         try:
             await asyncio.sleep(pause)
-            await evaluate(uri, state, version, path, text, checked)
+            await evaluate(uri, state, version, path, text, checked, ticket)
         finally:
-            if state.evaluating == version:
-                state.evaluating = None
+            no_longer_evaluating(state, ticket)
+
+    def no_longer_evaluating(state: Document, ticket: int) -> None:
+        """The evaluation `ticket` is over, or has read the design's files and found all it
+        will find: a save from now on evaluates the text again. (A later evaluation of the
+        same version is not this one.)"""
+        if state.ticket == ticket:
+            state.evaluating = None
 
     async def evaluate(
-        uri: str, state: Document, version: int, path: str, text: str, checked: asyncio.Future
+        uri: str,
+        state: Document,
+        version: int,
+        path: str,
+        text: str,
+        checked: asyncio.Future,
+        ticket: int,
     ) -> None:
         # shielded: this task is cancelled when the text changes, which must not cancel the
         # check that `refresh` of this version awaits too
@@ -246,6 +272,7 @@ def build_server(
                 state.figures = answer["figures"]
                 if state.figures_due is not None:
                     state.figures_due.set()
+                server.protocol.notify("papercut/figures", {"uri": uri, "version": version})
                 return
             found = [_from_worker(d, path) for d in answer["diagnostics"]]
             if not answer["final"] and state.design_version == version:
@@ -257,6 +284,7 @@ def build_server(
             state.design, state.design_version = found, version
             if answer["final"]:
                 state.figures_due = asyncio.Event()  # a hover now waits for them
+                no_longer_evaluating(state, ticket)  # before the notice a client acts on
             publish(uri)
             server.protocol.notify(
                 "papercut/evaluated",
@@ -274,9 +302,12 @@ def build_server(
                 },
             )
 
+        def on_start() -> None:
+            server.protocol.notify("papercut/evaluating", {"uri": uri, "version": version})
+
         job = {"path": path, "text": text, "allow_dirs": list(allow_dirs), "checked": True}
         await evaluator.evaluate(
-            uri, version, job, on_answer, lambda: current(uri, state, version)
+            uri, version, job, on_answer, lambda: current(uri, state, version), on_start
         )
 
     @server.feature(types.INITIALIZE)
