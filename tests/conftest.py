@@ -60,3 +60,12 @@ def copy_scenes(root: Path, names) -> list[str]:
 def tree(out: Path) -> dict[str, bytes]:
     """Every file under `out` by its relative path, with its bytes."""
     return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
+
+
+def save(path: Path, text: str) -> None:
+    """Replace `path`'s text in one step, as editors save (a new file renamed over it): a
+    watcher polling it never sees it emptied. `write_text` truncates, then writes: a build
+    between the two, on a loaded machine, read an empty scene and was counted as one."""
+    part = path.with_name(path.name + ".saving")
+    part.write_text(text)
+    os.replace(part, path)

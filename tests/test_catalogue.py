@@ -9,7 +9,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from conftest import ROOT, need_tool, run_cli
+from conftest import ROOT, need_tool, run_cli, save
 
 from papercut_compiler.cache import NodeCache
 from papercut_compiler.pipeline import compile_scene
@@ -185,10 +185,10 @@ def test_watch_rebuilds_on_save_and_keeps_a_preview(tmp_path):
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     seen = [proc.stdout.readline()]  # the first build's line: its preview is written
     first = (out / "s.png").read_bytes()
-    scene.write_text(TWO_BRANCHES.replace("radius: 30", "radius: 30, radus: 1"))  # a broken save
+    save(scene, TWO_BRANCHES.replace("radius: 30", "radius: 30, radus: 1"))  # a broken save
     while seen[-1] and ": failed" not in seen[-1]:  # the watch has seen it (no fixed sleep:
         seen.append(proc.stdout.readline())  # a loaded machine took longer than one)
-    scene.write_text(TWO_BRANCHES.replace("radius: 30", "radius: 25"))  # fixed
+    save(scene, TWO_BRANCHES.replace("radius: 30", "radius: 25"))  # fixed
     rest, stderr = proc.communicate(timeout=120)
     stdout = "".join(seen) + rest
     assert proc.returncode == 0

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import queue
 import re
 import shutil
 import signal
@@ -17,7 +18,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 import pytest
-from conftest import ROOT, SCENES, TEST_SCENES, need_tool, run_cli
+from conftest import ROOT, SCENES, TEST_SCENES, need_tool, run_cli, save
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -135,6 +136,17 @@ def _get(url: str, host: str | None = None) -> tuple[int, str, bytes]:
         return exc.code, exc.headers.get("Content-Type", ""), exc.read()
 
 
+def _event(stream) -> list[bytes]:
+    """The lines of the next event on a server-sent event stream, past keep-alive comments
+    (one comes after KEEPALIVE_SECONDS without a state: a slow build here let one in)."""
+    while True:
+        lines = []
+        while (line := stream.readline()) not in (b"\n", b""):
+            lines.append(line)
+        if not lines or not all(line.startswith(b":") for line in lines):
+            return lines
+
+
 def test_the_server_serves_state_drawing_and_events_to_loopback_only():
     from papercut_compiler.preview.server import Published, start_server
     from papercut_compiler.preview.snapshot import build_snapshot
@@ -149,11 +161,11 @@ def test_the_server_serves_state_drawing_and_events_to_loopback_only():
         events = urllib.request.urlopen(base + "/events", timeout=10)
         assert events.headers["Content-Type"] == "text/event-stream"
         assert events.readline() == b"retry: 1000\n"
-        events.readline()
-        first = [events.readline() for _ in range(4)]  # the state before any build
+        assert events.readline() == b"\n"
+        first = _event(events)  # the state before any build
         assert first[0] == b"event: state\n" and b'"version": 0' in first[2]
         published.publish(build_snapshot(scene, str(scene)))
-        update = [events.readline() for _ in range(4)]
+        update = _event(events)
         assert update[0] == b"event: state\n" and json.loads(update[2][6:]) == {"version": 1, "status": "invalid"}
         events.close()
         code, kind, body = _get(base + "/state.json")
@@ -237,20 +249,22 @@ def test_a_running_preview_rebuilds_when_the_scene_or_a_file_it_reads_changes(tm
         '      stroke: "M 20 50 L 80 50"}\n'
         "design: {kind: intersect, a: disc, b: m}\n"
     )
-    built = []
-    preview = Preview(scene, str(scene), lambda: build_snapshot(scene, str(scene)), built.append, interval=0.05)
+    # each build's snapshot, handed over once it is published (the test read a list the
+    # build thread appends to after it publishes, and once found it a build short)
+    built: queue.Queue = queue.Queue()
+    preview = Preview(scene, str(scene), lambda: build_snapshot(scene, str(scene)), built.put, interval=0.05)
     try:
         preview.start()
-        seen = preview.published.wait_newer(0, 30)
-        assert seen == 1 and built[0].status == "ok", built[0].diagnostics
-        assert stroke in built[0].inputs
+        snap = built.get(timeout=120)
+        assert preview.published.version == 1 and snap.status == "ok", snap.diagnostics
+        assert stroke in snap.inputs
         holes = json.loads(preview.published.state)["figures"]["holes"]
-        scene.write_text(scene.read_text().replace("count: 5", "count: 3"))
-        seen = preview.published.wait_newer(seen, 30)
-        assert seen == 2 and json.loads(preview.published.state)["figures"]["holes"] == holes - 2
-        stroke.write_text("not svg")  # a file the scene reads: saved, rebuilt, an error at its field
-        seen = preview.published.wait_newer(seen, 30)
-        assert seen == 3 and built[-1].status == "error" and built[-1].diagnostics
+        save(scene, scene.read_text().replace("count: 5", "count: 3"))
+        snap = built.get(timeout=120)
+        assert preview.published.version == 2 and json.loads(preview.published.state)["figures"]["holes"] == holes - 2
+        save(stroke, "not svg")  # a file the scene reads: saved, rebuilt, an error at its field
+        snap = built.get(timeout=120)
+        assert preview.published.version == 3 and snap.status == "error" and snap.diagnostics
         assert json.loads(preview.published.state)["stale"] is True
         assert _get(preview.url + "state.json")[0] == 200
     finally:
@@ -328,7 +342,7 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
 
             # a change: the first cell's middle hole grows; the drawing changes in place
             version = int(page.evaluate("window.__preview.version"))
-            scene.write_text(text.replace("center: [38, 138], radius: 7,", "center: [38, 138], radius: 10,"))
+            save(scene, text.replace("center: [38, 138], radius: 7,", "center: [38, 138], radius: 10,"))
             page.wait_for_function(
                 f"() => window.__preview.version > {version} && document.body.dataset.status === 'ok'",
                 timeout=30_000,
@@ -347,7 +361,7 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
                 "design: with_without",
                 "design: {kind: difference, a: with_without, b: {kind: rectangle, center: [160, 90], size: [340, 5]}}",
             )
-            scene.write_text(broken)
+            save(scene, broken)
             page.wait_for_function("() => document.body.dataset.status === 'invalid'", timeout=30_000)
             pieces = page.locator("#drawing path.piece")
             fills = [pieces.nth(k).get_attribute("fill") for k in range(pieces.count())]
@@ -364,7 +378,7 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
             assert shot.startswith(b"\x89PNG")
 
             # a scene error: the pieces stay, greyed, under the error at its position
-            scene.write_text(broken.replace("radius: 24}", "radus: 24}"))
+            save(scene, broken.replace("radius: 24}", "radus: 24}"))
             page.wait_for_function("() => document.body.dataset.status === 'error'", timeout=30_000)
             assert "stale" in page.locator("#drawing").get_attribute("class")
             assert page.locator("#drawing path.piece").count() == len(fills)
@@ -373,7 +387,7 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
 
             # another design that cannot be cut: its violations circled, a click on one shows
             # the place of the node that made it
-            scene.write_text((TEST_SCENES / "thin_neck.yaml").read_text())
+            save(scene, (TEST_SCENES / "thin_neck.yaml").read_text())
             page.wait_for_function(
                 "() => document.body.dataset.status === 'invalid' && !document.querySelector('#drawing path.piece')",
                 timeout=30_000,

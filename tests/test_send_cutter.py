@@ -47,6 +47,7 @@ class _Machine:
         # for an XON that never comes.
         self.flow_lock = threading.Lock()
         self.received = self.dropped = self.executed = 0
+        self.in_hand = 0  # bytes read from the line and not yet taken into the buffer
         self.errors: list[bytes] = []
         self.xoff = False
         self.busy = False
@@ -77,18 +78,26 @@ class _Machine:
             r, _, _ = select.select([self.master], [], [], 0.01)
             if not r:
                 continue
-            try:
-                data = os.read(self.master, 16)  # a UART FIFO's worth
-            except OSError:
-                return
+            # read and counted in one step for wait_idle, which holds the lock: the bytes are
+            # either on the line or in hand, never in neither
+            with self.lock:
+                try:
+                    data = os.read(self.master, 16)  # a UART FIFO's worth
+                except OSError:
+                    return
+                self.in_hand = len(data)
             for i in range(len(data)):
                 if self.disappear_after is not None and self.received >= self.disappear_after:
                     # Cable pulled: bytes in transit are lost; the machine cuts what it holds.
                     self.unplugged.set()
                     self._close()
+                    with self.lock:
+                        self.in_hand = 0
                     return
                 self.received += 1
                 self._byte(data[i : i + 1])
+            with self.lock:
+                self.in_hand = 0
 
     def _byte(self, b: bytes) -> None:
         if self.dialect == "hpgl" and (self._esc or b == ESC):
@@ -210,8 +219,11 @@ class _Machine:
         self.rx.join(2)
         self._close()
 
-    def wait_idle(self, timeout: float = 10.0) -> None:
-        """Wait until the machine has cut everything it received (after a pulled cable too)."""
+    def wait_idle(self, timeout: float = 120.0) -> None:
+        """Wait until the machine has cut everything it received (after a pulled cable too):
+        nothing on the line, nothing read but not yet buffered (the receiver once had part
+        of a chunk still to take in, and this returned with the last command uncut), no whole
+        command left, none being executed. `timeout` only bounds a machine that is stuck."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             with self.lock:
@@ -219,7 +231,7 @@ class _Machine:
                 quiet = self.closed or (
                     not self.xoff and not select.select([self.master], [], [], 0)[0]
                 )
-                if (quiet and end not in self.buf and not self.busy) or (
+                if (quiet and not self.in_hand and end not in self.buf and not self.busy) or (
                     self.stall_after is not None and self.executed >= self.stall_after
                 ):
                     return
@@ -333,7 +345,7 @@ def test_simulator_drops_bytes_when_its_buffer_overflows():
         ser = serial.Serial(sim.port, 9600, timeout=2)
         ser.write(b"PD1,1;" * 100)
         ser.flush()
-        time.sleep(0.2)
+        sim.finished()  # it has read all of it (it slept 0.2 s, and closed the line on a slow machine)
         ser.close()
     finally:
         sim.close()
