@@ -10,7 +10,7 @@ from collections import Counter
 import pytest
 import serial
 from shapely.geometry import Point, box
-from test_send_cutter import SimCutter, segments
+from test_send_cutter import XOFF, XON, SimCutter, segments
 
 from papercut_compiler.devices.settings import Machine
 from papercut_compiler.emit import Job
@@ -316,3 +316,55 @@ def test_cli_echoes_what_the_user_typed_escaped(job, capsys):
     assert main(["devices", "roland\x07"]) == 2
     err = capsys.readouterr().err
     assert "\x07" not in err and "\\x07" in err
+
+
+def _stopped(ser: serial.Serial, master: int) -> bool:
+    """Whether the port's output is held (by an XOFF): a byte written does not come out."""
+    import select
+
+    try:
+        if os.write(ser.fd, b"x") == 0:
+            return True
+    except BlockingIOError:
+        return True
+    if select.select([master], [], [], 5)[0]:
+        os.read(master, 64)
+        return False
+    return True
+
+
+def _until(held: bool, ser: serial.Serial, master: int) -> bool:
+    """Wait for the port's output to be held or let go (the line discipline takes an XON or
+    XOFF in a moment of its own); False if it is not within a minute."""
+    import time
+
+    deadline = time.monotonic() + 60
+    while _stopped(ser, master) != held:
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.005)
+    return True
+
+
+def test_draining_the_port_keeps_an_xon_that_has_just_come():
+    """The cutter's XON, arrived but not yet taken in by the line discipline, survives the
+    sender's look at its queue. (Session._drain flushed the port's input to drop the
+    device's chatter; the flush dropped such an XON too, about one time in three on a pty
+    under load, and the port stayed stopped until the send failed: 'the cutter stopped
+    accepting data', seen in test_whole_job_arrives_exactly[xonxoff] on a loaded machine.)"""
+    from papercut_compiler.send.session import Session
+
+    for _ in range(20):
+        master, slave = os.openpty()
+        ser = serial.Serial(os.ttyname(slave), 460800, xonxoff=True, timeout=0, write_timeout=1)
+        os.close(slave)
+        try:
+            os.write(master, XOFF)
+            assert _until(True, ser, master), "the XOFF did not hold the port"
+            session = Session(ser, None, None, None, "xonxoff", 1.0, 256, 64, None, print)
+            os.write(master, XON + b"chatter")
+            session._drain(0)
+            assert _until(False, ser, master), "the XON was lost: the port stays stopped"
+        finally:
+            ser.close()
+            os.close(master)

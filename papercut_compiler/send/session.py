@@ -85,12 +85,21 @@ class Session:
         if wait > 0:
             time.sleep(wait)
 
+    def _discard_input(self) -> None:
+        """Drop what the device said (chatter, and loop://'s echo of what we wrote) by reading
+        it, not by flushing the port's input: a flush also drops an XON the line discipline
+        has not taken in yet, and the port then stays stopped (under load, about one time in
+        three on a pty) until the send times out."""
+        waiting = int(self.ser.in_waiting)
+        if waiting:
+            self.ser.read(waiting)
+
     def _drain(self, at: int) -> int:
         """Let the OS queue run down to one block (bounding what is in transit); return it."""
         deadline = time.monotonic() + self.timeout
         while True:
             try:
-                self.ser.reset_input_buffer()  # chatter, and loop://'s echo of what we wrote
+                self._discard_input()
                 queued = int(self.ser.out_waiting)
             except Exception:  # noqa: BLE001 - URL handlers without a queue count
                 return 0
