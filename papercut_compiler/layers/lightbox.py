@@ -171,7 +171,7 @@ class _Coverage:
         self.big = np.zeros((h * SUPERSAMPLE, w * SUPERSAMPLE), np.uint8)
         self.used = False
         # the same float32 product as `byte.astype(float32) * float32(1 / 255)`, once per byte
-        self.share = np.arange(256, dtype=np.float32) * np.float32(1 / 255)
+        self.share = (np.arange(256, dtype=np.float32) * np.float32(1 / 255)).reshape(1, 256)
 
     def mask(self, paper: BaseGeometry) -> np.ndarray:
         import cv2
@@ -194,7 +194,7 @@ class _Coverage:
             cv2.fillPoly(self.big, rings, 255, cv2.LINE_8, SUBPIXEL_BITS)
             self.used = True
         small = cv2.resize(self.big, self.size, interpolation=cv2.INTER_AREA)
-        return self.share[small]
+        return cv2.LUT(small, self.share)
 
 
 def masks_of(stack: Stack, size: tuple[int, int], scale: float) -> list[np.ndarray]:
