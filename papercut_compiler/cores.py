@@ -119,16 +119,16 @@ def _star(holes):
     import numpy as np
     import shapely
 
-    centre = shapely.get_coordinates(shapely.centroid(holes))
-    xy, ring = shapely.get_coordinates(shapely.get_exterior_ring(holes), return_index=True)
-    edge = np.diff(xy, axis=0)
-    keep = (ring[1:] == ring[:-1]) & (edge != 0).any(axis=1)  # the edges of each ring, not the step between rings
-    start, edge, owner = xy[:-1][keep], edge[keep], ring[1:][keep]
-    to = centre[owner] - start
-    side = edge[:, 0] * to[:, 1] - edge[:, 1] * to[:, 0]
     n = len(holes)
-    left, right, on = (np.zeros(n, dtype=bool) for _ in range(3))
-    left[owner[side > 0]] = True
-    right[owner[side < 0]] = True
-    on[owner[side == 0]] = True  # NaN (an empty centroid) is neither: such a hole is grown
-    return (left ^ right) & ~on & ~np.isnan(centre).any(axis=1)
+    centre = shapely.get_coordinates(shapely.centroid(holes))
+    if len(centre) != n:  # an empty hole has no centroid: grow them all
+        return np.zeros(n, dtype=bool)
+    xy, ring = shapely.get_coordinates(shapely.get_exterior_ring(holes), return_index=True)
+    edge = xy[1:] - xy[:-1]
+    to = centre[ring[:-1]] - xy[:-1]
+    side = edge[:, 0] * to[:, 1] - edge[:, 1] * to[:, 0]
+    # the step from one ring to the next is not an edge, nor is a repeated point: neither counts
+    side[(ring[1:] != ring[:-1]) | ~(edge != 0).any(axis=1)] = np.nan
+    first = np.searchsorted(ring, np.arange(n))  # each ring's first vertex (the rings are in order)
+    lo, hi = np.fmin.reduceat(side, first), np.fmax.reduceat(side, first)
+    return (lo > 0) | (hi < 0)
