@@ -93,10 +93,23 @@ def _far_apart(poly: Polygon, width: float):
     shapely.prepare(outline)
     if shapely.dwithin(outline, holes, SPACING * r).any():
         return None
-    near, other = shapely.STRtree(holes).query(holes, predicate="dwithin", distance=SPACING * r)
-    if (near != other).any():
+    if _any_near(holes, SPACING * r):
         return None
     return shell, holes
+
+
+def _any_near(holes, d: float) -> bool:
+    """Whether two of `holes` come within `d` of each other: the pairs whose boxes come that
+    close, each pair once, measured with every hole prepared once."""
+    import shapely
+
+    x0, y0, x1, y1 = shapely.bounds(holes).T
+    i, j = shapely.STRtree(holes).query(shapely.box(x0 - d, y0 - d, x1 + d, y1 + d))
+    pair = i < j
+    if not pair.any():
+        return False
+    shapely.prepare(holes)
+    return bool(shapely.dwithin(holes[i[pair]], holes[j[pair]], d).any())
 
 
 def _grow_simply(holes, r: float):
