@@ -153,4 +153,15 @@ def test_blurs_in_the_foregrounds_window_are_the_whole_images(case):
     assert np.array_equal(difference_of_gaussians(one, sigma, k, 3.0, width, keep=fg)[fg], whole[fg])
 
 
+def test_blurs_around_nothing_keep_nothing():
+    """A layer's region that misses the foreground: no window, no lines, the image as it is."""
+    from papercut_compiler.image.edges import difference_of_gaussians
+    from papercut_compiler.image.threshold import blur
+
+    rgb = data.coffee()
+    none = np.zeros(rgb.shape[:2], bool)
+    assert not difference_of_gaussians(value(rgb), 2.0, keep=none).any()
+    assert np.array_equal(blur(rgb, 2.0, keep=none), rgb.astype(np.float32))
+
+
 _PHOTOS = _photos()

@@ -49,7 +49,9 @@ def difference_of_gaussians(
         reach = gaussian_radius(max(sigma, k * sigma)) + max(int(round(width)), 1)
         rows, cols = window(keep, reach)
         out = np.zeros(values.shape, bool)
-        out[rows, cols] = difference_of_gaussians(values[rows, cols], sigma, k, threshold, width)
+        if keep.any():
+            part = values[rows, cols]
+            out[rows, cols] = difference_of_gaussians(part, sigma, k, threshold, width)
         return out
     img = values.astype(np.float32)
     narrow = cv2.GaussianBlur(img, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE)

@@ -114,8 +114,9 @@ def layer(
 
     `up` is the node's upsample: the images are that many times the photograph's size, its
     region is drawn on the photograph's pixels, and its px lengths are the photograph's.
-    `fg` is the foreground, if any: a layer's paper outside it is unspecified (it is cleared
-    after the merge), which lets the difference of Gaussians blur only around it."""
+    `fg` is the foreground, if any. A layer's paper outside its region and outside the
+    foreground is unspecified (the merge takes its region's, and the paper is cleared outside
+    the foreground after it), which lets the difference of Gaussians blur only around them."""
     shape = values.shape
     region = None
     if spec.rect is not None:
@@ -136,8 +137,10 @@ def layer(
         paper = canny(original, spec.low, spec.high, px(spec.width))
     else:
         sigma = max(px(spec.sigma), 0.3)
+        # only its paper inside its region and the foreground counts: blur around those
+        keep = fg if region is None else region if fg is None else region & fg
         paper = difference_of_gaussians(
-            original, sigma, spec.k, spec.threshold, px(spec.width), keep=fg
+            original, sigma, spec.k, spec.threshold, px(spec.width), keep=keep
         )
     return Layer(paper, region, spec.merge)
 

@@ -47,7 +47,8 @@ def blur(image: np.ndarray, sigma: float, keep: np.ndarray | None = None) -> np.
     if keep is not None:
         rows, cols = window(keep, gaussian_radius(sigma))
         out = image.astype(np.float32)
-        out[rows, cols] = blur(image[rows, cols], sigma)
+        if keep.any():
+            out[rows, cols] = blur(image[rows, cols], sigma)
         return out
     return cv2.GaussianBlur(
         image.astype(np.float32), (0, 0), sigma, borderType=cv2.BORDER_REPLICATE
