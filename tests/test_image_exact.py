@@ -165,3 +165,25 @@ def test_blurs_around_nothing_keep_nothing():
 
 
 _PHOTOS = _photos()
+
+
+@settings(derandomize=True, max_examples=80, deadline=None)
+@given(st.integers(1, 60), st.integers(1, 60), st.floats(0.2, 0.8), st.integers(0, 12),
+       st.integers(0, 2**32 - 1))
+def test_specks_dropped_from_one_labelling_label_as_a_second_would(h, w, p, below, seed):
+    """Dropping the small components and renumbering the survivors gives the labels (and the
+    count) that labelling the remaining paper again gives: the connectivity step's components
+    and their order are unchanged."""
+    from scipy import ndimage
+
+    from papercut_compiler.image.connect import _labelled_without_specks, drop_specks
+    from papercut_compiler.image.thicken import CROSS
+
+    paper = np.random.default_rng(seed).random((h, w)) < p
+    labels, n = _labelled_without_specks(paper, below)
+    sizes = np.bincount(ndimage.label(paper, structure=CROSS)[0].ravel())
+    kept = np.isin(ndimage.label(paper, structure=CROSS)[0], np.flatnonzero(sizes >= below))
+    kept &= paper
+    again, m = ndimage.label(kept, structure=CROSS)
+    assert n == m and np.array_equal(labels, again)
+    assert np.array_equal(drop_specks(paper, below), kept)

@@ -46,13 +46,20 @@ class NotConnectable(StepError):
 
 def drop_specks(paper: np.ndarray, below: int) -> np.ndarray:
     """Paper without its 4-connected components of fewer than `below` pixels."""
-    if below <= 0:
-        return paper
+    return _labelled_without_specks(paper, below)[0] != 0
+
+
+def _labelled_without_specks(paper: np.ndarray, below: int) -> tuple[np.ndarray, int]:
+    """The 4-connected components of `paper` of at least `below` pixels, labelled 1..n as
+    ndimage.label labels what is left (in the order of their first pixels, row by row): the
+    survivors of one labelling, renumbered in their order, instead of a second labelling."""
     labels, n = ndimage.label(paper, structure=CROSS)
-    sizes = np.bincount(labels.ravel(), minlength=n + 1)
-    keep = sizes >= below
+    if below <= 0 or n == 0:
+        return labels, n
+    keep = np.bincount(labels.ravel(), minlength=n + 1) >= below
     keep[0] = False
-    return keep[labels]
+    renumber = np.where(keep, np.cumsum(keep), 0).astype(labels.dtype)
+    return renumber[labels], int(keep.sum())
 
 
 def connect_components(
@@ -69,12 +76,12 @@ def connect_components(
     """
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}")
-    paper = drop_specks(np.asarray(paper, dtype=bool), drop_specks_below)
-    if not paper.any():
+    labels, n = _labelled_without_specks(np.asarray(paper, dtype=bool), drop_specks_below)
+    if n == 0:
         raise StepError("no paper is left after thresholding: every pixel is outside the intervals")
+    paper = labels != 0
     cost = np.asarray(cost, dtype=np.int64)
     free = (np.ones(paper.shape, bool) if free is None else np.asarray(free, bool)) & ~paper
-    labels, n = ndimage.label(paper, structure=CROSS)
     labels = labels.astype(np.int32)
     if n <= 1:
         return Connection(paper, 0, n, 0)
