@@ -187,3 +187,28 @@ def test_specks_dropped_from_one_labelling_label_as_a_second_would(h, w, p, belo
     again, m = ndimage.label(kept, structure=CROSS)
     assert n == m and np.array_equal(labels, again)
     assert np.array_equal(drop_specks(paper, below), kept)
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.integers(8, 60), st.integers(8, 60), st.sampled_from([2, 3, 5]), st.integers(0, 2**32 - 1))
+def test_close_twice_keeps_the_components_that_hold_paper(h, w, size, seed):
+    """The closes' result keeps exactly the 4-connected components of the closed paper that
+    hold some of the original paper (what np.isin of their labels kept)."""
+    import cv2
+    from scipy import ndimage
+
+    from papercut_compiler.image.cleanup import close_twice
+    from papercut_compiler.image.thicken import CROSS
+
+    rng = np.random.default_rng(seed)
+    noise = cv2.GaussianBlur(rng.random((h, w)).astype(np.float32), (0, 0), 1.5)
+    paper = noise < np.quantile(noise, 0.3)
+    allowed = rng.random((h, w)) < 0.9
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+    out = paper.astype(np.uint8)
+    for _ in range(2):
+        out = cv2.morphologyEx(out, cv2.MORPH_CLOSE, kernel, borderType=cv2.BORDER_REPLICATE)
+    closed = ((out > 0) & allowed) | paper
+    labels, _ = ndimage.label(closed, structure=CROSS)
+    held = np.unique(labels[paper])
+    assert np.array_equal(close_twice(paper, size, allowed), np.isin(labels, held[held > 0]))

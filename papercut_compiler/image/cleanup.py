@@ -30,8 +30,10 @@ def close_twice(paper: np.ndarray, size: int, allowed: np.ndarray | None = None)
     labels, n = ndimage.label(closed, structure=CROSS)
     if n <= 1:
         return closed
-    keep = np.unique(labels[paper])
-    return np.isin(labels, keep[keep > 0])
+    keep = np.zeros(n + 1, bool)  # the components that hold paper (a look-up, not a sort)
+    keep[labels[paper]] = True
+    keep[0] = False
+    return keep[labels]
 
 
 def widen_thin(paper: np.ndarray, width: float, allowed: np.ndarray | None = None) -> np.ndarray:
