@@ -339,11 +339,12 @@ def frontlit(stack: Stack, masks: list[np.ndarray], scale: float) -> np.ndarray:
     for j, (z, color, mask) in enumerate(surfaces):
         np.multiply(seen, mask, out=share)
         casters = range(max(0, j - MAX_SHADOW_CASTERS), j)
-        if not share.any():  # hidden behind the paper in front
+        seen_in = np.count_nonzero(share)
+        if not seen_in:  # hidden behind the paper in front
             shade.skip(casters, z)
             continue
         color_ = [np.float32(c) for c in linear_rgb(color)]
-        seen_at = np.flatnonzero(share) if np.count_nonzero(share) < share.size // SPARSE else None
+        seen_at = np.flatnonzero(share) if seen_in < share.size // SPARSE else None
         if seen_at is not None:  # a surface seen in few pixels (a spacer behind the front frame)
             got = share.reshape(-1)[seen_at]
             light_at = np.full(got.shape, FRONT_LIGHT, np.float32)
