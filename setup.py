@@ -19,7 +19,7 @@ class BuildExtAndBytecode(build_ext):
     """build_ext that, in an editable install, also compiles the package's modules to bytecode
     in place, as pip does for the files of a regular install. Without it, where
     PYTHONDONTWRITEBYTECODE is set (many container images), every `papercut` process compiled
-    each module it imports from source: about a third of a second of CPU per run."""
+    each module it imports from source: 0.2 to 0.3 s of CPU per build on this machine."""
 
     def run(self) -> None:
         super().run()
