@@ -184,7 +184,7 @@ def depths(
     beyond it (along `out`, into its piece k) the bridge must reach for paper of piece k to
     lie across its whole width: the deepest of nine rays across the width, each 0 where it
     starts inside the piece; inf where some ray finds no paper of k within one width (a
-    corner, or an island narrower than the bridge). `_Builder._depth` asks for one end."""
+    corner, or an island narrower than the bridge). `_Builder.build` asks for its two ends."""
     import shapely
 
     u = np.linspace(-h, h, 9)

@@ -186,6 +186,7 @@ class _Builder:
         from shapely.geometry import Point, Polygon
 
         from ..regions import GRID, polygons_of
+        from .bulk import depths
 
         w, clear = self.o.width, self.o.clearance
         a, b = np.asarray(c.a), np.asarray(c.b)
@@ -194,18 +195,17 @@ class _Builder:
             return "paper"
         d = (b - a) / length
         n = np.array([-d[1], d[0]])
-        for p, k in ((a, c.i), (b, c.j)):
-            t = self.index.tangents(p[None, :], np.array([k]), w / 2)[0]
+        # both ends at once (each row is measured on its own, as one end alone would be)
+        pts, owners = np.stack([a, b]), np.array([c.i, c.j])
+        for t in self.index.tangents(pts, owners, w / 2):
             if abs(float(t @ d)) > SQUARE:
                 return "square"
         h = w / 2
-        ends = []
-        for p, k, out in ((a, c.i, -d), (b, c.j, d)):
-            depth = self._depth(p, k, out, n, h)
-            if depth is None:
-                return "narrow"
-            ends.append(p + (depth + 0.02 * w) * out)
-        p0, p1 = ends
+        outs = np.stack([-d, d])
+        deep = depths(self.index, pts, owners, outs, np.stack([n, n]), h)
+        if not np.isfinite(deep).all():
+            return "narrow"
+        p0, p1 = (p + (float(e) + 0.02 * w) * out for p, e, out in zip(pts, deep, outs, strict=True))
         rect = Polygon([p0 + h * n, p1 + h * n, p1 - h * n, p0 - h * n])
         x0, y0, x1, y1 = rect.bounds
         m = 3 * clear + w
@@ -247,16 +247,6 @@ class _Builder:
             (g for g in polygons_of(joined) if g.distance(mid) < 1e-6), key=lambda g: g.area
         )
         return Bridge(c.i, c.j, c.a, c.b, w, polygon, corridor.area), slit if defer else None
-
-    def _depth(self, p, k: int, out, n, h) -> float | None:
-        """How far beyond the end point `p` (along `out`, into piece k) the bridge must reach
-        for paper of piece k to lie across its whole width; None when some of the width finds
-        no paper of k within one width (a corner, or an island narrower than the bridge).
-        `bulk.depths` of the one end."""
-        from .bulk import depths
-
-        depth = float(depths(self.index, p[None, :], np.array([k]), out[None, :], n[None, :], h)[0])
-        return depth if math.isfinite(depth) else None
 
     def _leaves_slit(self, corridor, paper, bounds) -> bool:
         """Whether a part of the hole narrower than the clearance that the hole rule would
