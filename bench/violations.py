@@ -8,6 +8,9 @@ place, node) is written as one JSON line, with the CPU seconds the stage took.
     PYTHONPATH=/path/to/old python bench/violations.py old.jsonl
     PYTHONPATH=/path/to/new python bench/violations.py new.jsonl
     python bench/violations.py --diff old.jsonl new.jsonl     # empty when nothing changed
+
+The diff counts a finding or repair in one file only, and a list of the same ones in
+another order.
 """
 
 from __future__ import annotations
@@ -98,6 +101,9 @@ def diff(a: Path, b: Path) -> int:
             for x in sorted(now - was):
                 print(f"{key[0]} ({key[1]}) + {x}")
             count += len(was ^ now)
+            if was == now and old[key][field] != new[key][field]:
+                print(f"{key[0]} ({key[1]}) {field}: the same, in another order")
+                count += 1
     print(f"{len(old)} runs compared, {count} differences")
     return 1 if count else 0
 
