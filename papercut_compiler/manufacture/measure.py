@@ -26,6 +26,7 @@ from ..regions import (
     polygonal,
     polygons_of,
 )
+from .crossings import meet_once, overlapping
 
 QUAD_SEGS = 8
 """Segments per quarter circle in offsets: chord error r·(1 − cos 5.6°), under 0.5% of r."""
@@ -39,8 +40,13 @@ GROW = 0
 ring (its outline grown, less each hole shrunk) measured twice as fast at 277 rings."""
 
 LOCAL = 256
-"""Zones with up to this many vertices are intersected with a part as they are; larger ones
-(the main paper's) are clipped to the part's box first."""
+"""Zones with up to this many vertices are intersected with a part as they are; with larger
+ones (the main paper's), a part that provably meets the zone once (crossings.meet_once) is
+not intersected at all, and the others are intersected with the zone clipped to their box."""
+
+MANY = 2048
+"""Segments keeps the edges near its boxes, not every edge of the rings near them, above this
+many edges (below, sorting them out costs more than the lines it spares)."""
 
 BACKEND = "shapely"
 """shapely's buffer measured faster than manifold3d's offset here (bench/manufacture.py)."""
@@ -271,9 +277,9 @@ class Segments:
     With `band`, also the zone within `band` of each owner's paper (`zone`), for telling the
     places where a thin part meets it apart.
 
-    With `near` (boxes, one row x0, y0, x1, y1 each), only the edges of the rings whose box
-    meets one of them are kept, in their order: every query whose answers lie in those boxes
-    finds what it would among all edges. A lattice's thin parts are a few places of a paper
+    With `near` (boxes, one row x0, y0, x1, y1 each), only the edges whose box meets one of
+    them are kept, in their order: every query whose answers lie in those boxes finds what it
+    would among all edges. A lattice's thin parts are a few places of a paper
     of thousands of rings, and making a line of each of its edges cost more than the rule."""
 
     def __init__(
@@ -301,8 +307,15 @@ class Segments:
             same = ring[:-1] == ring[1:]
             if same.any():
                 ends = np.stack([coords[:-1][same], coords[1:][same]], axis=1)
-                self.lines = shapely.linestrings(ends)
-                self.labels = np.asarray(owners)[poly[ring[:-1][same]]]
+                labels = np.asarray(owners)[poly[ring[:-1][same]]]
+                if near is not None and len(ends) > MANY:
+                    # and of those rings (the main outline is most of them), the edges that
+                    # meet a box, in their order
+                    lo, hi = ends.min(axis=1), ends.max(axis=1)
+                    meet = np.unique(overlapping(near[:, :2], near[:, 2:], lo, hi, 0.0)[1])
+                    ends, labels = ends[meet], labels[meet]
+                if len(ends):
+                    self.lines, self.labels = shapely.linestrings(ends), labels
         self.tree = shapely.STRtree(self.lines)
         self._geoms, self._band = geoms, band
 
@@ -332,6 +345,15 @@ class Segments:
         shapely.prepare(zones)
         meets = shapely.intersects(zones[k], parts[which])
         which, k = which[meets], k[meets]
+        out = np.zeros(len(parts), dtype=int)
+        # a part that meets one large zone, and provably in one place: 1 (as the overlay's
+        # 0 or 1 polygons are for the rules: a part that meets a piece meets it at least once)
+        alone = np.bincount(which, minlength=len(parts))[which] == 1
+        alone &= shapely.get_num_coordinates(zones[k]) > LOCAL
+        once = np.zeros(len(which), dtype=bool)
+        once[alone] = meet_once(parts[which[alone]], k[alone], zones)
+        out[which[once]] = 1
+        which, k = which[~once], k[~once]
         small = shapely.get_num_coordinates(zones[k]) <= LOCAL
         near = [shapely.intersection(parts[which[small]], zones[k[small]])]
         for i, j in zip(which[~small].tolist(), k[~small].tolist(), strict=True):
@@ -343,7 +365,6 @@ class Segments:
         found = np.concatenate(near)
         met = ~shapely.is_empty(found)
         owner, found = owner[met], found[met]
-        out = np.zeros(len(parts), dtype=int)
         # a part that meets one zone: the polygons of what it has in it, counted at once
         alone = np.bincount(owner, minlength=len(parts))[owner] == 1
         one, at = found[alone], owner[alone]
