@@ -212,3 +212,75 @@ def test_close_twice_keeps_the_components_that_hold_paper(h, w, size, seed):
     labels, _ = ndimage.label(closed, structure=CROSS)
     held = np.unique(labels[paper])
     assert np.array_equal(close_twice(paper, size, allowed), np.isin(labels, held[held > 0]))
+
+
+@settings(derandomize=True, max_examples=120, deadline=None)
+@given(st.integers(1, 90), st.integers(1, 90), st.floats(0.1, 0.9), st.booleans(),
+       st.integers(0, 2**32 - 1))
+def test_label4_labels_as_scipy_does(h, w, p, smooth, seed):
+    """OpenCV's labels are scipy.ndimage.label's with the 4-connected cross: the same
+    numbers, in the same order (the connectivity step's order of components rests on it)."""
+    import cv2
+    from scipy import ndimage
+
+    from papercut_compiler.image.labels import label4
+    from papercut_compiler.image.thicken import CROSS
+
+    noise = np.random.default_rng(seed).random((h, w)).astype(np.float32)
+    if smooth:
+        noise = cv2.GaussianBlur(noise, (0, 0), 1.5)
+    mask = noise < np.quantile(noise, p)
+    want, n = ndimage.label(mask, structure=CROSS)
+    got, m = label4(mask)
+    assert m == n and got.dtype == np.int32 and np.array_equal(got, want)
+    assert np.array_equal(CROSS, ndimage.generate_binary_structure(2, 1))
+
+
+def test_label4_on_photograph_sized_masks():
+    """At the flower scenes' size, where OpenCV labels in parallel stripes."""
+    from scipy import ndimage
+
+    from papercut_compiler.image.labels import label4
+    from papercut_compiler.image.thicken import CROSS
+
+    for photo in _PHOTOS:
+        for level in (60, 128, 200):
+            mask = value(photo, "min") < level
+            want, n = ndimage.label(mask, structure=CROSS)
+            got, m = label4(mask)
+            assert m == n and np.array_equal(got, want)
+    assert label4(np.zeros((0, 5), bool))[1] == 0 and label4(np.zeros((3, 4), bool))[1] == 0
+
+
+@settings(derandomize=True, max_examples=120, deadline=None)
+@given(st.integers(1, 300), st.floats(0.05, 8.0), st.integers(0, 2**32 - 1))
+def test_correlate_nearest_is_scipys_correlate1d(n, sigma, seed):
+    """The outline smoothing's Gaussian, as vectorize builds it, on rings of points: the same
+    floats as scipy.ndimage.correlate1d with mode nearest, short rings included."""
+    from scipy import ndimage
+
+    from papercut_compiler.image.smooth1d import correlate_nearest
+
+    radius = int(4.0 * sigma + 0.5)
+    x = np.arange(-radius, radius + 1)
+    w = np.exp(-0.5 * (x / sigma) ** 2)
+    w /= w.sum()
+    pts = np.random.default_rng(seed).uniform(-2000, 2000, (n, 2))
+    assert np.array_equal(correlate_nearest(pts, w), ndimage.correlate1d(pts, w, axis=0, mode="nearest"))
+
+
+def test_an_image_scene_builds_without_scipy(tmp_path):
+    """An image scene's build (GrabCut, blur, DoG, connect, closes, trace with smoothing)
+    imports no scipy: scipy.ndimage alone is about 0.3 s of CPU a cold build would pay."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from pathlib import Path\n"
+        "from papercut_compiler.pipeline import compile_scene\n"
+        f"compile_scene(Path({str(ROOT / 'scenes' / 'edges.yaml')!r}))\n"
+        "print(sorted(m for m in sys.modules if m == 'scipy' or m.startswith('scipy.'))[:5])\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout

@@ -4,9 +4,8 @@ thresholding and path-finding leave, without letting the paper fall apart."""
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
-from .thicken import CROSS
+from .labels import label4
 
 
 def close_twice(paper: np.ndarray, size: int, allowed: np.ndarray | None = None) -> np.ndarray:
@@ -27,7 +26,7 @@ def close_twice(paper: np.ndarray, size: int, allowed: np.ndarray | None = None)
     if allowed is not None:
         closed &= allowed
     closed |= paper
-    labels, n = ndimage.label(closed, structure=CROSS)
+    labels, n = label4(closed)
     if n <= 1:
         return closed
     keep = np.zeros(n + 1, bool)  # the components that hold paper (a look-up, not a sort)

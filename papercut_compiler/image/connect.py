@@ -22,9 +22,9 @@ import sys
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 from . import StepError
+from .labels import label4
 from .thicken import CROSS, thicken_path
 
 STRATEGIES = ("fast", "paper", "literal")
@@ -51,9 +51,9 @@ def drop_specks(paper: np.ndarray, below: int) -> np.ndarray:
 
 def _labelled_without_specks(paper: np.ndarray, below: int) -> tuple[np.ndarray, int]:
     """The 4-connected components of `paper` of at least `below` pixels, labelled 1..n as
-    ndimage.label labels what is left (in the order of their first pixels, row by row): the
+    label4 labels what is left (in the order of their first pixels, row by row): the
     survivors of one labelling, renumbered in their order, instead of a second labelling."""
-    labels, n = ndimage.label(paper, structure=CROSS)
+    labels, n = label4(paper)
     if below <= 0 or n == 0:
         return labels, n
     keep = np.bincount(labels.ravel(), minlength=n + 1) >= below
@@ -143,6 +143,8 @@ def _greedy(
     labels: np.ndarray, n: int, cost: np.ndarray, free: np.ndarray, window: bool
 ) -> Connection:
     """The paper's loop over labelled components; `window` bounds each search (exactly)."""
+    from scipy import ndimage
+
     sizes = np.bincount(labels.ravel(), minlength=n + 1).astype(np.int64)
     boxes = np.zeros((n + 1, 4), np.int64)
     for label, sl in enumerate(ndimage.find_objects(labels), start=1):
@@ -232,6 +234,8 @@ def cheapest_path(
 
 def _next_to_others(labels: np.ndarray, a: int, r0: int, r1: int, c0: int, c1: int) -> np.ndarray:
     """Pixels of the window 4-adjacent to a component other than `a` (seen one pixel beyond)."""
+    from scipy import ndimage
+
     h, w = labels.shape
     e0, e1, f0, f1 = max(r0 - 1, 0), min(r1 + 1, h), max(c0 - 1, 0), min(c1 + 1, w)
     lab = labels[e0:e1, f0:f1]

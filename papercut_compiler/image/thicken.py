@@ -12,11 +12,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
+
+from .labels import label4
 
 _EPS = 1e-9
-CROSS = ndimage.generate_binary_structure(2, 1)
-"""4-connectivity: paper pixels that touch only at a corner are two pieces."""
+CROSS = np.array([[False, True, False], [True, True, True], [False, True, False]])
+"""4-connectivity: paper pixels that touch only at a corner are two pieces (scipy.ndimage's
+generate_binary_structure(2, 1))."""
 
 
 @dataclass(frozen=True)
@@ -72,7 +74,7 @@ def thicken_path(path: np.ndarray, cost: np.ndarray, free: np.ndarray) -> np.nda
     lightest = cost[path[:, 0], path[:, 1]].max()
     black = box.contains(rows, cols) & free[r0:r1, c0:c1] & (cost[r0:r1, c0:c1] <= lightest)
     black[path[:, 0] - r0, path[:, 1] - c0] = True
-    labels, _ = ndimage.label(black, structure=CROSS)
+    labels, _ = label4(black)
     keep = np.isin(labels, np.unique(labels[path[:, 0] - r0, path[:, 1] - c0]))
     kr, kc = np.nonzero(keep)
     return np.stack([kr + r0, kc + c0], axis=1)

@@ -264,7 +264,7 @@ def _smooth(rings: Rings, sigma: float, skip: np.ndarray | None = None) -> np.nd
 
 def _filter(rings: Rings, out: np.ndarray, big: np.ndarray, sigma: float) -> None:
     """The rings `big` of `rings` Gaussian-filtered into `out` (see _smooth)."""
-    from scipy import ndimage
+    from .smooth1d import correlate_nearest  # scipy.ndimage's correlate1d, without its import
 
     z, zout = _z(rings.xy), _z(out)  # zout shares out's memory
     n = np.diff(rings.offsets)
@@ -279,7 +279,7 @@ def _filter(rings: Rings, out: np.ndarray, big: np.ndarray, sigma: float) -> Non
         rid = np.repeat(np.arange(hi - lo), span)
         j = np.arange(int(span.sum())) - np.repeat(np.cumsum(span) - span, span) - radius
         padded = _xy(z[ob[rid] + j % nb[rid]])
-        filtered = _z(ndimage.correlate1d(padded, w, axis=0, mode="nearest"))
+        filtered = _z(correlate_nearest(padded, w))
         inner = (j >= 0) & (j < nb[rid])
         at = ob[rid[inner]] + j[inner]
         here = z[at]
