@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -112,8 +113,9 @@ def test_warm_rebuild_is_up_to_date_and_writes_nothing(tmp_path):
 
         assert hashlib.sha256((out / name).read_bytes()).hexdigest() == sha
     assert entry["inputs"]["s.yaml"] and entry["settings"]["versions"]["papercut_compiler"]
+    for p in out.iterdir():  # an hour ago: a file written again gets a time of its own
+        os.utime(p, ns=(p.stat().st_atime_ns, p.stat().st_mtime_ns - 3600 * 10**9))
     stamps = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
-    time.sleep(0.05)
     second = run_cli(*args)
     assert "up to date" in second.stdout
     assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == stamps

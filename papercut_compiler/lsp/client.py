@@ -111,7 +111,8 @@ class SceneClient:
 
     async def __aexit__(self, *exc: object) -> None:
         try:
-            await asyncio.wait_for(self.client.shutdown_async(None), 10)
+            # bounds a server that does not answer; a loaded machine can take seconds
+            await asyncio.wait_for(self.client.shutdown_async(None), 60)
             self.client.exit(None)
         finally:
             await self.client.stop()

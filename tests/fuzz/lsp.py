@@ -260,10 +260,9 @@ async def replay(
                 out.checked.append(out.sets[-1])  # the set the whole check published
         else:
             out.sets.append(((at, p.version), published(list(p.diagnostics))))
-    queue = c._queue(c.diagnostics, uri)
-    while not queue.empty():
-        queue.get_nowait()
-    c.client.text_document_did_close(types.DidCloseTextDocumentParams(doc))
+    # closed, and its close's set awaited: a replay of the same file after this one would
+    # otherwise count that set, still on its way, as the end of its own first session
+    await asyncio.wait_for(c.close(uri), timeout)
     out.seconds = time.perf_counter() - start
     if cpu is not None:
         out.server_cpu = _cpu(c.client._server) - cpu
