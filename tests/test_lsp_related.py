@@ -515,8 +515,12 @@ def test_a_file_written_again_in_the_same_tick_is_read_again(tmp_path):
     written again within one tick of the filesystem's clock keeps its size and mtime, and its
     remembered hash was the old content's: the worker answered the old motif's outcome (a
     design that passes) for a motif that `check --design` refuses. (The write in the same tick
-    is made here by giving the file its mtime back.)"""
+    is made here by giving the file its mtime back. The file's mtime is an hour ahead, as a
+    file read the moment it was written is to the cache: the test wrote it and then took
+    more than SETTLED_NS to read it on a loaded machine, and the cache then rightly kept the
+    hash of a file that had settled, which no real write in the same tick could change.)"""
     import os
+    import time
 
     from papercut_compiler.cache import NodeCache
     from papercut_compiler.lsp import worker
@@ -533,6 +537,8 @@ def test_a_file_written_again_in_the_same_tick_is_read_again(tmp_path):
     scene, svg = tmp_path / "motif.yaml", tmp_path / "m.svg"
     scene.write_text(text)
     svg.write_text(good)
+    fresh = time.time_ns() + 3600 * 10**9
+    os.utime(svg, ns=(fresh, fresh))
     cache = NodeCache(tmp_path / "cache")
 
     def final() -> list:
