@@ -1,6 +1,7 @@
 """`keep_width` skips work whose result it does not use (the speck test of parts too large to be
-specks, the islands test of a shape with no enclosure, the joining of a shape in one part);
-it gives the bytes of the plain way on bent, overlapping copies of every built-in motif
+specks, the islands test of a shape with no enclosure, the joining of a shape in one part),
+and `keep_widths` runs each step over many shapes in one call; they give the bytes of the
+plain way (one shape at a time) on bent, overlapping copies of every built-in motif
 (seeded, bounded), with and without enclosures and specks."""
 
 from __future__ import annotations
@@ -21,15 +22,31 @@ from papercut_compiler.regions import GRID
 TOL = 0.05
 
 
+def _open(geom, r: float, near: float, quad: int):
+    return P._joined(geom.buffer(-r, quad_segs=quad), r, near).buffer(r, quad_segs=quad)
+
+
+def _close(geom, r: float, near: float, quad: int):
+    if geom.is_empty:
+        return geom
+    m = 2 * near + 4 * r
+    x0, y0, x1, y1 = geom.bounds
+    frame = shapely.box(x0 - m, y0 - m, x1 + m, y1 + m)
+    gaps = _open(frame.difference(geom), r, near, quad)
+    return frame.difference(gaps).intersection(
+        shapely.box(x0 - m / 2, y0 - m / 2, x1 + m / 2, y1 + m / 2)
+    )
+
+
 def plain_keep_width(geom, width: float, tolerance: float):
-    """keep_width as it was: every part eroded for the speck test, every part's enclosures
-    looked up among `geom`'s."""
+    """keep_width as it was: one shape at a time, every part eroded for the speck test,
+    every part's enclosures looked up among `geom`'s."""
     r = P._radius(width, tolerance) * P.MARGIN
     quad = max(P.QUAD_SEGS, P._quad_segs(r, tolerance))
     near = 2 * r + width
     out = geom
     for _ in range(2):
-        out = P._open_joined(P._close_joined(out, r, near, quad), r, near, quad)
+        out = _open(_close(out, r, near, quad), r, near, quad)
     old = [Polygon(ring) for q in shapely.get_parts(geom) for ring in getattr(q, "interiors", [])]
     tree = shapely.STRtree(old) if old else None
     polys = []
@@ -84,8 +101,11 @@ def test_keep_width_gives_the_plain_ways_bytes(r1, r2, motif, size, spacing, wid
         P.bend(fine, drawing, q, p, TOL) for q in P.poses(line, shape, p, np.random.default_rng(0))
     ]
     polys = [q for g in copies for q in shapely.get_parts(g) if q.geom_type == "Polygon"]
-    for group in P.clusters(polys, 2 * P._radius(width, TOL)):
-        geom = shapely.union_all(group, grid_size=GRID)
-        assert shapely.to_wkb(P.keep_width(geom, width, TOL)) == shapely.to_wkb(
-            plain_keep_width(geom, width, TOL)
-        )
+    geoms = [
+        shapely.union_all(g, grid_size=GRID) for g in P.clusters(polys, 2 * P._radius(width, TOL))
+    ]
+    together = P.keep_widths(geoms, width, TOL)  # all the clusters in one call, as motifs_along
+    for geom, got in zip(geoms, together, strict=True):
+        plain = shapely.to_wkb(plain_keep_width(geom, width, TOL))
+        assert shapely.to_wkb(got) == plain
+        assert shapely.to_wkb(P.keep_width(geom, width, TOL)) == plain

@@ -177,10 +177,11 @@ def motifs_along(
     # The width rule applies to the union, not to each copy: where bent copies overlap, their
     # outlines meet in notches and leave slivers between them that no single copy has.
     near = 2 * _radius(p.min_width, tolerance)
-    kept = [
-        keep_width(shapely.union_all(g, grid_size=GRID), p.min_width, tolerance)
-        for g in clusters(polys, near)
-    ]
+    kept = keep_widths(
+        [shapely.union_all(g, grid_size=GRID) for g in clusters(polys, near)],
+        p.min_width,
+        tolerance,
+    )
     return shapely.MultiPolygon(
         [q for g in kept for q in shapely.get_parts(g) if q.geom_type == "Polygon"]
     )
@@ -217,23 +218,34 @@ def keep_width(geom: BaseGeometry, width: float, tolerance: float) -> BaseGeomet
     no disc passes; such places are joined by a bar `width` wide (`_joined`), on either side.
     Twice, since what the opening does to one side can leave a neck on the other.
     """
+    return keep_widths([geom], width, tolerance)[0]
+
+
+def keep_widths(geoms: list[BaseGeometry], width: float, tolerance: float) -> list[BaseGeometry]:
+    """`keep_width` of each of `geoms`, every step one shapely call over all of them (each
+    shape's result is the one it has alone: the steps work on each on its own)."""
     r = _radius(width, tolerance) * MARGIN
     quad = max(QUAD_SEGS, _quad_segs(r, tolerance))
     near = 2 * r + width
-    out = geom
+    before = np.empty(len(geoms), dtype=object)
+    before[:] = geoms
+    out = before
     for _ in range(2):
         out = _open_joined(_close_joined(out, r, near, quad), r, near, quad)
-    out = _fill_new_islands(out, geom)
-    # what is left of a copy the width nearly removed, a speck hardly wider than the disc
-    parts = np.asarray(shapely.get_parts(out), dtype=object)
-    if len(parts):
-        small = shapely.area(parts) < SPECK_DISCS * math.pi * r * r
-        thin = np.zeros(len(parts), bool)  # only a small part can be a speck: erode those
-        thin[small] = shapely.is_empty(shapely.buffer(parts[small], -SPECK * r, quad_segs=2))
-        out = shapely.MultiPolygon(list(parts[~(thin & small)]))
+    kept = np.empty(len(geoms), dtype=object)
+    for k, (g, was) in enumerate(zip(out, before, strict=True)):
+        g = _fill_new_islands(g, was)
+        # what is left of a copy the width nearly removed, a speck hardly wider than the disc
+        parts = np.asarray(shapely.get_parts(g), dtype=object)
+        if len(parts):
+            small = shapely.area(parts) < SPECK_DISCS * math.pi * r * r
+            thin = np.zeros(len(parts), bool)  # only a small part can be a speck: erode those
+            thin[small] = shapely.is_empty(shapely.buffer(parts[small], -SPECK * r, quad_segs=2))
+            g = shapely.MultiPolygon(list(parts[~(thin & small)]))
+        kept[k] = g
     # The overlays leave runs of vertices microns apart, where GEOS's buffer (as the
     # manufacturability check erodes) can split off a speck; they move nothing visible.
-    return out.simplify(tolerance / 8)
+    return list(shapely.simplify(kept, tolerance / 8))
 
 
 def _fill_new_islands(out: BaseGeometry, before: BaseGeometry) -> BaseGeometry:
@@ -261,25 +273,31 @@ def _fill_new_islands(out: BaseGeometry, before: BaseGeometry) -> BaseGeometry:
     return shapely.MultiPolygon(polys)
 
 
-def _open_joined(geom: BaseGeometry, r: float, near: float, quad: int) -> BaseGeometry:
-    """`geom` opened by a disc of radius r, the parts of its erosion closer than `near` joined."""
-    eroded = geom.buffer(-r, quad_segs=quad)
-    return _joined(eroded, r, near).buffer(r, quad_segs=quad)
+def _open_joined(geoms: np.ndarray, r: float, near: float, quad: int) -> np.ndarray:
+    """`geoms` (an array) each opened by a disc of radius r, the parts of its erosion closer
+    than `near` joined."""
+    eroded = shapely.buffer(geoms, -r, quad_segs=quad)
+    several = np.flatnonzero(shapely.get_type_id(eroded) != 3)  # not one polygon: join parts
+    eroded[several] = [_joined(e, r, near) for e in eroded[several]]
+    return shapely.buffer(eroded, r, quad_segs=quad)
 
 
-def _close_joined(geom: BaseGeometry, r: float, near: float, quad: int) -> BaseGeometry:
-    """`geom` closed by a disc of radius r, with the gaps around it opened as `_open_joined`
-    opens the shape: the complement within a box around `geom`, far enough out to change
-    nothing near `geom`."""
-    if geom.is_empty:
-        return geom
+def _close_joined(geoms: np.ndarray, r: float, near: float, quad: int) -> np.ndarray:
+    """`geoms` (an array) each closed by a disc of radius r, with the gaps around it opened as
+    `_open_joined` opens the shape: the complement within a box around it, far enough out to
+    change nothing near it. An empty shape stays as it is."""
+    out = geoms.copy()
+    live = np.flatnonzero(~shapely.is_empty(geoms))
+    if len(live) == 0:
+        return out
     m = 2 * near + 4 * r
-    x0, y0, x1, y1 = geom.bounds
+    x0, y0, x1, y1 = shapely.bounds(geoms[live]).T
     frame = shapely.box(x0 - m, y0 - m, x1 + m, y1 + m)
-    gaps = _open_joined(frame.difference(geom), r, near, quad)
-    return frame.difference(gaps).intersection(
-        shapely.box(x0 - m / 2, y0 - m / 2, x1 + m / 2, y1 + m / 2)
+    gaps = _open_joined(shapely.difference(frame, geoms[live]), r, near, quad)
+    out[live] = shapely.intersection(
+        shapely.difference(frame, gaps), shapely.box(x0 - m / 2, y0 - m / 2, x1 + m / 2, y1 + m / 2)
     )
+    return out
 
 
 def _joined(eroded: BaseGeometry, r: float, near: float) -> BaseGeometry:
