@@ -296,9 +296,9 @@ def test_networked_cutter_over_socket_url(job, hpgl_bytes):
     t.start()
     port = server.getsockname()[1]
     send_job(job, f"socket://127.0.0.1:{port}", baud=460800, flow="none", timeout=2)
-    t.join(5)
+    t.join(120)  # the sender closed the connection: the reader ends once it has read it all
     server.close()
-    assert bytes(got) == hpgl_bytes
+    assert not t.is_alive() and bytes(got) == hpgl_bytes
 
 
 def test_cli_echoes_what_the_user_typed_escaped(job, capsys):

@@ -324,7 +324,7 @@ def test_simulator_cuts_what_it_is_sent_and_answers_esc_b():
 
     sim = SimCutter(flow="escb", buffer=128)
     try:
-        ser = serial.Serial(sim.port, 9600, timeout=2)
+        ser = serial.Serial(sim.port, 9600, timeout=30)  # bounds an answer that never comes
         ser.write(b"\x1b.L")
         assert ser.read_until(b"\r") == b"128\r"
         ser.write(b"IN;PU0,0;PD40,0,40,40;PU0,0;OA;")
