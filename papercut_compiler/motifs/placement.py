@@ -137,10 +137,103 @@ def bend(
             for r in (q.exterior, *q.interiors)
         ]
         polys.append(Polygon(rings[0], rings[1:]))
-    out = shapely.union_all(polys) if len(polys) > 1 else polys[0]
+    out = _union_copy(polys)
     # A motif taller than a bend is tight folds over on the inside; the structure method keeps
     # every face the outline encloses, so a fold is filled rather than cut out.
     return out if out.is_valid else shapely.make_valid(out, method="structure")
+
+
+def bend_many(
+    stroke: Stroke, motif: BaseGeometry, poses_: list[Pose], p: Placement, tolerance: float
+) -> list[BaseGeometry]:
+    """`bend` of each pose on one stroke (p.deform), each step one call for all the copies:
+    the same arithmetic on each point as `bend` does copy by copy (shapely.affinity's scale
+    and turn, the mapping, the midpoints each round), so each copy is the one `bend` makes."""
+    n = len(poses_)
+    if n == 0:
+        return []
+    many = np.empty(n, dtype=object)
+    many[:] = [motif] * n
+    per = int(shapely.get_num_coordinates(motif))
+    sx = np.repeat([q.sx for q in poses_], per)
+    sy = np.repeat([q.sy for q in poses_], per)
+    turn = [_turn(q.angle) for q in poses_]
+    cosp, sinp, xoff, yoff = (np.repeat([t[k] for t in turn], per) for k in range(4))
+
+    def affine(c: np.ndarray) -> np.ndarray:
+        x, y = c.T  # shapely.affinity.scale about (0, 0), then rotate about (0, 0)
+        x, y = sx * x + 0.0 * y + 0.0, 0.0 * x + sy * y + 0.0
+        return np.stack([cosp * x + -sinp * y + xoff, sinp * x + cosp * y + yoff]).T
+
+    g = shapely.segmentize(
+        shapely.transform(many, affine), np.maximum([q.sy / 4 for q in poses_], tolerance)
+    )
+    parts, copy = shapely.get_parts(g, return_index=True)
+    rings, part = shapely.get_rings(parts, return_index=True)
+    xy, ring = shapely.get_coordinates(rings, return_index=True)
+    at_s = np.array([q.s for q in poses_])[copy[part]]  # each ring's pose
+    sign = np.array([-1.0 if q.mirrored else 1.0 for q in poses_])[copy[part]]
+
+    def to_sheet(pts: np.ndarray, r: np.ndarray) -> np.ndarray:
+        return stroke.map(at_s[r] + pts[:, 0], sign[r] * (pts[:, 1] + p.offset))
+
+    out = _bent_rings(xy, ring, to_sheet, tolerance)
+    polys = shapely.polygons(shapely.linearrings(out[0], indices=out[1]), indices=part)
+    result = np.empty(n, dtype=object)
+    result[:] = [
+        _union_copy(list(group)) for group in np.split(polys, np.flatnonzero(np.diff(copy)) + 1)
+    ]
+    # as `bend`: a fold over on the inside of a tight bend is filled (the structure method)
+    valid = shapely.is_valid(result)
+    return [
+        g if ok else shapely.make_valid(g, method="structure")
+        for g, ok in zip(result, valid, strict=True)
+    ]
+
+
+def _union_copy(polys: list[Polygon]) -> BaseGeometry:
+    """The parts of one bent copy as one shape. A part folded over itself on a tight bend is
+    not valid, and the union of such parts can fail in GEOS (a side location conflict): then
+    each part is made valid first (the structure method, as `bend` does a whole copy)."""
+    if len(polys) == 1:
+        return polys[0]
+    try:
+        return shapely.union_all(polys)
+    except shapely.errors.GEOSException:
+        return shapely.union_all([shapely.make_valid(q, method="structure") for q in polys])
+
+
+def _turn(angle: float) -> tuple[float, float, float, float]:
+    """shapely.affinity.rotate's cos, sin and offsets for `angle` degrees about (0, 0)."""
+    a = angle * math.pi / 180.0
+    cosp, sinp = math.cos(a), math.sin(a)
+    if abs(cosp) < 2.5e-16:
+        cosp = 0.0
+    if abs(sinp) < 2.5e-16:
+        sinp = 0.0
+    x0 = y0 = 0
+    return cosp, sinp, x0 - x0 * cosp + y0 * sinp, y0 - x0 * sinp - y0 * cosp
+
+
+def _bent_rings(
+    xy: np.ndarray, ring: np.ndarray, to_sheet, tolerance: float, rounds: int = 10
+) -> tuple[np.ndarray, np.ndarray]:
+    """`_bent_ring` of many rings at once: their points `xy` (rows, ring by ring) and ring
+    numbers; to_sheet(points, rings) maps points of the given rings. Returns the mapped
+    points and their ring numbers. An edge joins two points of one ring."""
+    out = to_sheet(xy, ring)
+    for _ in range(rounds):
+        same = ring[:-1] == ring[1:]
+        mid = (xy[:-1] + xy[1:]) / 2
+        m = to_sheet(mid, ring[:-1])
+        bad = same & (np.hypot(*(m - (out[:-1] + out[1:]) / 2).T) > tolerance)
+        if not bad.any():
+            break
+        at = np.nonzero(bad)[0] + 1
+        xy = np.insert(xy, at, mid[bad], axis=0)
+        out = np.insert(out, at, m[bad], axis=0)
+        ring = np.insert(ring, at, ring[:-1][bad])
+    return out, ring
 
 
 def _bent_ring(xy: np.ndarray, to_sheet, tolerance: float, rounds: int = 10) -> np.ndarray:
@@ -170,7 +263,13 @@ def motifs_along(
     largest = max(max(q.sx, q.sy) for _, q in placed)
     drawing = motif.simplify(tolerance / 2 / largest)
     fine = {id(s): s.refined(max(p.size / 8, tolerance)) if p.deform else s for s in strokes}
-    parts = [bend(fine[id(s)], drawing, q, p, tolerance) for s, q in placed]
+    if p.deform:
+        parts = []
+        for stroke in strokes:
+            mine = [q for s, q in placed if s is stroke]
+            parts += bend_many(fine[id(stroke)], drawing, mine, p, tolerance)
+    else:
+        parts = [bend(fine[id(s)], drawing, q, p, tolerance) for s, q in placed]
     polys = [q for g in parts for q in shapely.get_parts(g) if q.geom_type == "Polygon"]
     if p.min_width <= 0:
         return merge_overlapping(polys)
