@@ -65,7 +65,8 @@ def tree(out: Path) -> dict[str, bytes]:
 def save(path: Path, text: str) -> None:
     """Replace `path`'s text in one step, as editors save (a new file renamed over it): a
     watcher polling it never sees it emptied. `write_text` truncates, then writes: a build
-    between the two, on a loaded machine, read an empty scene and was counted as one."""
+    between the two (a writer descheduled on a loaded machine) reads an empty scene, and
+    tests that count builds or wait for a status count it."""
     part = path.with_name(path.name + ".saving")
     part.write_text(text)
     os.replace(part, path)

@@ -138,7 +138,7 @@ def _get(url: str, host: str | None = None) -> tuple[int, str, bytes]:
 
 def _event(stream) -> list[bytes]:
     """The lines of the next event on a server-sent event stream, past keep-alive comments
-    (one comes after KEEPALIVE_SECONDS without a state: a slow build here let one in)."""
+    (one comes after KEEPALIVE_SECONDS without a state: a slow build here can let one in)."""
     while True:
         lines = []
         while (line := stream.readline()) not in (b"\n", b""):
@@ -250,7 +250,7 @@ def test_a_running_preview_rebuilds_when_the_scene_or_a_file_it_reads_changes(tm
         "design: {kind: intersect, a: disc, b: m}\n"
     )
     # each build's snapshot, handed over once it is published (the test read a list the
-    # build thread appends to after it publishes, and once found it a build short)
+    # build thread appends to after it publishes, and could find it a build short)
     built: queue.Queue = queue.Queue()
     preview = Preview(scene, str(scene), lambda: build_snapshot(scene, str(scene)), built.put, interval=0.05)
     try:

@@ -221,8 +221,8 @@ class _Machine:
 
     def wait_idle(self, timeout: float = 120.0) -> None:
         """Wait until the machine has cut everything it received (after a pulled cable too):
-        nothing on the line, nothing read but not yet buffered (the receiver once had part
-        of a chunk still to take in, and this returned with the last command uncut), no whole
+        nothing on the line, nothing read but not yet buffered (this could return while the
+        receiver still had part of a chunk to take in, the last command uncut), no whole
         command left, none being executed. `timeout` only bounds a machine that is stuck."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
