@@ -8,11 +8,11 @@ import numpy as np
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from shapely.geometry import LineString, Point, box
+from shapely.geometry import LineString, Point, Polygon, box
 
 from papercut_compiler.manufacture import crossings
 from papercut_compiler.manufacture.crossings import meet_once, overlapping
-from papercut_compiler.manufacture.measure import CRUMB
+from papercut_compiler.manufacture.measure import CRUMB, _plain
 
 point = st.tuples(st.floats(0, 10), st.floats(0, 10))
 
@@ -110,3 +110,15 @@ def test_overlapping_finds_every_overlapping_pair_once(a, b, grow, groups, liste
     want_i, want_j = np.nonzero(meet)
     assert i.tolist() == want_i.tolist()
     assert j.tolist() == want_j.tolist()
+
+
+def test_rings_that_cross_themselves_are_left_to_the_overlay():
+    # a bow-tie (its ring crosses itself at the origin) is two triangles once made valid: the
+    # part's boundary crosses the zone's twice, through the bow-tie's crossing, yet the
+    # overlay finds two places; the same with the bow-tie as the zone
+    bow = Polygon([(-2, -1), (2, 1), (2, -1), (-2, 1)])
+    for part, zone in ((bow, box(-10, -10, 1.5, 10)), (box(-3, -3, 1.5, 3), bow)):
+        got = meet_once(np.array([part], dtype=object), np.array([0]), np.array([zone], dtype=object))
+        assert not got[0]
+        found = _plain("intersection", part, zone)  # GEOS refuses; the grid's overlay
+        assert np.count_nonzero(shapely.area(shapely.get_parts(found)) > CRUMB) == 2

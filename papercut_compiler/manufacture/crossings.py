@@ -12,6 +12,9 @@ part whose boundary crosses its zone's at most twice, every crossing a clean one
 one place at most. Pairs of edges that nearly touch or run along each other are not counted
 but left to the overlay, as are parts with holes. A zone of several polygons is as good as
 a connected one when each of them reaches out of the part (none has its box in the part's).
+All of this needs valid polygons: a ring that crosses itself (a GEOS buffer can return one)
+is two polygons meeting at a point once made valid, with one stretch of boundary through it,
+so invalid parts and parts of invalid zones are left to the overlay too.
 """
 
 from __future__ import annotations
@@ -31,10 +34,13 @@ def meet_once(parts: np.ndarray, zone: np.ndarray, zones: np.ndarray) -> np.ndar
     n = len(parts)
     if n == 0:
         return np.zeros(0, dtype=bool)
-    sure = shapely.get_num_interior_rings(parts) == 0
+    sure = (shapely.get_type_id(parts) == 3) & (shapely.get_num_interior_rings(parts) == 0)
+    sure &= shapely.is_valid(parts)
     # the zones' polygons, each zone once; a polygon of a zone that lies in the part (its box
     # in the part's box) is a place the part's boundary does not see
     used = np.unique(zone)
+    invalid = used[~shapely.is_valid(zones[used])]
+    sure &= ~np.isin(zone, invalid)
     polys, poly_zone = shapely.get_parts(zones[used], return_index=True)
     poly_zone = used[poly_zone]
     if len(polys):
