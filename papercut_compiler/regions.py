@@ -409,7 +409,7 @@ def union_parts(geoms) -> BaseGeometry:
     parts = _clean_polygons(parts)
     labels = overlapping_groups(parts)
     out = []
-    for label in np.unique(labels):
+    for label in np.flatnonzero(np.bincount(labels)).astype(labels.dtype):  # np.unique loads numpy.ma
         members = parts[labels == label]
         out.append(members[0] if len(members) == 1 else overlay_all(members))
     return out[0] if len(out) == 1 else shapely.MultiPolygon([p for g in out for p in polygons_of(g)])

@@ -5,7 +5,6 @@ of a cut are cubic Béziers (C), corners and straight runs lines (L) (curves.py)
 from __future__ import annotations
 
 import re
-from xml.sax.saxutils import escape
 
 import numpy as np
 
@@ -14,16 +13,24 @@ from ..errors import escape_char
 from . import Job
 from .paths import fit_text, job_settings
 
-_NOT_XML = re.compile("[^\t\n\r\x20-\x7e\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
-"""Characters XML 1.0 does not allow (C0 controls, even as &#...;, U+FFFE, U+FFFF), and the C1
-controls and DEL it allows but a terminal showing the file may act on."""
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\ud800-\udfff\ufffe\uffff]")
+"""Characters XML 1.0 does not allow (C0 controls, even as &#...;, lone surrogates, U+FFFE,
+U+FFFF), and the C1 controls and DEL it allows but a terminal showing the file may act on.
+Written as the set itself, not as the complement of what is allowed: a negated class over
+all of Unicode takes milliseconds to compile at import."""
+
+
+def _escape(text: str) -> str:
+    """&, < and > as entities, as xml.sax.saxutils.escape does (that module imports
+    urllib.request, http.client and email: milliseconds of every build that writes SVG)."""
+    return text.replace("&", "&amp;").replace(">", "&gt;").replace("<", "&lt;")
 
 
 def xml_text(text: str) -> str:
     """Scene text as XML character data: markup characters escaped, and each character XML
     cannot hold written the way error messages write it (\\x1b), so the file stays
     well-formed whatever the scene says."""
-    return escape(_NOT_XML.sub(lambda m: escape_char(m.group()), text))
+    return _escape(_NOT_XML.sub(lambda m: escape_char(m.group()), text))
 
 
 def path_data(points: np.ndarray, height: float, closed: bool, tolerance: float = TOLERANCE) -> str:
