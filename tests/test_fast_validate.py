@@ -25,6 +25,48 @@ SCENE_FILES = sorted(
 )
 
 
+@pytest.fixture(autouse=True, scope="module")
+def _copies():
+    """The copies under test built as if no real model were built yet. A copy built once its
+    model is built is that model's own validator (pydantic-core reuses a built model's
+    validator wherever a schema names its class): the Scene model, built by the first
+    comparison here or by an earlier test, would then be compared with itself."""
+    from papercut_compiler.layers.model import layer_model
+    from papercut_compiler.registry import KINDS, node_types
+
+    node_types()
+    models = [scene_model(), layer_model(None), *(k.model for k in KINDS.values())]
+    built = [m for m in models if m.__dict__.get("__pydantic_complete__")]
+    kept = dict(fast._FAST)
+    fast._FAST.clear()
+    try:
+        for m in built:
+            type.__setattr__(m, "__pydantic_complete__", False)
+        fast.warm()
+    finally:
+        for m in built:
+            type.__setattr__(m, "__pydantic_complete__", True)
+    yield
+    fast._FAST.clear()
+    fast._FAST.update(kept)
+
+
+def test_the_copies_under_test_validate_kind_by_kind(monkeypatch):
+    """(So that the comparisons below compare the copies with the Scene model.)"""
+    used = []
+    real = fast._built
+    monkeypatch.setattr(fast, "_built", lambda key: used.append(key) or real(key))
+    scene_model().model_rebuild()  # built: the copies must not become it
+    data = {
+        "version": 1,
+        "name": "x",
+        "sheet": {"width": 10, "height": 10},
+        "design": {"kind": "translate", "by": [1, 0], "of": {"kind": "circle", "radius": 2}},
+    }
+    assert fast.validate(data) is not None
+    assert ("kind", "translate") in used and ("kind", "circle") in used
+
+
 def _data(path: str):
     from papercut_compiler.errors import SceneError
 
