@@ -332,3 +332,38 @@ def test_the_outputs_are_the_same_by_either_path(scene, monkeypatch):
     fast_files = compile_scene(ROOT / scene).files
     monkeypatch.setattr(fast, "validate", lambda data: None)
     assert compile_scene(ROOT / scene).files == fast_files
+
+
+_CIRCLE = {"kind": "circle", "radius": 2}
+ODD = {
+    "a date": {"kind": "circle", "radius": __import__("datetime").date(2020, 1, 1)},
+    "bytes as a node name": {"kind": "translate", "by": [1, 0], "of": b"a"},
+    "bytes as a kind": {"kind": b"circle", "radius": 2},
+    "a large int": {"kind": "circle", "radius": 10**400},
+    "a bool as an operand": {"kind": "translate", "by": [1, 0], "of": True},
+    "the field name of an alias": {"kind": "circle", "radius": 2, "as_": "holes"},
+    "the alias and the field name": {"kind": "circle", "radius": 2, "as": "paper", "as_": "holes"},
+    "a tuple of operands": {"kind": "group", "of": (_CIRCLE, "a")},
+    "a set of operands": {"kind": "group", "of": frozenset(["a"])},
+    "a mapping of operands": {"kind": "group", "of": {"0": _CIRCLE}},
+    "a name for a list": {"kind": "group", "of": "a"},
+    "a list for one operand": {"kind": "translate", "by": [1, 0], "of": [_CIRCLE]},
+    "an extra key": {"kind": "circle", "radius": 2, "zzz": 1},
+    "an unknown kind inline": {"kind": "translate", "by": [1, 0], "of": {"kind": "circel"}},
+}
+
+
+@pytest.mark.parametrize("what", sorted(ODD))
+def test_odd_values_are_the_scene_models_or_left_to_it(what):
+    """YAML's other types (dates, binary, large ints) and values pydantic coerces: the fast
+    path gives the Scene model's instance, or nothing (the Scene model decides), never an
+    instance the Scene model would not give."""
+    base = {"version": 1, "name": "odd", "sheet": {"width": 10, "height": 10}}
+    for data in (
+        {**base, "nodes": {"a": _CIRCLE}, "design": ODD[what]},
+        {**base, "nodes": {"a": _CIRCLE}, "layers": [{"design": ODD[what]}]},
+    ):
+        full, got = _full(data), fast.validate(data)
+        if got is not None:
+            assert full is not None and type(got) is type(full) and got == full
+            assert got.model_fields_set == full.model_fields_set and repr(got) == repr(full)
