@@ -15,8 +15,9 @@ ones reported. The copies are schemas of subclasses made for the purpose: the re
 are not built by this module, so the Scene model, when it is built, is built as before (its
 schema and its errors are the same whatever was validated first: tested). Once a real model
 is built (the Scene model after a scene that failed, a node model validated alone by a
-pre-check), pydantic-core reuses its validator wherever a copy names its class: the copy then
-gives that model's own answer.
+pre-check), pydantic-core reuses its validator in a copy built after it (its schema names the
+class): that copy is the model's own validator (batch.py builds the Scene model before the
+copies), and a copy built before stays a copy.
 
 The same copies serialize: `dump` writes a scene as `model_dump(mode="json", by_alias=True)`
 does without building the Scene model's serializer (the cache keys dump every scene).
