@@ -167,8 +167,8 @@ are left to the photographs that need them)."""
 
 
 def _warm_imports() -> None:
-    """Import _WARM (a no-op once done: every build imports these). The validators are built
-    on first use, each kind's by the first scene that uses it (schema/fast.py)."""
+    """Import _WARM and build the scene model's validators (a no-op once done: every build
+    imports these and validates a scene anyway)."""
     import importlib
 
     for name in _WARM:
@@ -176,25 +176,21 @@ def _warm_imports() -> None:
             importlib.import_module(name)
         except ImportError:  # pragma: no cover - all are dependencies
             pass
+    from .schema.scene import scene_model
+
+    model = scene_model()
+    if not model.__pydantic_complete__:  # built lazily (defer_build) by the first validation
+        model.model_rebuild()
 
 
 def _warm_parent() -> None:
     """Warm this process before it forks the workers, which then start with what it
-    imported and built instead of each paying for it (about a second of CPU each): the
-    imports, the validators of every node kind (schema/fast.py) and the Scene model, which
-    says what is wrong with a scene that fails. Only when workers are forked: a spawned
-    worker starts afresh whatever the parent did."""
+    imported and built instead of each paying for it (about a second of CPU each). Only
+    when workers are forked: a spawned worker starts afresh whatever the parent did."""
     import multiprocessing
 
     if multiprocessing.get_start_method() == "fork":
         _warm_imports()
-        from .schema.fast import warm
-        from .schema.scene import scene_model
-
-        model = scene_model()
-        if not model.__pydantic_complete__:  # built lazily (defer_build)
-            model.model_rebuild()
-        warm()
 
 
 EXIT_BUG = 3

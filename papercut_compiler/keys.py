@@ -71,7 +71,6 @@ def node_keys(graph: Any, scene: Any, limits: Any = None) -> dict[tuple, str]:
     from .context import Limits
     from .manufacture.settings import effective_material
     from .registry import KINDS
-    from .schema.fast import dump, dump_node
 
     context = digest(
         {
@@ -82,10 +81,10 @@ def node_keys(graph: Any, scene: Any, limits: Any = None) -> dict[tuple, str]:
             "limits": asdict(limits or Limits()),
         }
     )
-    # Each node's fields from one dump of the whole scene, by the serializers of the kinds it
-    # uses (schema/fast.py): the Scene model's own serializer holds every kind, and dumping a
-    # node model on its own builds the union of every kind for each kind with operands.
-    dumped = dump(scene)
+    # Each node's fields from one dump of the whole scene: dumping a node model on its own
+    # builds that model's serializer first (the models are built lazily), about a second of
+    # every build for a dozen kinds; the scene's serializer is built already.
+    dumped = scene.model_dump(mode="json", by_alias=True)
     keys: dict[tuple, str] = {}
     for loc in graph.order:
         node = graph.nodes[loc]
@@ -96,7 +95,7 @@ def node_keys(graph: Any, scene: Any, limits: Any = None) -> dict[tuple, str]:
         }
         fields = _at(dumped, loc)
         if not isinstance(fields, dict) or fields.get("kind") != node.kind:
-            fields = dump_node(node)  # not at its data path
+            fields = node.model_dump(mode="json", by_alias=True)  # not at its data path
         fields = {k: v for k, v in fields.items() if k not in operands}
         keys[loc] = digest({"context": context, "node": fields, "operands": refs})
     return keys

@@ -510,7 +510,6 @@ def validate_scene(data: Any, positions: PositionMap) -> Any:
     """The Scene model for `data`; SceneError with every problem, each at its position."""
     from pydantic import ValidationError
 
-    from .schema.fast import validate as validate_fast
     from .schema.scene import scene_model
 
     model = scene_model()
@@ -523,9 +522,6 @@ def validate_scene(data: Any, positions: PositionMap) -> Any:
                 )
             ]
         )
-    fast = validate_fast(data)  # only the kinds the scene uses are built
-    if fast is not None:
-        return fast
     try:
         return model.model_validate(data)
     except ValidationError as exc:
@@ -600,7 +596,6 @@ def scene_files(data: Any) -> list[tuple[tuple, str]]:
     from pydantic import ValidationError
 
     from .registry import KINDS
-    from .schema.fast import validate_node
 
     out: list[tuple[tuple, str]] = []
 
@@ -610,10 +605,8 @@ def scene_files(data: Any) -> list[tuple[tuple, str]]:
         kind = KINDS[node["kind"]]
         if _names_files(kind.model):
             stub = {k: _stub(v) if k in kind.operands else v for k, v in node.items()}
-            model = validate_node(kind.name, stub)  # None: the kind's model decides
             try:
-                if model is None:
-                    model = kind.model.model_validate(stub)
+                model = kind.model.model_validate(stub)
             except (ValidationError, TypeError, ValueError):
                 pass
             else:
