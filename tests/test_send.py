@@ -137,8 +137,10 @@ def test_escb_cable_pulled_then_resume_repeats_none(job, hpgl_bytes):
 def test_stall_is_reported_with_the_command_and_resumes(job, hpgl_bytes, flow, message):
     paper: list = []
     sim = SimCutter(flow=flow, buffer=512, stall_after=120, paper=paper)
+    # the stall is the simulator's (it stops taking data); 3 s, not 1, so that a loaded
+    # machine's slow simulator thread is not taken for a cutter that stopped answering ESC.B
     with pytest.raises(StallError, match=message) as err:
-        run(sim, job, flow=flow, timeout=1)
+        run(sim, job, flow=flow, timeout=3)
     sim.close()
     assert err.value.exit_code != 0
     assert Journal.load(job).done <= 120
