@@ -34,7 +34,7 @@ import cv2
 import numpy as np
 from skimage import data
 
-from papercut_compiler.image.foreground import _draw, _grabcut
+from papercut_compiler.image.foreground import _grabcut, hint_mask
 from papercut_compiler.image.source import read_image
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -44,19 +44,6 @@ def cpu_ms(f, *args):
     t = time.process_time()
     out = f(*args)
     return out, (time.process_time() - t) * 1000
-
-
-def hints(shape, rect, paper, background, width=5.0):
-    """GrabCut's starting mask, as foreground._grabcut draws it."""
-    h, w = shape
-    mask = np.full((h, w), cv2.GC_PR_BGD if rect is not None else cv2.GC_PR_FGD, np.uint8)
-    if rect is not None:
-        x0, y0, x1, y1 = (int(round(v)) for v in rect)
-        mask[:] = cv2.GC_BGD
-        mask[max(y0, 0) : min(y1, h), max(x0, 0) : min(x1, w)] = cv2.GC_PR_FGD
-    _draw(mask, paper, cv2.GC_FGD, width)
-    _draw(mask, background, cv2.GC_BGD, width)
-    return mask
 
 
 def one_at_a_time(bgr, mask, iterations):
@@ -176,7 +163,7 @@ def main(argv=None) -> None:
     worst = 1.0
     for i, (name, rgb, rect, paper, back, it) in enumerate(fixed + drawn):
         bgr = np.ascontiguousarray(rgb[..., ::-1])
-        start = hints(rgb.shape[:2], rect, paper, back)
+        start = hint_mask(rgb.shape[:2], rect, paper, back, 5.0)
         full, t_full = cpu_ms(partial(_grabcut, rgb, rect, paper, back, 5.0, it))
         (loop, steps), t_loop = cpu_ms(one_at_a_time, bgr, start.copy(), it)
         small, t_coarse = cpu_ms(coarse, bgr, start.copy(), it)

@@ -70,6 +70,28 @@ def _grabcut_key(rgb: np.ndarray, *hints: object) -> bytes:
     return h.digest()
 
 
+def hint_mask(
+    shape: tuple[int, int],
+    rect: tuple[float, float, float, float] | None,
+    paper: Sequence[Stroke],
+    background: Sequence[Stroke],
+    stroke_width: float,
+) -> np.ndarray:
+    """GrabCut's starting mask: outside `rect` certain background, inside it (or everywhere,
+    without one) probable foreground; the strokes certain paper and certain background."""
+    import cv2
+
+    h, w = shape
+    mask = np.full((h, w), cv2.GC_PR_BGD if rect is not None else cv2.GC_PR_FGD, np.uint8)
+    if rect is not None:
+        x0, y0, x1, y1 = (int(round(v)) for v in rect)
+        mask[:] = cv2.GC_BGD
+        mask[max(y0, 0) : min(y1, h), max(x0, 0) : min(x1, w)] = cv2.GC_PR_FGD
+    _draw(mask, paper, cv2.GC_FGD, stroke_width)
+    _draw(mask, background, cv2.GC_BGD, stroke_width)
+    return mask
+
+
 def _grabcut(
     rgb: np.ndarray,
     rect: tuple[float, float, float, float] | None,
@@ -80,14 +102,7 @@ def _grabcut(
 ) -> np.ndarray:
     import cv2
 
-    h, w = rgb.shape[:2]
-    mask = np.full((h, w), cv2.GC_PR_BGD if rect is not None else cv2.GC_PR_FGD, np.uint8)
-    if rect is not None:
-        x0, y0, x1, y1 = (int(round(v)) for v in rect)
-        mask[:] = cv2.GC_BGD
-        mask[max(y0, 0) : min(y1, h), max(x0, 0) : min(x1, w)] = cv2.GC_PR_FGD
-    _draw(mask, paper, cv2.GC_FGD, stroke_width)
-    _draw(mask, background, cv2.GC_BGD, stroke_width)
+    mask = hint_mask(rgb.shape[:2], rect, paper, background, stroke_width)
     fixed_fg = (mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)
     fixed_bg = (mask == cv2.GC_BGD) | (mask == cv2.GC_PR_BGD)
     if not fixed_fg.any() or not fixed_bg.any():
