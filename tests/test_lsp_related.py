@@ -292,7 +292,11 @@ def test_a_save_checks_again_without_dropping_the_rules_of_the_same_text(server,
 
     async def go():
         uri = c.open(path)
-        save(uri)  # at once, as editors do after a change: the open's evaluation goes on
+        # once the worker has the open's job: a save sent at once after the open could be
+        # read only after the whole check, on a loaded machine (the check's thread holds the
+        # GIL the server's loop needs), and would then rightly be evaluated again (CI saw it)
+        await c.evaluating_for(uri, 1)
+        save(uri)  # as editors do after a change: the open's evaluation goes on
         await c.evaluated_for(uri, 1)
         queue = c._queue(c.evaluated, uri)
         # a window for a second evaluation to say it ended, had the first save started one (no
