@@ -7,12 +7,14 @@ the text holds a diagnostic of an earlier one."""
 from __future__ import annotations
 
 import asyncio
+import os
 import re
+import signal
 
 import pytest
 from conftest import TEST_SCENES
 from lsprotocol import types
-from test_lsp import Session
+from test_lsp import SCENE, Session
 
 from papercut_compiler.lsp.server import DEBOUNCE
 
@@ -279,9 +281,10 @@ def test_scene_errors_have_their_kind_as_code(server, tmp_path):
 def test_a_save_checks_again_without_dropping_the_rules_of_the_same_text(server, tmp_path):
     """Saving an unchanged text evaluates it again (the files it names may have changed), and
     what its rules found stays published meanwhile; a save while its evaluation runs starts no
-    second one. (A save that came after the whole check but before the figures that follow it
-    was taken for one during the evaluation and started nothing: the test slept two seconds
-    to be past the figures, which a loaded machine may not be.)"""
+    second one. The worker is paused (SIGSTOP) while the server reads that save: the thin
+    neck is checked in a few hundredths of a second, and on a loaded machine the check had
+    ended before the server read a save sent as soon as the worker had the job (CI saw it
+    twice), which is rightly evaluated again."""
     path, _ = _thin_neck(tmp_path)
     c = server.client
 
@@ -291,12 +294,20 @@ def test_a_save_checks_again_without_dropping_the_rules_of_the_same_text(server,
         )
 
     async def go():
-        uri = c.open(path)
-        # once the worker has the open's job: a save sent at once after the open could be
-        # read only after the whole check, on a loaded machine (the check's thread holds the
-        # GIL the server's loop needs), and would then rightly be evaluated again (CI saw it)
-        await c.evaluating_for(uri, 1)
-        save(uri)  # as editors do after a change: the open's evaluation goes on
+        simple = c.open(tmp_path / "simple.yaml", SCENE)  # then the worker is warm and idle
+        pid = (await c.evaluating_for(simple, 1)).pid
+        await c.figures_for(simple, 1)
+        os.kill(pid, signal.SIGSTOP)
+        try:
+            uri = c.open(path)
+            assert (await c.evaluating_for(uri, 1)).pid == pid  # the paused worker has the job
+            save(uri)  # as editors do after a change: the open's evaluation goes on
+            # the open's check and the save's: the server has read the save by then, and the
+            # paused worker can have answered nothing (that would publish a third set)
+            await c.diagnostics_for(uri, 1)
+            await c.diagnostics_for(uri, 1)
+        finally:
+            os.kill(pid, signal.SIGCONT)
         await c.evaluated_for(uri, 1)
         queue = c._queue(c.evaluated, uri)
         # a window for a second evaluation to say it ended, had the first save started one (no

@@ -123,12 +123,12 @@ class Evaluator:
         job: dict,
         on_answer: Callable[[dict], Awaitable[None] | None],
         wanted: Callable[[], bool] = lambda: True,
-        on_start: Callable[[], None] = lambda: None,
+        on_start: Callable[[int], None] = lambda pid: None,
     ) -> bool:
-        """Run `job`, calling `on_start` once the worker has it and `on_answer` with each
-        answer (diagnostics, then the figures, which come last), unless it is no longer
-        `wanted` once its turn comes. False if it was not run, or was cancelled (or its
-        worker died) before the end."""
+        """Run `job`, calling `on_start` with the worker's process id once it has the job
+        and `on_answer` with each answer (diagnostics, then the figures, which come last),
+        unless it is no longer `wanted` once its turn comes. False if it was not run, or was
+        cancelled (or its worker died) before the end."""
         async with self.lock:
             worker = await self._worker()
             if not await worker.warmed() or not wanted():
@@ -140,7 +140,7 @@ class Evaluator:
                     await worker.send(job)
                 except (BrokenPipeError, ConnectionResetError):
                     return False
-                on_start()
+                on_start(worker.proc.pid)
                 while True:
                     answer = await worker.receive()
                     if answer is None:

@@ -15,8 +15,9 @@ may show it, the benchmark and the tests wait for it):
    can take seconds on a large one.
 
 Two more notices mark points a client can wait on (the tests do, instead of a clock): a
-`papercut/evaluating` notice when the worker has been given a version's job, and a
-`papercut/figures` one when the figures hover shows for that version have come.
+`papercut/evaluating` notice when the worker has been given a version's job (with the worker's
+process id, for a profiler such as `py-spy dump --pid`), and a `papercut/figures` one when
+the figures hover shows for that version have come.
 
 Every set published for a version of the text holds only what was found on that version: the
 design's diagnostics of an earlier text are dropped when the text changes, not kept until the
@@ -302,8 +303,10 @@ def build_server(
                 },
             )
 
-        def on_start() -> None:
-            server.protocol.notify("papercut/evaluating", {"uri": uri, "version": version})
+        def on_start(pid: int) -> None:
+            server.protocol.notify(
+                "papercut/evaluating", {"uri": uri, "version": version, "pid": pid}
+            )
 
         job = {"path": path, "text": text, "allow_dirs": list(allow_dirs), "checked": True}
         await evaluator.evaluate(
