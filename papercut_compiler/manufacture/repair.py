@@ -10,19 +10,31 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
 import shapely
-from shapely.geometry import Point, box
+from shapely.geometry import Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 
 from ..context import Sheet
 from ..errors import Diagnostic, Position
-from ..regions import GRID, Region, as_region, overlay, overlay_all, polygons_of
+from ..regions import (
+    DUST_FLOOR,
+    GRID,
+    Region,
+    as_region,
+    is_dust,
+    overlay,
+    overlay_all,
+    polygons_of,
+)
 from .measure import QUAD_SEGS
 from .rules import check_manufacturable
 from .settings import Material
 from .violation import Violation, mm
 
 ROUNDS = 6
+SETTLE = 3
+"""Passes per round that mend what its own changes broke in the holes they changed (`_split`)."""
 MARGIN = 0.1
 """Widen to the limit plus this fraction of it, so the re-check passes despite chord error."""
 
@@ -81,29 +93,119 @@ def repair_checked(
         last = found
         if not found:
             break
-        add: list[BaseGeometry] = []
-        drops: list[tuple[Violation, BaseGeometry, str]] = []
-        for v in found:
-            fix = FIXES[v.rule](v, material, sheet)
-            if fix is None:
-                continue
-            geom, removes, note = fix
-            if removes:
-                drops.append((v, geom, note))
-            else:
-                add.append(geom)
-                changes.append(_at(note, v))
-        if not add and not drops:
+        mended = _mend(polygon, found, material, sheet, tolerance)
+        if mended is None:
             break
-        paper = overlay_all([polygon, *add])
-        paper, dropped = _drop(_main_piece(paper, material), drops)
-        changes.extend(dropped)
-        polygon = as_region(paper, tolerance).polygon
+        passes = 0
+        while mended is not None:
+            before, (polygon, made) = polygon, mended
+            changes.extend(made)
+            passes += 1
+            if passes > SETTLE:
+                break
+            broken = _split(before, polygon, material, sheet, tolerance)
+            mended = _mend(polygon, broken, material, sheet, tolerance)
         last = None
     # two findings at one place (the same text, its place included) are one change
     seen: set[str] = set()
     unique = [c for c in changes if not (c.text in seen or seen.add(c.text))]
     return Region(polygon), unique, last
+
+
+def _mend(
+    polygon: Polygon,
+    found: list[Violation],
+    material: Material,
+    sheet: Sheet,
+    tolerance: float | None,
+) -> tuple[Polygon, list[Change]] | None:
+    """`polygon` with a local change for each violation in `found`, and the changes; None
+    when no violation has a change that mends it."""
+    add: list[BaseGeometry] = []
+    drops: list[tuple[Violation, BaseGeometry, str]] = []
+    changes: list[Change] = []
+    for v in found:
+        fix = FIXES[v.rule](v, material, sheet)
+        if fix is None:
+            continue
+        geom, removes, note = fix
+        if removes:
+            drops.append((v, geom, note))
+        else:
+            add.append(geom)
+            changes.append(_at(note, v))
+    if not add and not drops:
+        return None
+    paper = overlay_all([polygon, *add])
+    paper, dropped = _drop(_main_piece(paper, material), drops)
+    changes.extend(dropped)
+    return as_region(paper, tolerance).polygon, changes
+
+
+def _split(
+    before: Polygon, after: Polygon, material: Material, sheet: Sheet, tolerance: float | None
+) -> list[Violation]:
+    """What a round's additions broke in the holes they changed, found without a whole check.
+
+    Paper added where a hole narrows (a slit filled, a waist closed) can cut the hole in two:
+    the parts may be closer than a web (flower_negative), or too small to cut (a long slit
+    filled at its narrow places leaves short bits of it between the fills: fig12_teapot_xor).
+    Adding paper never brings two holes closer otherwise, so these are the webs between the
+    changed holes, and the changed holes too small to cut (they meet no wide part of a cut,
+    so a hole measured alone is measured as in the whole design). Anything else the
+    additions did is left to the next whole check.
+    """
+    holes = _holes(after)
+    if len(holes) == 0:
+        return []
+    old = set(shapely.to_wkb(_holes(before)).tolist())
+    changed = [
+        h for h, b in zip(holes, shapely.to_wkb(holes).tolist(), strict=True) if b not in old
+    ]
+    if not changed:
+        return []
+    # a hole too small to cut has no part a disc of min_hole can travel (measure.thin_parts)
+    r = material.min_hole / 2
+    eroded = shapely.buffer(np.asarray(changed, dtype=object), -r, quad_segs=QUAD_SEGS)
+    small = [
+        h
+        for h, e in zip(changed, eroded.tolist(), strict=True)
+        if all(is_dust(p, DUST_FLOOR) for p in polygons_of(e))
+    ]
+    return _alone(changed, "web", "holes", material, sheet, tolerance) + _alone(
+        small, "hole", "small_hole", material, sheet, tolerance
+    )
+
+
+def _alone(
+    holes: list[Polygon],
+    rule: str,
+    kind: str,
+    material: Material,
+    sheet: Sheet,
+    tolerance: float | None,
+) -> list[Violation]:
+    """The violations of `rule` of that `kind` among `holes` alone, in paper far wider than
+    every limit around them."""
+    if not holes or material.severity_of(rule) == "off":
+        return []
+    pad = 1 + 10 * max(material.limit_of(r) for r in ("bridge", "strip", "hole", "web"))
+    x0, y0, x1, y1 = shapely.total_bounds(holes)
+    frame = box(x0 - pad, y0 - pad, x1 + pad, y1 + pad).exterior
+    off = {r: "off" for r in ("bridge", "strip", "hole", "web") if r != rule}
+    found = check_manufacturable(
+        Region(Polygon(frame, [h.exterior for h in holes])),
+        material.model_copy(update={"severity": {**material.severity, **off}}),
+        sheet,
+        tolerance=tolerance,
+    )
+    return [v for v in found if v.kind == kind]
+
+
+def _holes(polygon: Polygon) -> np.ndarray:
+    """The holes of `polygon` as polygons in a canonical form (so that equal holes compare
+    equal by their bytes)."""
+    return shapely.normalize(shapely.polygons(np.asarray(polygon.interiors, dtype=object)))
 
 
 Fix = tuple[BaseGeometry, bool, str] | None
