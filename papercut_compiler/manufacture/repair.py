@@ -136,7 +136,9 @@ def _mend(
             changes.append(_at(note, v))
     if not add and not drops:
         return None
-    paper = overlay_all([polygon, *add])
+    # the additions united first: a union of all at once took the whole paper through one
+    # overlay per level of its cascade (about four times the work of this one)
+    paper = overlay("union", polygon, overlay_all(add)) if add else polygon
     paper, dropped = _drop(_main_piece(paper, material), drops)
     changes.extend(dropped)
     return as_region(paper, tolerance).polygon, changes
