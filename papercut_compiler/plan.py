@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .cutplan import Cut, CutPlan
-from .devices.knife import _flip, orient_for_exits, tool_travel
+from .devices.knife import _flip, orient_and_travel
 
 LIFT_SECONDS = 0.1
 """Time for one tool lift and drop, added per pass of every cut in the estimate."""
@@ -692,8 +692,7 @@ def plan_paths(
     best = None
     for order, starts, reverse in candidates:  # the first unless a later one travels less
         cuts = _cuts(rings, closed, parent, depth, order, starts, reverse)
-        cuts = orient_for_exits(cuts, settings, home)
-        travel = tool_travel(cuts, settings, home)
+        cuts, travel = orient_and_travel(cuts, settings, home)
         if best is None or travel < best[1]:
             best = cuts, travel
     cuts, travel = best

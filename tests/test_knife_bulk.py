@@ -14,6 +14,7 @@ from papercut_compiler.devices.knife import (
     _along,
     _flip,
     exit_and_hops,
+    orient_and_travel,
     orient_for_exits,
     tool_travel,
 )
@@ -84,6 +85,31 @@ def test_bulk_exits_equal_one_by_one(seed, machine):
     got, want = orient_for_exits(cuts, s, home), _orient_one_by_one(cuts, s, home)
     assert [c.points.tobytes() for c in got] == [c.points.tobytes() for c in want]
     assert tool_travel(got, s, home) == _travel_one_by_one(want, s, home)
+    both, travel = orient_and_travel(cuts, s, home)
+    assert [c.points.tobytes() for c in both] == [c.points.tobytes() for c in want]
+    assert travel == _travel_one_by_one(want, s, home)
+
+
+@pytest.mark.parametrize("overcut", [0.3, 2.0, 2.9, 3.1, 6.0, 30.0])
+def test_long_walks_equal_one_by_one(overcut):
+    """Rings of many short edges, where the overcut's walk takes tens of edges, more than
+    WALK_EDGES, a whole lap or more: the bulk walk and its fallback give the one-by-one
+    floats."""
+    rng = np.random.default_rng(7)
+    cuts = []
+    for n in (40, 150, 400, 1200):
+        t = np.sort(rng.random(n)) * 2 * np.pi
+        r = 3 + 0.2 * rng.random(n)
+        pts = np.column_stack([10 + r * np.cos(t), 10 + r * np.sin(t)])
+        pts[rng.random(n) < 0.1] = pts[0]  # some edges of length 0, one at the start
+        cuts += [Cut(pts), Cut(pts[::-1].copy())]
+    s = Machine(overcut=overcut).settings()
+    home = np.array([0.0, 0.0])
+    got, want = orient_for_exits(cuts, s, home), _orient_one_by_one(cuts, s, home)
+    assert [c.points.tobytes() for c in got] == [c.points.tobytes() for c in want]
+    both, travel = orient_and_travel(cuts, s, home)
+    assert [c.points.tobytes() for c in both] == [c.points.tobytes() for c in want]
+    assert travel == tool_travel(want, s, home) == _travel_one_by_one(want, s, home)
 
 
 def test_no_cuts_no_travel():

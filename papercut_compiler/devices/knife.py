@@ -251,24 +251,76 @@ def _along_first(cuts: list[Cut], dist: float, back: bool = False) -> np.ndarray
         out = p0 + (dist / first)[:, None] * d
     walk = np.flatnonzero(short)
     if len(walk):  # one batched walk for all of them (the same arithmetic as one by one)
-        rings = [_flip(cuts[k].points) if back else cuts[k].points for k in walk.tolist()]
-        ring, offsets = _walks([Cut(r) for r in rings], dist)
-        out[walk] = ring[offsets[1:] - 1]
+        out[walk], rest = _walk_ends([cuts[k].points for k in walk.tolist()], dist, back)
+        if len(rest):  # walks of a lap or more, or of many edges: as `_walks` does them
+            rest = walk[rest]
+            rings = [_flip(cuts[k].points) if back else cuts[k].points for k in rest.tolist()]
+            ring, offsets = _walks([Cut(r) for r in rings], dist)
+            out[rest] = ring[offsets[1:] - 1]
     return out
+
+
+WALK_EDGES = 64
+"""Edges of a ring `_walk_ends` walks at most; a longer walk is left to `_walks`."""
+
+
+def _walk_ends(rings: list[np.ndarray], dist: float, back: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Where `_walks` ends its walk `dist` along each closed ring (each turned the other way
+    round first when `back`), for the walks that end within WALK_EDGES edges and before the
+    end of a lap: the same edge vectors, lengths and subtractions, edge after edge, so the
+    same floats, but only over the edges the walks reach. The end points (the rows of the
+    other walks are undefined) and the positions of the other walks in `rings`."""
+    sizes = np.array([len(r) for r in rings], dtype=np.int64)
+    start = np.r_[0, np.cumsum(sizes)[:-1]]
+    flat = np.concatenate(rings).astype(float, copy=False).reshape(-1, 2)
+    # edge k of ring i runs from its vertex k to vertex k + 1 along the walk; vertex m (the
+    # lap's end) is the start again; the walk's vertex j is p[j], or p[-j] the other way
+    m = sizes[:, None]
+    j = np.arange(WALK_EDGES + 1)[None, :]
+    at = np.minimum(j, m)  # past the lap's end: the start again, edges of length 0
+    at = np.where(at == m, 0, (m - at) % m if back else at)
+    pts = flat[start[:, None] + at]
+    seg = pts[:, 1:] - pts[:, :-1]
+    lengths = np.hypot(seg[..., 0], seg[..., 1])
+    left = np.full(len(rings), float(dist))
+    done = np.zeros(len(rings), dtype=bool)
+    out = np.zeros((len(rings), 2))
+    need = np.cumsum(lengths, axis=1)  # about where each walk ends: no column past the last
+    reach = int(np.max(np.argmax(need >= dist * (1 + 1e-9), axis=1))) + 1
+    for k in range(min(reach + 1, WALK_EDGES)):
+        length = lengths[:, k]
+        live = ~done & (length > 0) & (k < sizes)  # a ring of m vertices has m edges
+        end = live & (length >= left)
+        if end.any():
+            out[end] = pts[end, k] + seg[end, k] * (left[end] / length[end])[:, None]
+            done |= end
+        left = np.where(live & ~end, left - length, left)
+    return out, np.flatnonzero(~done)
 
 
 def orient_for_exits(cuts: list[Cut], s: Settings, home: np.ndarray) -> list[Cut]:
     """Turn each closed cut the way whose overcut ends nearer the next cut's start: the
     direction choice that matters once the knife does not come up where it went down.
     (Turning a cut keeps its start, so each choice is independent of the others.)"""
-    from dataclasses import replace
+    return _oriented(cuts, s, home)[0]
 
+
+def orient_and_travel(cuts: list[Cut], s: Settings, home: np.ndarray) -> tuple[list[Cut], float]:
+    """`orient_for_exits` and the `tool_travel` of its cuts, the overcut's ends of the cuts it
+    measured (both ways round) not measured again for the travel."""
+    out, known = _oriented(cuts, s, home)
+    return out, tool_travel(out, s, home, known)
+
+
+def _oriented(cuts: list[Cut], s: Settings, home: np.ndarray) -> tuple[list[Cut], dict]:
+    """`orient_for_exits`, and where the overcut of each cut it measured ends, by position,
+    the way round the cut now is (`_along_first` of it: each row of that is its own)."""
     if s.overcut <= 0 or (s.reverse_passes and s.passes % 2 == 0):
-        return cuts
+        return cuts, {}
     out = list(cuts)
     idx = [k for k, c in enumerate(out) if c.closed and len(c.points) >= 3]
     if not idx:
-        return out
+        return out, {}
     starts = np.array([c.points[0] for c in out[1:]] + [home], dtype=float)
     nxt = starts[idx]
     mine = [out[k] for k in idx]
@@ -276,21 +328,30 @@ def orient_for_exits(cuts: list[Cut], s: Settings, home: np.ndarray) -> list[Cut
     other = _along_first(mine, s.overcut, back=True)
     turn = np.hypot(*(other - nxt).T) < np.hypot(*(ahead - nxt).T) - 1e-12
     for k in np.asarray(idx)[turn].tolist():
-        out[k] = replace(out[k], points=_flip(out[k].points))
-    return out
+        c = out[k]  # dataclasses.replace, without its per-call field inspection
+        out[k] = Cut(_flip(c.points), c.closed, c.role, c.depth, c.parent, c.source)
+    ends = np.where(turn[:, None], other, ahead)
+    return out, dict(zip(idx, ends, strict=True))
 
 
-def tool_travel(cuts: list[Cut], s: Settings, home: np.ndarray) -> float:
+def tool_travel(cuts: list[Cut], s: Settings, home: np.ndarray, known: dict | None = None) -> float:
     """Tool-up distance (mm) of the whole job as the knife does it: home, every cut from its
-    start, up where its last pass ends (overcut included), and home again."""
+    start, up where its last pass ends (overcut included), and home again. `known`: where the
+    overcut of some cuts ends (by position), as `_along_first` finds it."""
     home = np.asarray(home, dtype=float)
     if not cuts:
         return float(np.hypot(*(home - home)))
+    known = known or {}
     closed = [k for k, c in enumerate(cuts) if c.closed]
     exits = np.array([c.points[-1] for c in cuts], dtype=float)
     hops = np.zeros(len(cuts))
     if closed:
-        end = _along_first([cuts[k] for k in closed], s.overcut)
+        end = np.empty((len(closed), 2))
+        todo = [i for i, k in enumerate(closed) if k not in known]
+        if len(todo) < len(closed):
+            end[[i for i, k in enumerate(closed) if k in known]] = [known[k] for k in closed if k in known]
+        if todo:
+            end[todo] = _along_first([cuts[closed[i]] for i in todo], s.overcut)
         start = exits[closed] = np.array([cuts[k].points[0] for k in closed], dtype=float)
         if s.reverse_passes:
             exits[closed] = end if s.passes % 2 else start
