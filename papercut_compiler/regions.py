@@ -72,8 +72,14 @@ def polygons_of(geom: BaseGeometry) -> list[Polygon]:
         area = shapely.area(found)
         mine = area > 0
         found, area = found[mine], area[mine].tolist()
+        key = [-round(a, 9) for a in area]  # Python's round: numpy's can differ in the last bit
+        if len(key) > _SORT_IN_NUMPY:  # the same order as the tuples' sort below, stable
+            import numpy as np
+
+            x0, y0, x1, y1 = shapely.bounds(found).T
+            return found[np.lexsort((y1, x1, y0, x0, np.array(key)))].tolist()
         boxes = [tuple(b) for b in shapely.bounds(found).tolist()]
-        keyed = sorted(zip([-round(a, 9) for a in area], boxes, range(len(area)), strict=True))
+        keyed = sorted(zip(key, boxes, range(len(area)), strict=True))
         return found[[k[2] for k in keyed]].tolist()
     parts: list = []
     for g, kind in zip(found, kinds.tolist(), strict=True):
@@ -84,6 +90,10 @@ def polygons_of(geom: BaseGeometry) -> list[Polygon]:
             parts.extend(polygons_of(g))
     parts.sort(key=lambda p: (-round(p.area, 9), p.bounds))
     return parts
+
+
+_SORT_IN_NUMPY = 16
+"""polygons_of sorts more parts than this with numpy's lexsort (faster there than tuples)."""
 
 
 def polygonal(geom: BaseGeometry) -> BaseGeometry:

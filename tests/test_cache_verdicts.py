@@ -163,14 +163,20 @@ def _value(geometry_kind: str):
 
     if geometry_kind == "region":
         return as_region(shapely.Point(10, 10).buffer(5).difference(shapely.box(8, 8, 9, 9)))
+    if geometry_kind == "mixed":  # parts on the grid and parts without one, in one value
+        from papercut_compiler.regions import GRID, Pattern
+
+        on = shapely.set_precision(shapely.Point(10, 10).buffer(3), GRID, mode="pointwise")
+        return Pattern(shapely.MultiPolygon([shapely.Point(30, 10).buffer(3), on, shapely.box(0, 0, 1, 1)]))
     return as_pattern(shapely.MultiPoint([(10, 10), (30, 10)]).buffer(3))
 
 
-@pytest.mark.parametrize("geometry_kind", ["region", "pattern"])
+@pytest.mark.parametrize("geometry_kind", ["region", "pattern", "mixed"])
 def test_an_entry_gives_back_the_geometry_and_its_precision(tmp_path, geometry_kind):
     import shapely
 
     from papercut_compiler.cache import _precisions
+    from papercut_compiler.regions import GRID
 
     value = _value(geometry_kind)
     cache = NodeCache(tmp_path)
@@ -180,6 +186,8 @@ def test_an_entry_gives_back_the_geometry_and_its_precision(tmp_path, geometry_k
     assert shapely.to_wkb(loaded.geometry) == shapely.to_wkb(value.geometry)
     assert _precisions(loaded.geometry) == _precisions(value.geometry)
     assert max(_precisions(value.geometry)["parts"]) > 0  # the case that mattered
+    if geometry_kind == "mixed":
+        assert _precisions(loaded.geometry)["parts"] == [0.0, GRID, 0.0]
     edges = (value.geometry.boundary.buffer(0.7, quad_segs=3), loaded.geometry.boundary.buffer(0.7, quad_segs=3))
     assert shapely.to_wkb(edges[0]) == shapely.to_wkb(edges[1])
 

@@ -210,3 +210,28 @@ def test_clean_as_before(discs, how):
     elif how == "overlaid":
         geom = overlay("difference", box(-5, -5, 35, 35), geom)
     assert _same(regions._clean(geom), _old_clean(geom))
+
+
+def _tuple_sorted(geom) -> list:
+    """polygons_of's order as the tuples' sort gives it (the reference for its numpy path)."""
+    parts = [p for p in shapely.get_parts(geom) if p.area > 0]
+    return sorted(parts, key=lambda p: (-round(p.area, 9), p.bounds))
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(
+    st.lists(
+        st.tuples(st.integers(0, 6), st.integers(0, 6), st.sampled_from([1.0, 1.0, 2.0, 1e-10, 3e-10])),
+        min_size=1,
+        max_size=60,
+    )
+)
+def test_polygons_of_order_as_tuples(cells):
+    """Many parts (sorted by numpy's lexsort) and few (by tuples): the same order, largest
+    first, equal areas (after rounding) by their boxes, equal boxes in input order. Squares on
+    a grid repeat areas and boxes; the tiny ones round to the same area."""
+    polys = [box(10 * x, 10 * y, 10 * x + s, 10 * y + s) for x, y, s in cells]
+    geom = MultiPolygon(polys)
+    want = _tuple_sorted(geom)
+    got = polygons_of(geom)
+    assert [p.wkb for p in got] == [p.wkb for p in want]

@@ -70,10 +70,17 @@ def encode(key: str, value: Any, reads: list, extra: Any = None) -> bytes | None
     from ..regions import Pattern, Pieces
 
     kind = "pattern" if isinstance(value, Pattern) else "pieces" if isinstance(value, Pieces) else "region"
-    precision = precisions(value.geometry)
-    body = shapely.to_wkb(value.geometry, output_dimension=2)
-    try:
-        if not _same(_restore(shapely.from_wkb(body), precision), value.geometry):
+    geom = value.geometry
+    precision = precisions(geom)
+    body = shapely.to_wkb(geom, output_dimension=2)
+    try:  # the round trip gives back the same geometry, coordinates and precision models
+        back = _restore(shapely.from_wkb(body), precision)
+        if not (
+            back.geom_type == geom.geom_type
+            and not back.has_z
+            and shapely.to_wkb(back, output_dimension=2) == body
+            and precisions(back) == precision
+        ):
             return None
     except (ValueError, shapely.errors.GEOSException):
         return None
@@ -111,23 +118,15 @@ def _restore(geom: Any, grids: dict) -> Any:
         return shapely.set_precision(geom, whole, mode="pointwise")
     if not any(p > 0 for p in parts) or geom.geom_type not in ("MultiPolygon", "GeometryCollection"):
         return geom
+    import numpy as np
+
     pieces = shapely.get_parts(geom)
-    pieces = [
-        shapely.set_precision(g, p, mode="pointwise") if p > 0 else g
-        for g, p in zip(pieces, parts, strict=True)  # a ValueError when they do not match
-    ]
+    if len(pieces) != len(parts):
+        raise ValueError("the parts' precision models do not match the geometry's parts")
+    grids = np.asarray(parts, dtype=float)
+    on = grids > 0  # each such part set to its grid, in one call; the others as they are
+    pieces[on] = shapely.set_precision(pieces[on], grids[on], mode="pointwise")
+    pieces = pieces.tolist()
     if geom.geom_type == "MultiPolygon":
         return shapely.MultiPolygon(pieces)
     return shapely.GeometryCollection(pieces)
-
-
-def _same(a: Any, b: Any) -> bool:
-    """The same geometry, coordinates and precision models alike."""
-    import shapely
-
-    return (
-        a.geom_type == b.geom_type
-        and not a.has_z
-        and shapely.to_wkb(a, output_dimension=2) == shapely.to_wkb(b, output_dimension=2)
-        and precisions(a) == precisions(b)
-    )
