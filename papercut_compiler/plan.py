@@ -554,18 +554,29 @@ def _repick(t, cand, owner, off, closed, E, X, entry, home):
     for parity in (0, 1):
         prev = np.vstack([home, X[t[:-1]]])[pos]
         nxt = np.vstack([E[t[1:]], home])[pos]
-        cost = np.hypot(*(cand - prev[owner]).T) + np.hypot(*(cand - nxt[owner]).T)
-        pick = (pos[owner] % 2 == parity) & closed[owner]
-        idx = np.flatnonzero(pick)
-        if not len(idx):
+        # the candidate vertices of the closed cuts at this parity's positions, in order
+        cuts = np.flatnonzero((pos % 2 == parity) & closed)
+        if not len(cuts):
             continue
-        o = owner[idx]
-        best = idx[np.lexsort((cost[idx], o))]
-        first = np.r_[True, owner[best][1:] != owner[best][:-1]]
-        best = best[first]
+        size = off[cuts + 1] - off[cuts]
+        o = np.repeat(cuts, size)
+        idx = np.arange(len(o)) + np.repeat(off[cuts] - (np.cumsum(size) - size), size)
+        at = cand[idx]
+        cost = np.hypot(*(at - prev[o]).T) + np.hypot(*(at - nxt[o]).T)
+        best = idx[_first_least(cost, o)]
         c = owner[best]
         entry[c] = best - off[c]
         E[c] = X[c] = cand[best]
+
+
+def _first_least(cost: np.ndarray, group: np.ndarray) -> np.ndarray:
+    """For each run of equal values in `group` (sorted, each group one run), the position of
+    its least `cost`, the first of equal ones: what a stable sort by (group, cost) puts first
+    in each group, in linear time (no NaN among the costs)."""
+    starts = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+    least = np.minimum.reduceat(cost, starts)
+    at = np.flatnonzero(cost == np.repeat(least, np.diff(np.r_[starts, len(cost)])))
+    return at[np.r_[True, group[at][1:] != group[at][:-1]]]
 
 
 def order_paths(rings, closed, parent, home, scale):

@@ -223,3 +223,49 @@ def test_no_cut_and_one_cut():
     square = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]])
     (cut,) = plan_paths([square], (100.0, 100.0), s).cuts
     assert cut.role == "outline" and len(cut.points) == 4
+
+
+def _repick_by_sort(t, cand, owner, off, closed, E, X, entry, home):
+    """_repick as it was written: every vertex's cost, the best of each cut by a stable sort
+    (the reference for its linear-time form)."""
+    n = len(t)
+    pos = np.empty(n, dtype=np.int64)
+    pos[t] = np.arange(n)
+    for parity in (0, 1):
+        prev = np.vstack([home, X[t[:-1]]])[pos]
+        nxt = np.vstack([E[t[1:]], home])[pos]
+        cost = np.hypot(*(cand - prev[owner]).T) + np.hypot(*(cand - nxt[owner]).T)
+        idx = np.flatnonzero((pos[owner] % 2 == parity) & closed[owner])
+        if not len(idx):
+            continue
+        best = idx[np.lexsort((cost[idx], owner[idx]))]
+        best = best[np.r_[True, owner[best][1:] != owner[best][:-1]]]
+        c = owner[best]
+        entry[c] = best - off[c]
+        E[c] = X[c] = cand[best]
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 30), st.booleans())
+def test_repick_is_the_sorted_choice(seed, n, grid):
+    """The re-pick's start vertices and ends equal the sort's, ties (vertices on a grid,
+    repeated vertices, equal costs) to the first vertex of the cut."""
+    rng = np.random.default_rng(seed)
+    sizes = rng.integers(1, 12, n)
+    cand = rng.random((int(sizes.sum()), 2)) * 20
+    if grid:
+        cand = np.round(cand / 5) * 5  # many equal distances
+    off = np.r_[0, np.cumsum(sizes)]
+    owner = np.repeat(np.arange(n), sizes)
+    closed = rng.random(n) < 0.8
+    home = np.array([0.0, 0.0])
+    t = rng.permutation(n)
+    entry = np.zeros(n, dtype=np.int64)
+    E = cand[off[:-1]].copy()
+    X = np.where(closed[:, None], E, cand[off[1:] - 1])
+    got = (entry.copy(), E.copy(), X.copy())
+    want = (entry.copy(), E.copy(), X.copy())
+    _repick(t, cand, owner, off, closed, got[1], got[2], got[0], home)
+    _repick_by_sort(t, cand, owner, off, closed, want[1], want[2], want[0], home)
+    for a, b in zip(got, want, strict=True):
+        assert a.tobytes() == b.tobytes()

@@ -76,6 +76,27 @@ def test_refined_keeps_the_shape_and_shortens_segments():
     assert np.max(np.diff(r.s)) <= 0.5 + 1e-12
 
 
+def _refined_one_by_one(s: Stroke, max_step: float) -> Stroke:
+    """Stroke.refined as it was written, one segment at a time (the reference)."""
+    seg = np.hypot(*np.diff(s.points, axis=0).T)
+    parts = [s.points[:1]]
+    for i, n in enumerate(np.maximum(1, np.ceil(seg / max_step)).astype(int)):
+        f = np.arange(1, n + 1)[:, None] / n
+        parts.append(s.points[i] + f * (s.points[i + 1] - s.points[i]))
+    return Stroke(np.concatenate(parts), s.closed)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_refined_in_bulk_is_the_one_by_one_floats(seed):
+    rng = np.random.default_rng(seed)
+    for k in range(30):
+        pts = rng.random((int(rng.integers(2, 40)), 2)) * 100 * rng.random()
+        s = Stroke(pts, closed=bool(k % 2))
+        for step in (0.01, 0.3, 5.0, 1e3):
+            got, want = s.refined(step), _refined_one_by_one(s, step)
+            assert got.points.tobytes() == want.points.tobytes() and got.closed == want.closed
+
+
 def test_a_stroke_needs_two_points():
     with pytest.raises(ValueError):
         Stroke(np.array([[1.0, 1.0], [1.0, 1.0]]))

@@ -86,12 +86,15 @@ class Stroke:
 
     def refined(self, max_step: float) -> Stroke:
         """The same stroke with no segment longer than `max_step`, so normals turn only at corners."""
-        seg = np.hypot(*np.diff(self.points, axis=0).T)
-        parts = [self.points[:1]]
-        for i, n in enumerate(np.maximum(1, np.ceil(seg / max_step)).astype(int)):
-            f = np.arange(1, n + 1)[:, None] / n
-            parts.append(self.points[i] + f * (self.points[i + 1] - self.points[i]))
-        return Stroke(np.concatenate(parts), self.closed)
+        p = self.points
+        seg = np.hypot(*np.diff(p, axis=0).T)
+        n = np.maximum(1, np.ceil(seg / max_step)).astype(int)
+        # segment i in n[i] steps, k / n[i] of the way for k = 1..n[i]: all segments at once,
+        # the same divisions, products and sums as one segment at a time
+        i = np.repeat(np.arange(len(n)), n)
+        k = np.arange(len(i)) - np.repeat(np.cumsum(n) - n, n) + 1
+        f = (k / n[i])[:, None]
+        return Stroke(np.concatenate([p[:1], p[i] + f * (p[i + 1] - p[i])]), self.closed)
 
     def frame(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Points, unit tangents and unit normals at arc lengths `u` (wrapped if closed).
