@@ -179,6 +179,24 @@ def test_reading_images(tmp_path):
     assert (read_image(tmp_path / "clear.png", 100) == 255).all()  # transparent reads as white
 
 
+def test_reading_an_image_again_gives_a_copy_of_its_pixels(tmp_path):
+    """A photograph read again comes from the memory of decoded images: the same pixels, a
+    new array each time, its pixel limit checked again; a file rewritten is decoded anew."""
+    from PIL import Image
+
+    path = tmp_path / "coffee.png"
+    Image.fromarray(data.coffee()).save(path)
+    first = read_image(path, 10**7)
+    second = read_image(path, 10**7)
+    assert np.array_equal(first, second) and first is not second
+    second[:] = 0  # a caller's change to its copy is not seen by the next read
+    assert np.array_equal(read_image(path, 10**7), first)
+    with pytest.raises(StepError, match="has 600 x 400 = 240000 pixels, over the limit of 1000"):
+        read_image(path, 1000)
+    Image.fromarray(255 - data.coffee()).save(path)
+    assert np.array_equal(read_image(path, 10**7), 255 - first)
+
+
 def _blended(rgba: np.ndarray) -> np.ndarray:
     """RGBA over white, in floats: what read_image returns for any image."""
     f = rgba.astype(np.float32)

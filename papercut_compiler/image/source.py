@@ -12,8 +12,50 @@ from . import StepError
 def read_image(path: Path, max_pixels: int) -> np.ndarray:
     """The image at `path` as an H x W x 3 uint8 RGB array; transparent pixels become white.
 
-    The pixel count is checked from the header, before anything is decoded.
+    The pixel count is checked from the header, before anything is decoded. The last few
+    images decoded are kept by the digest of their file's bytes (a copy is returned): the
+    layers of a depth stack, and scenes of one batch that cut the same photograph, decode it
+    once.
     """
+    import hashlib
+
+    data = _bytes(path)
+    digest = hashlib.blake2b(data, digest_size=20).digest() if data is not None else None
+    kept = _DECODED.get(digest) if digest is not None else None
+    if kept is not None:
+        h, w = kept.shape[:2]
+        if w * h > max_pixels:
+            raise StepError(
+                f"'{path.name}' has {w} x {h} = {w * h} pixels, over the limit of {max_pixels}",
+                "src",
+            )
+        return kept.copy()
+    rgb = _decoded(path, max_pixels)
+    if digest is not None and rgb.nbytes <= DECODED_BYTES // DECODED_KEPT and _bytes(path) == data:
+        _DECODED[digest] = rgb.copy()  # kept only if the file did not change while decoded
+        while len(_DECODED) > DECODED_KEPT:
+            del _DECODED[next(iter(_DECODED))]
+    return rgb
+
+
+DECODED_KEPT = 4
+"""How many decoded images a process keeps (read_image)."""
+DECODED_BYTES = 64_000_000
+"""Bytes of decoded images a process keeps at most (a larger image is not kept)."""
+
+_DECODED: dict[bytes, np.ndarray] = {}
+
+
+def _bytes(path: Path) -> bytes | None:
+    """The file's bytes, or None when it cannot be read (the decoder then says why)."""
+    try:
+        return path.read_bytes()
+    except OSError:
+        return None
+
+
+def _decoded(path: Path, max_pixels: int) -> np.ndarray:
+    """read_image without the memory of recent images."""
     from PIL import Image, UnidentifiedImageError
 
     try:
