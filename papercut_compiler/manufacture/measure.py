@@ -355,7 +355,12 @@ class Segments:
         out[which[once]] = 1
         which, k = which[~once], k[~once]
         small = shapely.get_num_coordinates(zones[k]) <= LOCAL
-        near = [shapely.intersection(parts[which[small]], zones[k[small]])]
+        try:
+            near = [shapely.intersection(parts[which[small]], zones[k[small]])]
+        except shapely.errors.GEOSException:
+            # a zone (a buffer) GEOS made crossing itself: each pair on its own, falling back
+            pairs = zip(parts[which[small]], zones[k[small]], strict=True)
+            near = [np.array([_plain("intersection", a, b) for a, b in pairs] or [], dtype=object)]
         for i, j in zip(which[~small].tolist(), k[~small].tolist(), strict=True):
             # clipped to the part's box first: the zone of the main paper is the whole design
             x0, y0, x1, y1 = parts[i].bounds
@@ -435,23 +440,58 @@ def thin_parts(
         # no speck either: a part that ends on a speck's dilation alone meets no piece
         if len(polygons_of(eroded)) == 1:
             return []
+    return thin_parts_of(geom, r, eroded, pieces, backend, keep, contacts, tips, rings)
+
+
+def thin_parts_of(
+    geom: BaseGeometry,
+    r: float,
+    eroded: BaseGeometry,
+    pieces: list[Polygon],
+    backend: str = BACKEND,
+    keep: Callable[[ThinPart], bool] | None = None,
+    contacts: bool = True,
+    tips: float = 0.0,
+    rings: int = RINGS,
+    labels: list[int] | None = None,
+    inside: tuple[float, float, float, float] | None = None,
+    owned: Callable[[np.ndarray], np.ndarray] | None = None,
+    near: bool = False,
+) -> list[ThinPart]:
+    """thin_parts of `geom`, given its erosion by r and the pieces of that erosion.
+
+    A tile of a larger shape (manufacture/paper.py) says more: `labels` names the piece of
+    the whole shape each piece belongs to (pieces of one label are one piece: no waist
+    between them, one contact zone); slivers that do not meet the box `inside` are artefacts
+    of the tile's edge and dropped; and `owned` (an array of parts -> which to keep) picks
+    the parts the tile reports before any of them is classified. With `near`, only the
+    parts closer than eps to another are closed (`_closing_near`).
+    """
     # The opened boundary lies on the original one wherever the shape is wide; without this
     # margin their float difference leaves hairline slivers along every edge.
     eps = max(20 * GRID, 0.02 * r)
     grown = offset(eroded, r + eps, backend, GROW) if pieces else Polygon()
     slivers = polygons_of(_plain("difference", geom, grown))
-    removed = union_local([*slivers, *polygons_of_all(_waists(pieces, r))], rings)
+    if inside is not None and slivers:
+        box_ = shapely.bounds(np.asarray(slivers, dtype=object))
+        x0, y0, x1, y1 = inside
+        meet = (box_[:, 0] <= x1) & (box_[:, 2] >= x0) & (box_[:, 1] <= y1) & (box_[:, 3] >= y0)
+        slivers = [s for s, m in zip(slivers, meet.tolist(), strict=True) if m]
+    owners = pieces if labels is None else _grouped(pieces, labels)
+    removed = union_local([*slivers, *polygons_of_all(_waists(pieces, r, labels))], rings)
     # A waist and the slivers beside it touch at points: close them into one part.
-    removed = _closing(removed, eps / 2, rings)
+    removed = _closing_near(removed, eps / 2, rings) if near else _closing(removed, eps / 2, rings)
     # parts nowhere wider than dust are artefacts of the overlay, not paper (regions.settle)
     parts = _wider_than_dust(polygons_of(removed), 4 * eps * eps)
+    if parts and owned is not None:
+        parts = [p for p, m in zip(parts, owned(np.asarray(parts, dtype=object)), strict=True) if m]
     if not parts:
         return []
     # A part's classification looks at the pieces' edges within r + 3 eps of it, and its
     # reach at the nearest from each of its points: no further than that plus its diagonal.
     box = shapely.bounds(np.asarray(parts, dtype=object))
     grow = r + 4 * eps + np.hypot(box[:, 2] - box[:, 0], box[:, 3] - box[:, 1])
-    edges = Segments(pieces, r + 3 * eps, _grown(box, grow)) if pieces else None
+    edges = Segments(owners, r + 3 * eps, _grown(box, grow)) if pieces else None
     found = _classify(parts, edges, eps, r, contacts, tips)
     found = [t for t in found if keep is None or keep(t)]
     if not found:
@@ -463,6 +503,14 @@ def thin_parts(
     result = [_measure_width(t, sides, geom, r) for t in found]
     result.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return result
+
+
+def _grouped(pieces: list[Polygon], labels: list[int]) -> list[BaseGeometry]:
+    """The pieces of each label (0, 1, ...) as one geometry each, in label order."""
+    out: list[list[Polygon]] = [[] for _ in range(max(labels) + 1)]
+    for p, label in zip(pieces, labels, strict=True):
+        out[label].append(p)
+    return [g[0] if len(g) == 1 else MultiPolygon(g) for g in out]
 
 
 def _holes_near(geom: BaseGeometry, parts: np.ndarray) -> BaseGeometry:
@@ -505,15 +553,33 @@ def _closing(geom: BaseGeometry, d: float, rings: int = RINGS) -> BaseGeometry:
     return buffer_rings(buffer_rings(geom, d, 2, rings), -d, 2, rings)
 
 
-def _waists(pieces: list[Polygon], r: float) -> list[BaseGeometry]:
-    """Where the dilations by r of two different pieces overlap, worked out locally."""
+def _closing_near(geom: BaseGeometry, d: float, rings: int = RINGS) -> BaseGeometry:
+    """`_closing(geom, d)` of each group of the polygons of `geom` closer than 2d to each
+    other; a polygon alone is left as it is. What the closing is for is joining the parts
+    that touch at points, and closing every corner's tip cost more than the rest of a tile."""
+    polys = polygons_of(geom)
+    if len(polys) < 2:
+        return geom
+    arr = np.asarray(polys, dtype=object)
+    label = overlapping_groups(arr, 2 * d)
+    size = np.bincount(label)
+    together = size[label] > 1
+    if not together.any():
+        return geom
+    closed = polygons_of(_closing(_collect(arr[together].tolist()), d, rings))
+    return _collect([*arr[~together].tolist(), *closed])
+
+
+def _waists(pieces: list[Polygon], r: float, labels: list[int] | None = None) -> list[BaseGeometry]:
+    """Where the dilations by r of two different pieces overlap, worked out locally (pieces
+    of one label are parts of one piece)."""
     if len(pieces) < 2:
         return []
     tree = shapely.STRtree(pieces)
     a, b = tree.query(pieces, predicate="dwithin", distance=2 * r)
     out = []
     for i, j in zip(a.tolist(), b.tolist(), strict=True):
-        if i >= j:
+        if i >= j or (labels is not None and labels[i] == labels[j]):
             continue
         ax0, ay0, ax1, ay1 = pieces[i].bounds
         bx0, by0, bx1, by1 = pieces[j].bounds

@@ -22,6 +22,7 @@ from ..context import Sheet
 from ..regions import GRID, GeometryFailure, Region, dust_width, is_dust
 from .local import thin_cuts
 from .measure import BACKEND, ThinPart, thin_parts
+from .paper import thin_paper
 from .settings import RULES, Material
 from .violation import Violation, mm
 
@@ -143,9 +144,15 @@ def strips(polygon, material, sheet, severity, backend) -> list[Violation]:
     """Paper narrower than min_strip: thin spots in loops, tendrils, or the whole design."""
     limit = material.min_strip
     out = []
-    for p in thin_parts(
-        polygon, limit / 2, backend, keep=lambda p: _counts(p, limit), tips=REACH * limit
-    ):
+    found = thin_paper(
+        polygon,
+        limit / 2,
+        backend,
+        keep=lambda p: _counts(p, limit),
+        tips=REACH * limit,
+        rule=f"strip {limit!r}",
+    )
+    for p in found:
         if p.contacts == 0:
             kind, what = (
                 "whole",

@@ -1,0 +1,324 @@
+"""The strip rule measured tile by tile, and remembered by the content of each tile.
+
+A thin part of the paper (measure.thin_parts) depends only on the paper within a few r of
+it: the opening there, the pieces of the erosion it meets, the sides it is measured across.
+So the paper is cut into square tiles of a fixed grid, and each tile is measured on the
+paper inside a window (the tile grown by a halo): erosion commutes with clipping (the
+erosion of paper ∩ window is the erosion of the paper within the window shrunk by r), so
+away from the window's edge the window sees what the whole paper shows. A tile reports the
+thin parts whose box's lower left corner lies in it, and only when each lies far enough
+inside the window (`_sure`) for its measurement to be the whole paper's; otherwise the tile
+is measured again in a window twice as wide, up to the whole paper.
+
+What a window cannot see is how its pieces of the erosion join outside it: two pieces of
+a window may be one piece of the paper. That matters only where a waist between two such
+pieces, or a part that meets two of them, is found; then the pieces of every tile are
+joined where they overlap (the windows overlap, so the joins of a piece of the paper show
+in them), and the tile is measured again with its pieces so labelled.
+
+A tile's findings depend only on the bytes of its window (and the labels its pieces were
+given), so they are kept in memory under a digest of those and reused when the same window
+comes back: the next round of repair, or the next check in an editor, after a change
+elsewhere. A cold check measures tile by tile too, so a reused finding is the one a cold
+check makes, to the bit.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import struct
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+
+from ..components import components
+from ..regions import GRID, GeometryFailure, polygons_of
+from .measure import RINGS, ThinPart, _wider_than_dust, offset, thin_parts_of
+
+TILE = 60.0
+"""Side of a tile in mm."""
+
+HALO = 2.0
+"""How far (mm, at least 8 r) a tile's window reaches past it: the parts of a tile that
+lie within that reach of its edge, less their margin (`_sure`), are measured in it."""
+
+UNITE = 16
+"""A window's slivers are united and closed group by group above this many
+(measure.union_local, measure.buffer_rings): one GEOS call for hundreds of small separate
+polygons took longer than their number."""
+
+KEEP = 2048
+"""Windows remembered (least recently used dropped first)."""
+
+KEEP_POINTS = 4_000_000
+"""Vertices of the pieces and thin parts remembered in all windows, at most (a window's
+pieces of the erosion are most of its paper)."""
+
+
+@dataclass(frozen=True)
+class Window:
+    """What one window of a tile measured."""
+
+    pieces: list[Polygon]  # the pieces of its erosion
+    parts: list[ThinPart] | None  # the tile's thin parts, None when one was not `_sure`
+    pairs: frozenset[tuple[int, int]]  # pieces whose being one piece would change `parts`
+    points: int  # vertices held
+
+
+_memo: OrderedDict[bytes, Window] = OrderedDict()
+_held = [0]
+
+
+def clear() -> None:
+    """Forget every remembered window (tests, and a process that wants its memory back)."""
+    _memo.clear()
+    _held[0] = 0
+
+
+def _remember(key: bytes, found: Window) -> None:
+    _memo[key] = found
+    _held[0] += found.points
+    while len(_memo) > KEEP or _held[0] > KEEP_POINTS:
+        _held[0] -= _memo.popitem(last=False)[1].points
+
+
+def thin_paper(
+    polygon: Polygon,
+    r: float,
+    backend: str,
+    keep: Callable[[ThinPart], bool],
+    tips: float,
+    rule: str,
+) -> list[ThinPart]:
+    """`thin_parts(polygon, r, backend, keep, tips=tips)`, tile by tile.
+
+    `rule` names what `keep` keeps (the rule and its limit), for the memory's key."""
+    if polygon.is_empty:
+        return []
+    x0, y0, x1, y1 = polygon.bounds
+    polygon = shapely.normalize(polygon)  # its rings in a canonical order and orientation
+    salt = struct.pack("<3d", r, tips, TILE) + f"{backend} {rule}".encode()
+    halo = max(HALO, 8 * r)
+    cells = [
+        (i, j)
+        for j in range(math.floor((y1 - y0) / TILE) + 1)
+        for i in range(math.floor((x1 - x0) / TILE) + 1)
+    ]
+    first: dict[tuple[int, int], tuple[tuple, Window]] = {}
+    polygon = _Paper(polygon)
+    for cell in cells:
+        got = _window(polygon, cell, halo, salt, r, backend, keep, tips, None)
+        if got is not None:
+            first[cell] = got
+    classes: _Classes | None = None
+    found: list[ThinPart] = []
+    eps = max(20 * GRID, 0.02 * r)
+    # a window reaching this far past its tile holds the whole paper with every part's margin
+    span = max(x1 - x0, y1 - y0) + math.hypot(x1 - x0, y1 - y0) + 3 * r + 6 * eps + 1.0
+    for cell, (_, w) in first.items():
+        reach = halo
+        while True:
+            if w.pairs:
+                classes = classes or _Classes(first)
+                labels = classes.labels(w.pieces)
+                if any(labels[i] == labels[j] for i, j in w.pairs):
+                    got = _window(polygon, cell, reach, salt, r, backend, keep, tips, labels)
+                    w = got[1] if got is not None else w
+            if w.parts is not None or reach > span:
+                break
+            reach *= 2
+            got = _window(polygon, cell, reach, salt, r, backend, keep, tips, None)
+            if got is not None:  # always: the larger window holds the smaller one's paper
+                w = got[1]
+        if w.parts is None:
+            raise GeometryFailure(f"the strip rule's tile {cell} found no window to measure it in")
+        found.extend(w.parts)
+    found.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
+    return found
+
+
+def _window(
+    polygon: _Paper,
+    cell: tuple[int, int],
+    halo: float,
+    salt: bytes,
+    r: float,
+    backend: str,
+    keep: Callable[[ThinPart], bool],
+    tips: float,
+    labels: list[int] | None,
+) -> tuple[tuple, Window] | None:
+    """The window of `cell` grown by `halo`, measured (or remembered); None when it holds
+    no paper."""
+    i, j = cell
+    x, y = polygon.origin
+    core = (x + i * TILE, y + j * TILE, x + (i + 1) * TILE, y + (j + 1) * TILE)
+    frame = (core[0] - halo, core[1] - halo, core[2] + halo, core[3] + halo)
+    geom = polygon.clip(frame)
+    if geom is None:
+        return None
+    key = hashlib.blake2b(
+        salt
+        + struct.pack("<2q5d", i, j, *frame, halo)
+        + (b"" if labels is None else struct.pack(f"<{len(labels)}q", *labels))
+        + shapely.to_wkb(geom),
+        digest_size=20,
+    ).digest()
+    w = _memo.get(key)
+    if w is None:
+        w = _measure(geom, core, frame, r, backend, keep, tips, labels)
+        _remember(key, w)
+    else:
+        _memo.move_to_end(key)
+    return frame, w
+
+
+def _measure(
+    geom,
+    core: tuple,
+    frame: tuple,
+    r: float,
+    backend: str,
+    keep: Callable[[ThinPart], bool],
+    tips: float,
+    labels: list[int] | None,
+) -> Window:
+    """The thin parts of the tile `core`, measured on the paper `geom` of its window."""
+    eps = max(20 * GRID, 0.02 * r)  # as in thin_parts
+    eroded = offset(geom, -r, backend, RINGS)
+    pieces = _wider_than_dust(polygons_of(eroded))
+    # a piece that comes near the window's edge may go on outside it
+    pbox = shapely.bounds(np.asarray(pieces, dtype=object)) if pieces else np.zeros((0, 4))
+    m = r + 4 * eps
+    open_ = (
+        (pbox[:, 0] < frame[0] + m)
+        | (pbox[:, 1] < frame[1] + m)
+        | (pbox[:, 2] > frame[2] - m)
+        | (pbox[:, 3] > frame[3] - m)
+    )
+    unsure = [False]
+
+    def owned(parts: np.ndarray) -> np.ndarray:
+        b = shapely.bounds(parts)
+        mine = (
+            (b[:, 0] >= core[0]) & (b[:, 0] < core[2]) & (b[:, 1] >= core[1]) & (b[:, 1] < core[3])
+        )
+        if not _sure(b[mine], frame, r, eps, tips).all():
+            unsure[0] = True
+        return mine
+
+    pairs: set[tuple[int, int]] = set()
+    local = labels if labels is not None else list(range(len(pieces)))
+    first: dict[int, int] = {}  # label -> its first piece
+    wide: dict[int, bool] = {}  # label -> whether one of its pieces is open
+    for k, label in enumerate(local):
+        first.setdefault(label, k)
+        wide[label] = wide.get(label, False) or bool(open_[k])
+
+    def noted(t: ThinPart) -> bool:
+        # the open pieces of labels a part meets: were they one, it would be classified anew
+        ends = sorted(first[label] for label in t.pieces if wide[label])
+        pairs.update((a, b) for n, a in enumerate(ends) for b in ends[n + 1 :])
+        return keep(t)
+
+    inside = (frame[0] + 2 * r + 2 * eps, frame[1] + 2 * r + 2 * eps)
+    inside += (frame[2] - 2 * r - 2 * eps, frame[3] - 2 * r - 2 * eps)
+    parts = thin_parts_of(
+        geom, r, eroded, pieces, backend, noted, True, tips, UNITE, labels, inside, owned, True
+    )
+    # a waist between two open pieces is one only if they are two pieces of the paper
+    for a, b in _waist_pairs(pieces, r):
+        if wide[local[a]] and wide[local[b]] and local[a] != local[b]:
+            pairs.add((first[local[a]], first[local[b]]))
+    points = (
+        int(np.sum(shapely.get_num_coordinates(np.asarray(pieces, dtype=object)))) if pieces else 0
+    )
+    points += sum(int(shapely.get_num_coordinates(t.polygon)) for t in parts)
+    return Window(pieces, None if unsure[0] else parts, frozenset(pairs), points)
+
+
+def _sure(b: np.ndarray, frame: tuple, r: float, eps: float, tips: float) -> np.ndarray:
+    """Which parts (rows of boxes) lie far enough inside the window for the window to
+    measure them as the whole paper would: the part itself (the opening is the paper's
+    beyond 2r + eps of the edge), the pieces' edges within r + 3 eps of it, the sides within
+    2.5 r + eps it is measured across, and for a part long enough to have its reach measured
+    (measure._classify), the nearest piece's edge from each of its points (no further than
+    r + 3 eps plus its diagonal)."""
+    diag = np.hypot(b[:, 2] - b[:, 0], b[:, 3] - b[:, 1])
+    margin = 3 * r + 6 * eps + np.where(diag + 4 * eps <= tips, 0.0, diag)
+    return (
+        (b[:, 0] - margin > frame[0])
+        & (b[:, 1] - margin > frame[1])
+        & (b[:, 2] + margin < frame[2])
+        & (b[:, 3] + margin < frame[3])
+    )
+
+
+def _waist_pairs(pieces: list[Polygon], r: float) -> list[tuple[int, int]]:
+    """The pairs of pieces whose dilations by r may overlap (measure._waists' pairs)."""
+    if len(pieces) < 2:
+        return []
+    a, b = shapely.STRtree(pieces).query(pieces, predicate="dwithin", distance=2 * r)
+    return [(i, j) for i, j in zip(a.tolist(), b.tolist(), strict=True) if i < j]
+
+
+class _Paper:
+    """A polygon, clipped to windows."""
+
+    def __init__(self, polygon: Polygon):
+        self.origin = polygon.bounds[:2]
+        self.exterior = polygon.exterior
+        self.holes = np.asarray(polygon.interiors, dtype=object)
+        self.boxes = shapely.bounds(self.holes) if len(self.holes) else np.zeros((0, 4))
+
+    def clip(self, frame: tuple) -> BaseGeometry | None:
+        """The polygon within the box `frame`, in a canonical form (normalized, off the
+        grid: a tile is measured in floating point), or None when that is empty.
+
+        GEOS's rectangle clipping treats each edge on its own, so the result depends only on
+        the rings that meet the box, as they are there; the rare invalid result (a ring
+        touching the box's side) is made valid."""
+        x0, y0, x1, y1 = frame
+        b = self.boxes
+        near = (b[:, 0] <= x1) & (b[:, 2] >= x0) & (b[:, 1] <= y1) & (b[:, 3] >= y0)
+        poly = (
+            shapely.polygons(self.exterior, self.holes[near])
+            if near.any()
+            else Polygon(self.exterior)
+        )
+        geom = shapely.clip_by_rect(poly, x0, y0, x1, y1)
+        if not geom.is_valid:
+            geom = shapely.make_valid(geom)
+        paper = polygons_of(geom)
+        if not paper:
+            return None
+        return shapely.normalize(paper[0] if len(paper) == 1 else shapely.multipolygons(paper))
+
+
+class _Classes:
+    """Which pieces of the windows are one piece of the paper: those that overlap, joined."""
+
+    def __init__(self, first: dict[tuple[int, int], tuple[tuple, Window]]):
+        pieces = [p for cell in sorted(first) for p in first[cell][1].pieces]
+        self.pieces = np.asarray(pieces, dtype=object)
+        self.tree = shapely.STRtree(self.pieces)
+        a, b = self.tree.query(self.pieces, predicate="intersects")
+        self.label = components(len(pieces), a, b)[1]
+
+    def labels(self, pieces: list[Polygon]) -> list[int]:
+        """Labels 0.. of `pieces` (of one window): the same for pieces of one piece of the
+        paper, numbered in the order of their first piece."""
+        ids = []
+        arr = np.asarray(pieces, dtype=object)
+        which, k = self.tree.query(arr, predicate="intersects")
+        for n in range(len(pieces)):
+            mine = k[which == n]
+            ids.append(int(self.label[mine].min()) if len(mine) else -1 - n)
+        rank: dict[int, int] = {}
+        return [rank.setdefault(x, len(rank)) for x in ids]
