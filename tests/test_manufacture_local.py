@@ -1,6 +1,6 @@
-"""The hole rule measured tile by tile and remembered (manufacture/local.py): a check that
-reuses tiles from an earlier design finds exactly what a cold check finds, and repair makes
-exactly the same changes and the same region, to the byte."""
+"""The hole rule and the strip rule measured tile by tile and remembered (manufacture/local.py,
+manufacture/paper.py): a check that reuses tiles from an earlier design finds exactly what a
+cold check finds, and repair makes exactly the same changes and the same region, to the byte."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from shapely.geometry import Point, box
 
 from papercut_compiler.context import Sheet
-from papercut_compiler.manufacture import local
+from papercut_compiler.manufacture import local, paper
 from papercut_compiler.manufacture.rules import check_manufacturable
 from papercut_compiler.manufacture.settings import Material
 from papercut_compiler.manufacture.stage import manufacturability
@@ -34,13 +34,19 @@ edit = st.tuples(
 
 @contextmanager
 def tiles(side: float) -> Iterator[None]:
-    """Tiles of `side` mm (small ones, so that a design of a few holes spans several)."""
-    was = local.TILE
-    local.TILE = side
+    """Tiles of `side` mm for both rules (small ones, so that a design of a few holes spans
+    several)."""
+    was = local.TILE, paper.TILE
+    local.TILE = paper.TILE = side
     try:
         yield
     finally:
-        local.TILE = was
+        local.TILE, paper.TILE = was
+
+
+def _forget() -> None:
+    local.clear()
+    paper.clear()
 
 
 def _shape(kind: str, x: float, y: float, size: float):
@@ -79,13 +85,14 @@ def _repaired(region, material):
 @settings(derandomize=True, max_examples=30, deadline=None)
 @given(st.lists(hole, min_size=3, max_size=30), edit)
 def test_reused_tiles_find_what_a_cold_check_finds(holes, change):
-    material = Material(min_hole=0.8)
+    # min_strip as wide as min_hole: the paper between holes is often too thin
+    material = Material(min_hole=0.8, min_strip=0.8)
     before, after = _design(holes), _design(_edited(holes, change))
     with tiles(20.0):
-        local.clear()
+        _forget()
         cold = _findings(after, material)
         cold_repair = _repaired(after, material)
-        local.clear()
+        _forget()
         _findings(before, material)  # remembers the tiles the edit left as they were
         _repaired(before, material)
         assert _findings(after, material) == cold

@@ -202,15 +202,15 @@ def _measure(
         | (pbox[:, 2] > frame[2] - m)
         | (pbox[:, 3] > frame[3] - m)
     )
-    unsure = [False]
+    base = 3 * r + 6 * eps  # see _inside
 
     def owned(parts: np.ndarray) -> np.ndarray:
         b = shapely.bounds(parts)
         mine = (
             (b[:, 0] >= core[0]) & (b[:, 0] < core[2]) & (b[:, 1] >= core[1]) & (b[:, 1] < core[3])
         )
-        if not _sure(b[mine], frame, r, eps, tips).all():
-            unsure[0] = True
+        if not _inside(b[mine], frame, base).all():
+            raise _Unsure
         return mine
 
     pairs: set[tuple[int, int]] = set()
@@ -222,6 +222,11 @@ def _measure(
         wide[label] = wide.get(label, False) or bool(open_[k])
 
     def noted(t: ThinPart) -> bool:
+        if len(t.pieces) == 1 and t.contacts <= 1:
+            b = np.asarray([t.polygon.bounds])
+            diag = float(np.hypot(b[0, 2] - b[0, 0], b[0, 3] - b[0, 1]))
+            if diag + 4 * eps > tips and not _inside(b, frame, base + diag).all():
+                raise _Unsure
         # the open pieces of labels a part meets: were they one, it would be classified anew
         ends = sorted(first[label] for label in t.pieces if wide[label])
         pairs.update((a, b) for n, a in enumerate(ends) for b in ends[n + 1 :])
@@ -229,29 +234,37 @@ def _measure(
 
     inside = (frame[0] + 2 * r + 2 * eps, frame[1] + 2 * r + 2 * eps)
     inside += (frame[2] - 2 * r - 2 * eps, frame[3] - 2 * r - 2 * eps)
-    parts = thin_parts_of(
-        geom, r, eroded, pieces, backend, noted, True, tips, UNITE, labels, inside, owned, True
-    )
+    try:
+        parts = thin_parts_of(
+            geom, r, eroded, pieces, backend, noted, True, tips, UNITE, labels, inside, owned, True
+        )
+    except _Unsure:
+        return Window(pieces, None, frozenset(), _points(pieces))
     # a waist between two open pieces is one only if they are two pieces of the paper
     for a, b in _waist_pairs(pieces, r):
         if wide[local[a]] and wide[local[b]] and local[a] != local[b]:
             pairs.add((first[local[a]], first[local[b]]))
-    points = (
-        int(np.sum(shapely.get_num_coordinates(np.asarray(pieces, dtype=object)))) if pieces else 0
-    )
-    points += sum(int(shapely.get_num_coordinates(t.polygon)) for t in parts)
-    return Window(pieces, None if unsure[0] else parts, frozenset(pairs), points)
+    points = _points(pieces) + _points([t.polygon for t in parts])
+    return Window(pieces, parts, frozenset(pairs), points)
 
 
-def _sure(b: np.ndarray, frame: tuple, r: float, eps: float, tips: float) -> np.ndarray:
-    """Which parts (rows of boxes) lie far enough inside the window for the window to
-    measure them as the whole paper would: the part itself (the opening is the paper's
-    beyond 2r + eps of the edge), the pieces' edges within r + 3 eps of it, the sides within
-    2.5 r + eps it is measured across, and for a part long enough to have its reach measured
-    (measure._classify), the nearest piece's edge from each of its points (no further than
-    r + 3 eps plus its diagonal)."""
-    diag = np.hypot(b[:, 2] - b[:, 0], b[:, 3] - b[:, 1])
-    margin = 3 * r + 6 * eps + np.where(diag + 4 * eps <= tips, 0.0, diag)
+class _Unsure(Exception):
+    """A part of the tile lies too near its window's edge to be measured in it."""
+
+
+def _points(geoms: list) -> int:
+    return int(np.sum(shapely.get_num_coordinates(np.asarray(geoms, dtype=object)))) if geoms else 0
+
+
+def _inside(b: np.ndarray, frame: tuple, margin: float) -> np.ndarray:
+    """Which boxes (rows) lie more than `margin` inside the window `frame`.
+
+    A part 3 r + 6 eps inside is measured in the window as the whole paper would measure
+    it: the part itself (the opening is the paper's beyond 2r + eps of the edge), the
+    pieces' edges within r + 3 eps of it, the sides within 2.5 r + eps it is measured
+    across. A part that meets one piece once and is long enough to have its reach measured
+    (measure._classify) needs its diagonal more: the nearest piece's edge from each of its
+    points lies no further than r + 3 eps plus that."""
     return (
         (b[:, 0] - margin > frame[0])
         & (b[:, 1] - margin > frame[1])

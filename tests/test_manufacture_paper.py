@@ -1,0 +1,137 @@
+"""The strip rule measured tile by tile (manufacture/paper.py): what the tiles find is what one
+window over the whole paper finds (the same parts, widths within r/100), a part across a
+tile's edge is found once, pieces that join outside a window are one piece, and a check
+after a local edit measures only the windows the edit changed."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import Point, box
+
+from papercut_compiler.manufacture import measure, paper
+from papercut_compiler.manufacture.rules import REACH, _counts
+from papercut_compiler.regions import as_region
+
+LIMIT = 0.8
+R = LIMIT / 2
+
+
+@contextmanager
+def tiles(side: float) -> Iterator[None]:
+    was = paper.TILE
+    paper.TILE = side
+    paper.clear()
+    try:
+        yield
+    finally:
+        paper.TILE = was
+        paper.clear()
+
+
+def _thin(polygon, side: float) -> list:
+    with tiles(side):
+        return paper.thin_paper(
+            polygon, R, "shapely", lambda p: _counts(p, LIMIT), REACH * LIMIT, "strip test"
+        )
+
+
+def _whole(polygon) -> list:
+    """The strip rule's parts as measured on the whole paper at once (before the tiles)."""
+    return measure.thin_parts(polygon, R, keep=lambda p: _counts(p, LIMIT), tips=REACH * LIMIT)
+
+
+def _same(a: list, b: list) -> None:
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        assert (x.contacts, len(x.pieces)) == (y.contacts, len(y.pieces))
+        assert abs(x.width - y.width) <= R / 100
+        assert shapely.distance(x.polygon, y.polygon) <= R / 100
+
+
+def _design(holes: list, square: bool = False):
+    shape = (lambda x, y, s: box(x - s, y - s, x + s, y + s)) if square else None
+    shape = shape or (lambda x, y, s: Point(x, y).buffer(s, quad_segs=6))
+    cuts = shapely.union_all([shape(x, y, s) for x, y, s in holes])
+    return as_region(shapely.difference(box(8, 8, 112, 82), cuts), 0.02).polygon
+
+
+hole = st.tuples(st.floats(12, 108), st.floats(12, 78), st.floats(0.5, 4.0))
+
+
+@settings(derandomize=True, max_examples=25, deadline=None)
+@given(st.lists(hole, min_size=3, max_size=25))
+def test_tiles_find_what_the_whole_paper_shows(holes):
+    polygon = _design(holes)
+    small = _thin(polygon, 15.0)
+    _same(small, _thin(polygon, 1000.0))
+    _same(small, _whole(polygon))
+
+
+def _frame_with_waist(depth: float):
+    """A frame around a large hole, narrowed at one place by two facing notches: the two
+    sides of the waist are one piece of the paper, joined all round the frame."""
+    notches = [box(58, 9, 62, depth), box(59, 13.2, 61, 17)]
+    g = shapely.difference(
+        box(10, 10, 110, 90), shapely.union_all([box(16, 16, 104, 84), *notches])
+    )
+    return as_region(g, 0.02).polygon
+
+
+def test_pieces_that_join_outside_a_window_are_one_piece(monkeypatch):
+    polygon = _frame_with_waist(12.8)
+    whole = _whole(polygon)
+    assert [(t.contacts, len(t.pieces)) for t in whole] == [(2, 1)]
+    _same(_thin(polygon, 20.0), whole)
+    # the window of the waist sees two pieces: told they are two, it reports two
+    monkeypatch.setattr(paper._Classes, "labels", lambda self, pieces: list(range(len(pieces))))
+    assert [len(t.pieces) for t in _thin(polygon, 20.0)] == [2]
+
+
+def test_a_long_strip_across_tiles_is_found_once():
+    # a strip of paper 0.5 mm wide and 60 mm long between two slots, across three tiles
+    slots = [box(20, 40, 80, 43), box(20, 43.5, 80, 46)]
+    polygon = as_region(
+        shapely.difference(box(8, 8, 112, 82), shapely.union_all(slots)), 0.02
+    ).polygon
+    whole = _whole(polygon)
+    assert len(whole) == 1 and abs(whole[0].width - 0.5) < 0.01
+    _same(_thin(polygon, 20.0), whole)
+
+
+def test_a_local_edit_measures_only_the_windows_it_changed():
+    # square holes 0.5 mm apart in columns: a strip of paper between each two
+    holes = [(15 + 9 * i, 15 + 7 * j, 3.25) for i in range(10) for j in range(9)]
+    polygon = _design(holes, square=True)
+    with tiles(20.0):
+        keep = lambda p: _counts(p, LIMIT)  # noqa: E731
+        first = paper.thin_paper(polygon, R, "shapely", keep, REACH * LIMIT, "t")
+        assert len(first) > 20  # the paper between neighbouring holes is too thin
+        windows = len(paper._memo)
+        assert windows > 12
+        moved = holes.copy()
+        moved[40] = (moved[40][0] + 0.3, moved[40][1], moved[40][2])
+        edited = _design(moved, square=True)
+        again = paper.thin_paper(edited, R, "shapely", keep, REACH * LIMIT, "t")
+        new = len(paper._memo) - windows
+        # the windows that hold the moved hole, some of them grown for the long strips
+        assert 1 <= new <= windows // 3
+        paper.clear()
+        assert paper.thin_paper(edited, R, "shapely", keep, REACH * LIMIT, "t") == again
+
+
+def test_the_memory_holds_a_bounded_number_of_points(monkeypatch):
+    polygon = _design([(15 + 9 * i, 15 + 7 * j, 3.25) for i in range(10) for j in range(9)], True)
+    keep = lambda p: _counts(p, LIMIT)  # noqa: E731
+    with tiles(20.0):
+        cold = paper.thin_paper(polygon, R, "shapely", keep, REACH * LIMIT, "t")
+        most = max(w.points for w in paper._memo.values())
+        monkeypatch.setattr(paper, "KEEP_POINTS", 3 * most)
+        paper.clear()
+        for _ in range(2):
+            assert paper.thin_paper(polygon, R, "shapely", keep, REACH * LIMIT, "t") == cold
+            assert sum(w.points for w in paper._memo.values()) == paper._held[0] <= 3 * most
