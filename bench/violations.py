@@ -8,15 +8,22 @@ place, node) is written as one JSON line, with the CPU seconds the stage took.
     PYTHONPATH=/path/to/old python bench/violations.py old.jsonl
     PYTHONPATH=/path/to/new python bench/violations.py new.jsonl
     python bench/violations.py --diff old.jsonl new.jsonl     # empty when nothing changed
+    python bench/violations.py --diff --tolerance old.jsonl new.jsonl
 
 The diff counts a finding or repair in one file only, and a list of the same ones in
-another order.
+another order. With --tolerance, the findings of each run are compared in order, one to one:
+the same rule, kind, severity, node, position and message (whose widths are printed rounded,
+violation.mm), the width within r/100 (r half the rule's limit, the measurement's own
+tolerance) and the place and box within r/10; and the repairs the same texts but for the
+place they print, placed within NEAR. It prints every pair outside that, and counts the pairs that
+differ only within it.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -108,13 +115,78 @@ def diff(a: Path, b: Path) -> int:
     return 1 if count else 0
 
 
+NEAR = 0.02
+"""How far (mm) --tolerance lets a repair's place move: r/10 for the knife's min_strip (a run
+after repair has no findings left to take a limit from)."""
+
+SAME = ("rule", "kind", "severity", "node", "position", "message", "limit_mm")
+"""The fields of a finding compared exactly by --tolerance."""
+
+
+def _unplaced(text: str) -> str:
+    """A repair's text without the place it prints (compared within the tolerance instead)."""
+    return re.sub(r" at \([-0-9., ]+\) mm", " at (...) mm", text)
+
+
+def diff_within(a: Path, b: Path) -> int:
+    """The diff with the measurement's tolerance (see the module's docstring)."""
+
+    def load(p: Path) -> dict:
+        return {(r["scene"], r["mode"]): r for r in map(json.loads, p.open(encoding="utf-8"))}
+
+    old, new = load(a), load(b)
+    count = near = 0
+    for key in sorted(set(old) | set(new)):
+        if key not in old or key not in new:
+            print("only in one:", key)
+            count += 1
+            continue
+        was, now = old[key]["violations"], new[key]["violations"]
+        if len(was) != len(now):
+            print(f"{key[0]} ({key[1]}): {len(was)} findings, now {len(now)}")
+            count += 1
+            continue
+        for v, w in zip(was, now, strict=True):
+            r = v["limit_mm"] / 2
+            same = all(v.get(f) == w.get(f) for f in SAME)
+            close = abs(v["width_mm"] - w["width_mm"]) <= r / 100 + 1e-9 and all(
+                abs(x - y) <= r / 10 + 1e-9
+                for f in ("at_mm", "bbox_mm")
+                for x, y in zip(v[f], w[f], strict=True)
+            )
+            if not (same and close):
+                print(f"{key[0]} ({key[1]}) - {json.dumps(v, sort_keys=True)}")
+                print(f"{key[0]} ({key[1]}) + {json.dumps(w, sort_keys=True)}")
+                count += 1
+            elif v != w:
+                near += 1
+        was, now = old[key]["changes"], new[key]["changes"]
+        if len(was) != len(now) or any(
+            _unplaced(x[0]) != _unplaced(y[0])
+            or x[2] != y[2]
+            or max(abs(p - q) for p, q in zip(x[1], y[1], strict=True)) > NEAR
+            for x, y in zip(was, now, strict=True)
+        ):
+            print(f"{key[0]} ({key[1]}) repairs: {was} -> {now}")
+            count += 1
+        else:
+            near += was != now
+    print(f"{len(old)} runs compared, {count} differences beyond the tolerance, {near} within it")
+    return 1 if count else 0
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("files", nargs="+", type=Path, help="OUT.jsonl, or two files with --diff")
     p.add_argument("--diff", action="store_true", help="compare two files written before")
+    p.add_argument(
+        "--tolerance",
+        action="store_true",
+        help="with --diff: in order, one to one, widths within r/100 and places within r/10",
+    )
     ns = p.parse_args()
     if ns.diff:
-        sys.exit(diff(*ns.files))
+        sys.exit((diff_within if ns.tolerance else diff)(*ns.files))
     findings(ns.files[0])
 
 
