@@ -41,8 +41,11 @@ from ..components import components
 from ..regions import GRID, GeometryFailure, polygons_of
 from .measure import RINGS, ThinPart, _wider_than_dust, offset, thin_parts_of
 
-TILE = 60.0
-"""Side of a tile in mm."""
+TILE = 100.0
+"""Side of a tile in mm, from the lower left corner of the paper's box. Smaller tiles are
+measured again less after a local change, but each costs a window's edge: over the example
+scenes' checks, 100 mm tiles took 0.55x the CPU of the whole paper measured at once on its
+precision grid, 60 mm tiles 0.7x and 40 mm tiles 0.8x."""
 
 HALO = 2.0
 """How far (mm, at least 8 r) a tile's window reaches past it: the parts of a tile that
