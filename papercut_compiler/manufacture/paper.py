@@ -56,6 +56,9 @@ UNITE = 16
 (measure.union_local, measure.buffer_rings): one GEOS call for hundreds of small separate
 polygons took longer than their number."""
 
+SLACK = 1e-6
+"""How far (mm) past its tile a tile reports a part whose box's corner lies there (`_once`)."""
+
 KEEP = 2048
 """Windows remembered (least recently used dropped first)."""
 
@@ -141,9 +144,36 @@ def thin_paper(
                 w = got[1]
         if w.parts is None:
             raise GeometryFailure(f"the strip rule's tile {cell} found no window to measure it in")
-        found.extend(w.parts)
-    found.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
-    return found
+        found.extend((cell, t) for t in w.parts)
+    kept = _once(found, polygon.origin)
+    kept.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
+    return kept
+
+
+def _once(found: list[tuple[tuple[int, int], ThinPart]], origin: tuple) -> list[ThinPart]:
+    """The parts of every tile, a part that two tiles both reported kept once.
+
+    Two windows measure a part near the edge between their tiles from different paper, so
+    the corner of its box may differ in the last bits between them: each tile reports the
+    parts whose corner lies in it or within SLACK of it (`_measure`), and of two such
+    reports of one part (the same part: they overlap), the first tile's is kept."""
+    x0, y0 = origin
+    edge = []
+    for k, (_, t) in enumerate(found):
+        bx, by = t.polygon.bounds[:2]
+        u, v = (bx - x0) / TILE, (by - y0) / TILE
+        near = min(abs(u - round(u)), abs(v - round(v))) * TILE <= 2 * SLACK
+        if near:
+            edge.append(k)
+    dropped: set[int] = set()
+    if len(edge) > 1:
+        polys = np.asarray([found[k][1].polygon for k in edge], dtype=object)
+        a, b = shapely.STRtree(polys).query(polys, predicate="intersects")
+        for i, j in sorted(zip(a.tolist(), b.tolist(), strict=True)):
+            ki, kj = edge[i], edge[j]
+            if ki < kj and found[ki][0] != found[kj][0] and ki not in dropped:
+                dropped.add(kj)
+    return [t for k, (_, t) in enumerate(found) if k not in dropped]
 
 
 def _window(
@@ -209,9 +239,8 @@ def _measure(
 
     def owned(parts: np.ndarray) -> np.ndarray:
         b = shapely.bounds(parts)
-        mine = (
-            (b[:, 0] >= core[0]) & (b[:, 0] < core[2]) & (b[:, 1] >= core[1]) & (b[:, 1] < core[3])
-        )
+        x0, y0, x1, y1 = core[0] - SLACK, core[1] - SLACK, core[2] + SLACK, core[3] + SLACK
+        mine = (b[:, 0] >= x0) & (b[:, 0] < x1) & (b[:, 1] >= y0) & (b[:, 1] < y1)
         if not _inside(b[mine], frame, base).all():
             raise _Unsure
         return mine
