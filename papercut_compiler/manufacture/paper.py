@@ -43,9 +43,10 @@ from .measure import RINGS, ThinPart, _wider_than_dust, offset, thin_parts_of
 
 TILE = 100.0
 """Side of a tile in mm, from the lower left corner of the paper's box. Smaller tiles are
-measured again less after a local change, but each costs a window's edge: over the example
-scenes' checks, 100 mm tiles took 0.55x the CPU of the whole paper measured at once on its
-precision grid, 60 mm tiles 0.7x and 40 mm tiles 0.8x."""
+measured again less after a local change, but each costs a window's edge: over the 50 strip
+checks of a build of the example scenes, cold, 100 mm tiles took 0.62x the CPU of the whole
+paper measured at once on its precision grid (as before the tiles), 60 mm tiles 0.77x and
+40 mm tiles 0.96x."""
 
 HALO = 2.0
 """How far (mm, at least 8 r) a tile's window reaches past it: the parts of a tile that
