@@ -7,10 +7,14 @@
   bench/editor.py does: the stage's CPU seconds for the edited design with what the first
   check remembered (manufacture/local.py), against the issue's target and a cold check.
 - disc: the stage on bench/scaling.py's disc of N holes, cold.
+- strips: the strip rule on every example scene's design and on its repaired design, as the
+  rounds of repair check them: measured on the whole paper at once (as before
+  manufacture/paper.py), and tile by tile, cold, then the repaired design with what the first
+  check remembered.
 
 Times are CPU seconds (the machine is shared: wall time measures the others too), printed
 with the load average.
-Run: python bench/manufacture.py [--only large,edit,disc] [--holes 2000,8000]
+Run: python bench/manufacture.py [--only large,edit,disc,strips] [--holes 2000,8000]
 """
 
 from __future__ import annotations
@@ -89,13 +93,14 @@ def _measure(args) -> tuple[float, float, object]:
 
 
 def edit(folder: Path) -> None:
-    from papercut_compiler.manufacture import local
+    from papercut_compiler.manufacture import local, paper
 
     text = (ROOT / "scenes" / "rosette.yaml").read_text(encoding="utf-8")
     print(f"\nrosette.yaml, one node edited (load {os.getloadavg()[0]:.1f}):")
     opened = _stage(text, folder, "rosette.yaml")
     edited = _stage(text.replace("radius: 4.5", "radius: 4.45", 1), folder, "edited.yaml")
     local.clear()
+    paper.clear()
     cpu, wall, m = _measure(opened)
     print(
         f"  the opened design, cold: {cpu:.2f} s CPU ({wall:.2f} s wall), {len(m.changes)} repairs"
@@ -109,12 +114,13 @@ def edit(folder: Path) -> None:
         f"{base / cpu:.1f}x faster than before ({base} s)"
     )
     local.clear()
+    paper.clear()
     cpu, wall, _ = _measure(edited)
     print(f"  the edited design, cold: {cpu:.2f} s CPU ({wall:.2f} s wall)")
 
 
 def disc(folder: Path, sizes: list[int]) -> None:
-    from papercut_compiler.manufacture import local
+    from papercut_compiler.manufacture import local, paper
 
     sys.path.insert(0, str(ROOT / "bench"))
     from scaling import disc_scene
@@ -125,6 +131,7 @@ def disc(folder: Path, sizes: list[int]) -> None:
     for n in sizes:
         args = _stage(disc_scene(folder, n).read_text(encoding="utf-8"), folder, f"disc{n}.yaml")
         local.clear()
+        paper.clear()
         cpu, wall, m = _measure(args)
         base = BASELINE.get(f"disc {n}")
         than = f", {base / cpu:.1f}x faster than before ({base} s)" if base else ""
@@ -137,7 +144,7 @@ def disc(folder: Path, sizes: list[int]) -> None:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--only", default="large,edit,disc", help="which parts, comma-separated")
+    p.add_argument("--only", default="large,edit,disc,strips", help="which parts, comma-separated")
     p.add_argument("--holes", default="2000,8000", help="the disc's sizes, comma-separated")
     ns = p.parse_args()
     parts = set(ns.only.split(","))
@@ -148,6 +155,60 @@ def main() -> None:
             edit(Path(tmp))
         if "disc" in parts:
             disc(Path(tmp), [int(n) for n in ns.holes.split(",")])
+    if "strips" in parts:
+        strips()
+
+
+def strips() -> None:
+    from papercut_compiler.context import Sheet
+    from papercut_compiler.errors import DesignError, SceneError
+    from papercut_compiler.manufacture import paper
+    from papercut_compiler.manufacture.settings import effective_material
+    from papercut_compiler.pipeline import check_scene, evaluate_scene
+
+    print(f"\nthe strip rule on the example scenes (load {os.getloadavg()[0]:.1f}), CPU s:")
+    print(f"{'scene':>32} {'whole':>7} {'tiles':>7} {'re-check':>9} {'cold':>6} {'found':>6}")
+    total = {"whole": 0.0, "tiles": 0.0}
+    for path in sorted((ROOT / "scenes").rglob("*.yaml")):
+        try:
+            loaded, graph = check_scene(path)
+            region, _, _ = evaluate_scene(loaded, graph)
+        except (DesignError, SceneError):
+            continue
+        scene = loaded.scene
+        material = effective_material(scene)
+        sheet = Sheet(scene.sheet.width, scene.sheet.height, scene.sheet.margin)
+        fixed, _ = repair(region, material, sheet)
+        limit = material.min_strip
+
+        def keep(p, limit=limit):
+            return rules._counts(p, limit)
+
+        def whole(polygon, limit=limit, keep=keep):
+            return measure.thin_parts(polygon, limit / 2, keep=keep, tips=rules.REACH * limit)
+
+        def tiles(polygon, limit=limit, keep=keep):
+            return paper.thin_paper(
+                polygon, limit / 2, measure.BACKEND, keep, rules.REACH * limit, "bench"
+            )
+
+        w1, found = timed(whole, region.polygon)
+        w2, _ = timed(whole, fixed.polygon)
+        paper.clear()
+        t1, tiled = timed(tiles, region.polygon)
+        t2, _ = timed(tiles, fixed.polygon)
+        paper.clear()
+        t3, _ = timed(tiles, fixed.polygon)
+        assert len(tiled) == len(found), f"{path.name}: {len(tiled)} parts, {len(found)} before"
+        total["whole"] += w1 + w2
+        total["tiles"] += t1 + t2
+        name = str(path.relative_to(ROOT / "scenes"))
+        print(f"{name:>32} {w1 + w2:>7.3f} {t1:>7.3f} {t2:>9.3f} {t3:>6.3f} {len(found):>6}")
+    ratio = total["tiles"] / total["whole"]
+    print(
+        f"{'all':>32} {total['whole']:>7.2f} {total['tiles']:>7.2f} (design and re-check: "
+        f"{ratio:.2f}x the whole paper's; target 0.5x: {'met' if ratio <= 0.5 else 'MISSED'})"
+    )
 
 
 def large() -> None:
