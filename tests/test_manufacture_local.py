@@ -22,7 +22,7 @@ from papercut_compiler.regions import as_region
 SHEET = Sheet(130, 100, 5)
 
 hole = st.tuples(
-    st.sampled_from(["disc", "slot", "square"]),
+    st.sampled_from(["disc", "slot", "square", "twin"]),
     st.floats(12, 108),  # x
     st.floats(12, 78),  # y
     st.floats(0.15, 2.5),  # size
@@ -54,6 +54,9 @@ def _shape(kind: str, x: float, y: float, size: float):
         return Point(x, y).buffer(size, quad_segs=6)
     if kind == "slot":  # long and narrow: a slit when thin
         return box(x - 4 * size, y - size / 4, x + 4 * size, y + size / 4)
+    if kind == "twin":  # two slots with a strip of paper between them, thin when size is small
+        gap = 0.2 + 0.2 * size
+        return box(x - 1.5, y - 1.0, x + 1.5, y).union(box(x - 1.5, y + gap, x + 1.5, y + 1.0))
     return box(x - size, y - size, x + size, y + size)
 
 

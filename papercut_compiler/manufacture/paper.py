@@ -63,7 +63,7 @@ SLACK = 1e-6
 KEEP = 2048
 """Windows remembered (least recently used dropped first)."""
 
-KEEP_POINTS = 4_000_000
+KEEP_POINTS = 2_000_000
 """Vertices of the pieces and thin parts remembered in all windows, at most (a window's
 pieces of the erosion are most of its paper)."""
 
