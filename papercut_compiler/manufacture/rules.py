@@ -47,7 +47,9 @@ def check_manufacturable(
     but an artefact of the overlay, so no such hole or slit is reported; paper that narrow
     is reported as a bridge or strip like any other, since the paper parts there.
     """
-    polygon = region.polygon
+    # measured without the grid's precision model: GEOS snap-rounds every buffer and overlay
+    # of a shape that has one (regions.settle gives it to every design), at twice the cost
+    polygon = shapely.set_precision(region.polygon, 0.0, mode="pointwise")
     dust = dust_width(tolerance)
     found: list[Violation] = []
     for rule in RULES:
