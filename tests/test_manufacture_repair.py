@@ -105,6 +105,7 @@ def designs(draw):
 
 
 @settings(
+    derandomize=True,
     max_examples=40,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
@@ -123,6 +124,7 @@ def test_designs_that_pass_stay_one_piece_after_the_opening(region):
 
 
 @settings(
+    derandomize=True,
     max_examples=25,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
