@@ -6,9 +6,12 @@ references, rename, quick fixes."""
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import math
+import os
 import re
 import shutil
+import signal
 import threading
 from pathlib import Path
 
@@ -326,10 +329,12 @@ def _slow_photographs(copies: int = 6) -> str:
 
 def test_a_long_evaluation_is_stopped_when_the_text_changes(server, tmp_path, scene):
     """A photograph takes seconds: an edit during its evaluation ends that worker, and the
-    new text is evaluated by the spare at once; the stopped evaluation publishes nothing.
-    (The edit comes STOP_AFTER after the server says the worker has the job: it slept a
-    fixed time after the check once, and on a loaded machine the evaluation had not run
-    that long yet, or had not started, and was left to finish.)"""
+    new text is evaluated by the spare; the stopped evaluation publishes nothing. The worker
+    is paused (SIGSTOP) before it is given the photograph's job, so that job is still running
+    when the edit comes STOP_AFTER later, however slow or fast the machine. (The test slept
+    a fixed time after the check once, and on a loaded machine the evaluation had not run
+    that long yet, or had not started, and was left to finish; then it slept STOP_AFTER after
+    the job was given, which holds only while the photograph takes longer than that.)"""
     (tmp_path / "images").mkdir()
     shutil.copy(SCENES / "images" / "astronaut.png", tmp_path / "images")
     portrait = tmp_path / "portrait.yaml"
@@ -338,20 +343,28 @@ def test_a_long_evaluation_is_stopped_when_the_text_changes(server, tmp_path, sc
 
     async def go():
         simple = c.open(scene)
+        pid = (await c.evaluating_for(simple, 1)).pid
         before = (await c.evaluated_for(simple, 1)).stopped
-        uri = c.open(portrait)
-        await c.evaluating_for(uri, 1)  # the server started its clock before it said so
-        await asyncio.sleep(STOP_AFTER)  # the evaluation has run this long when the edit comes
-        queue = c._queue(c.evaluated, uri)
-        early = [queue.get_nowait() for _ in range(queue.qsize())]  # its evaluation, maybe
-        assert not any(n.final for n in early), "the photograph was checked too fast for this test"
-        v = c.change(uri, SCENE)  # a simple scene in its place
-        seen = []
-        while not (seen and seen[-1].final):
-            seen.append(await asyncio.wait_for(queue.get(), 120))
-        assert not any(n.final for n in seen[:-1])  # the photograph's check never ended
-        notice = seen[-1]
-        assert (notice.version, notice.stopped, notice.code) == (v, before + 1, 0)
+        await c.figures_for(simple, 1)  # the worker is idle
+        os.kill(pid, signal.SIGSTOP)
+        try:
+            uri = c.open(portrait)
+            assert (await c.evaluating_for(uri, 1)).pid == pid  # the paused worker has the job
+            # the server started its clock before it said so: when it reads the edit, the
+            # evaluation has run this long (a clock that only moves on, not a wait for work)
+            await asyncio.sleep(STOP_AFTER)
+            v = c.change(uri, SCENE)  # a simple scene in its place
+            queue = c._queue(c.evaluated, uri)
+            try:  # the paused worker says nothing: the first notice is the edit's
+                notice = await asyncio.wait_for(queue.get(), 120)
+            except TimeoutError:
+                pytest.fail("the edit was not evaluated: the paused evaluation was not stopped")
+        finally:
+            with contextlib.suppress(ProcessLookupError):  # the server has ended it
+                os.kill(pid, signal.SIGCONT)
+        assert (notice.version, notice.final, notice.code) == (v, False, 0)  # the verdict
+        notice = await c.evaluated_for(uri, v)
+        assert notice.stopped == before + 1
         assert queue.empty()
         assert await c.latest(uri) == []
 
@@ -386,3 +399,39 @@ def test_other_yaml_files_get_nothing_and_a_save_checks_again(server, tmp_path):
         assert await c.diagnostics_for(scene_uri, 1) == []  # the file is there now
 
     server.run(go())
+
+
+def test_a_job_given_right_after_a_worker_was_stopped_goes_to_the_spare(tmp_path):
+    """The evaluator does not give a job to the worker it has just stopped (a text changed
+    during a long evaluation): the worker counted as alive until asyncio's child watcher had
+    its exit status, a moment later, and a job given in that moment was lost, never
+    answered. Here the next job comes with no await after the stop, before the watcher can
+    have run."""
+    from papercut_compiler.lsp.evaluation import Evaluator
+
+    path = tmp_path / "scene.yaml"
+    path.write_text(SCENE)
+    job = {"path": str(path), "text": SCENE, "allow_dirs": [], "checked": True}
+
+    async def go():
+        evaluator = Evaluator(None)
+        evaluator.start()
+        answers: list[dict] = []
+        first = None
+        try:
+            assert await asyncio.wait_for(evaluator.evaluate(str(path), 1, job, answers.append), 120)
+            first = evaluator.current
+            first.stop()
+            assert await asyncio.wait_for(evaluator.evaluate(str(path), 2, job, answers.append), 120)
+            assert evaluator.current is not first
+        finally:
+            workers = {id(w): w for w in (first, evaluator.current) if w is not None}
+            spare = evaluator.spare
+            await evaluator.close()
+            if spare is not None:
+                workers[id(spare)] = await spare
+            for w in workers.values():  # ended before the loop closes
+                await w.proc.wait()
+        assert [a["final"] for a in answers if "final" in a] == [False, True, False, True]
+
+    asyncio.run(go())

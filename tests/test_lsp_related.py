@@ -347,16 +347,26 @@ def test_a_save_right_after_the_whole_check_evaluates_again(server, tmp_path):
     follow it is evaluated again: the evaluation that ended has read the files already. (The
     server took it for a save during that evaluation and evaluated nothing: it counted the
     evaluation as running until its figures had come.) The figures of three hundred nodes
-    take a tenth of a second or more, so the save sent on the notice lands before them."""
+    take a tenth of a second or more, and the worker is paused (SIGSTOP) as soon as the
+    notice comes, until the server has read the save (its check's set): the figures, unless
+    written in the moment before the pause, come after the save. (The test relied on the
+    save reaching the server before the figures; either way a correct server passes it.)"""
     path = tmp_path / "many.yaml"
     path.write_text(_many_holes(300))
     c = server.client
 
     async def go():
         uri = c.open(path)
+        pid = (await c.evaluating_for(uri, 1)).pid
         first = await c.evaluated_for(uri, 1)
-        assert first.code == 0
-        c.save(uri)  # at once: the figures are being measured
+        os.kill(pid, signal.SIGSTOP)  # measuring the figures, most likely
+        try:
+            assert first.code == 0
+            _drain(c, uri)  # the sets of the check, published before its notice
+            c.save(uri)
+            await c.diagnostics_for(uri, 1)  # the save's check: the server has read the save
+        finally:
+            os.kill(pid, signal.SIGCONT)
         again = await c.evaluated_for(uri, 1)
         assert again.final and again.code == 0 and again.reused  # the same files, remembered
 

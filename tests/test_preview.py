@@ -29,6 +29,10 @@ CHROMIUM_ARGS = [
     "--no-first-run",
     "--disable-sync",
 ]
+# how long Chromium may take to start and the page to show a build (ms): a bound for one that
+# never does, which a loaded machine (Chromium, the preview's builds, the test on two cores)
+# must not reach
+BROWSER_WAIT = 180_000
 SCREENSHOT = os.environ.get("PAPERCUT_PREVIEW_SCREENSHOT")  # keep the screenshot here, to look at
 
 
@@ -297,20 +301,25 @@ class _Preview:
         )
         self.url = self.proc.stdout.readline().split()[2]
         self.lines: list[str] = []
-        threading.Thread(target=self._read, daemon=True).start()
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
 
     def _read(self) -> None:
         for line in self.proc.stdout:
             self.lines.append(line)
 
     def stop(self) -> int:
+        """Stop it (Ctrl-C) and wait for it; its exit status. `lines` then holds all it
+        printed: the reader is joined (it ends at the end of the output), not assumed to
+        have kept up."""
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGINT)
         try:
-            return self.proc.wait(timeout=20)
+            return self.proc.wait(timeout=60)
         finally:
             if self.proc.poll() is None:
                 self.proc.kill()
+            self.reader.join(60)
 
 
 def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_path):
@@ -327,13 +336,14 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
     try:
         assert re.fullmatch(r"http://127\.0\.0\.1:\d+/", preview.url), preview.url
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, timeout=BROWSER_WAIT)
             page = browser.new_page(viewport={"width": 1400, "height": 820})
+            page.set_default_timeout(BROWSER_WAIT)  # Playwright's 30 s, for every wait below
             failed = []
             page.on("requestfailed", lambda r: failed.append(r.url))
             page.on("pageerror", lambda e: failed.append(str(e)))
             page.goto(preview.url)
-            page.wait_for_function("() => document.body.dataset.status === 'ok'", timeout=30_000)
+            page.wait_for_function("() => document.body.dataset.status === 'ok'", timeout=BROWSER_WAIT)
             assert page.locator("#drawing path.cut").count() == expected_cuts
             assert page.locator("#drawing path.paper").get_attribute("fill") == "#f20c24"
             assert page.locator("#figures tr[data-key=holes] td").nth(1).inner_text() == str(expected_cuts - 1)
@@ -345,7 +355,7 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
             save(scene, text.replace("center: [38, 138], radius: 7,", "center: [38, 138], radius: 10,"))
             page.wait_for_function(
                 f"() => window.__preview.version > {version} && document.body.dataset.status === 'ok'",
-                timeout=30_000,
+                timeout=BROWSER_WAIT,
             )
             after = page.eval_on_selector_all("#drawing path.cut", "ps => ps.map(p => p.getAttribute('d')).join()")
             assert after != before and page.evaluate("window.__marker") == "not reloaded"
@@ -362,7 +372,7 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
                 "design: {kind: difference, a: with_without, b: {kind: rectangle, center: [160, 90], size: [340, 5]}}",
             )
             save(scene, broken)
-            page.wait_for_function("() => document.body.dataset.status === 'invalid'", timeout=30_000)
+            page.wait_for_function("() => document.body.dataset.status === 'invalid'", timeout=BROWSER_WAIT)
             pieces = page.locator("#drawing path.piece")
             fills = [pieces.nth(k).get_attribute("fill") for k in range(pieces.count())]
             position = _design_position(Path("operators.yaml"), broken)
@@ -379,7 +389,7 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
 
             # a scene error: the pieces stay, greyed, under the error at its position
             save(scene, broken.replace("radius: 24}", "radus: 24}"))
-            page.wait_for_function("() => document.body.dataset.status === 'error'", timeout=30_000)
+            page.wait_for_function("() => document.body.dataset.status === 'error'", timeout=BROWSER_WAIT)
             assert "stale" in page.locator("#drawing").get_attribute("class")
             assert page.locator("#drawing path.piece").count() == len(fills)
             assert "did you mean 'radius'" in page.locator("#problems").inner_text()
@@ -390,7 +400,7 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
             save(scene, (TEST_SCENES / "thin_neck.yaml").read_text())
             page.wait_for_function(
                 "() => document.body.dataset.status === 'invalid' && !document.querySelector('#drawing path.piece')",
-                timeout=30_000,
+                timeout=BROWSER_WAIT,
             )
             circles = page.locator("#drawing g.violation")
             assert circles.count() == 2 and "stale" not in page.locator("#drawing").get_attribute("class")

@@ -370,3 +370,34 @@ def test_draining_the_port_keeps_an_xon_that_has_just_come():
         finally:
             ser.close()
             os.close(master)
+
+
+@pytest.mark.parametrize(
+    "answers, message",
+    [([0, None], "buffer stayed full for 3 s"), ([None, None], "stopped answering ESC.B")],
+)
+def test_a_full_buffer_is_told_from_a_cutter_that_stopped_answering(monkeypatch, answers, message):
+    """Under ESC.B, a cutter that answered within the timeout that its buffer is full, and
+    then left the last question unanswered, has a buffer that stayed full: the message went
+    by the last answer only, and a simulator slowed by a loaded machine was taken for a
+    cutter that stopped answering (test_stall_is_reported_with_the_command_and_resumes).
+    The clock is the test's: each question takes a second and a half of it."""
+    from types import SimpleNamespace
+
+    from papercut_compiler.send import session as session_module
+    from papercut_compiler.send.session import Session
+
+    clock = [0.0]
+    asked = iter(answers)
+
+    def free_bytes(ser, timeout):
+        clock[0] += 1.5
+        return next(asked)
+
+    fake_time = SimpleNamespace(monotonic=lambda: clock[0], sleep=lambda seconds: None)
+    monkeypatch.setattr(session_module, "time", fake_time)
+    monkeypatch.setattr(session_module, "free_bytes", free_bytes)
+    job = SimpleNamespace(commands=[None] * 10)
+    s = Session(SimpleNamespace(baudrate=9600), job, None, None, "escb", 3, 512, 64, None, print)
+    with pytest.raises(StallError, match=message):
+        s._wait_free(100, 4)

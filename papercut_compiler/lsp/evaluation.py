@@ -30,6 +30,7 @@ class Worker:
     def __init__(self, proc: asyncio.subprocess.Process):
         self.proc = proc
         self.ready = False
+        self.ended = False  # stopped, or its output ended: it takes no more jobs
 
     @classmethod
     async def spawn(cls, cache: str | None) -> Worker:
@@ -46,7 +47,10 @@ class Worker:
 
     @property
     def alive(self) -> bool:
-        return self.proc.returncode is None
+        """Whether it can take a job. Not only by its exit status: that comes a moment after
+        it was killed or its output ended (asyncio's child watcher), and a job sent in that
+        moment was lost, never answered."""
+        return not self.ended and self.proc.returncode is None
 
     async def send(self, job: dict) -> None:
         assert self.proc.stdin is not None
@@ -57,7 +61,10 @@ class Worker:
         """The next answer, or None once the process has ended."""
         assert self.proc.stdout is not None
         line = await self.proc.stdout.readline()
-        return json.loads(line) if line else None
+        if not line:
+            self.ended = True
+            return None
+        return json.loads(line)
 
     async def warmed(self) -> bool:
         """Wait for the worker to say it has warmed up; False if it ended first."""
@@ -69,7 +76,8 @@ class Worker:
         return True
 
     def stop(self) -> None:
-        if self.alive:
+        self.ended = True
+        if self.proc.returncode is None:
             with contextlib.suppress(ProcessLookupError):
                 self.proc.kill()
 

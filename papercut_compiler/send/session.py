@@ -113,7 +113,12 @@ class Session:
             time.sleep(POLL)
 
     def _wait_free(self, need: int, at: int) -> int:
+        """Ask ESC.B until the device has `need` bytes free; its free space. A StallError
+        after `timeout` seconds: the buffer stayed full if the device answered within them
+        (its last question may have gone unanswered: a slow or busy device), else it
+        stopped answering."""
         deadline = time.monotonic() + self.timeout
+        answered = False
         while True:
             try:
                 free = free_bytes(self.ser, min(self.timeout, 2.0))
@@ -122,19 +127,20 @@ class Session:
                     f"the port went away at command {at + 1} of {len(self.job.commands)} ({e}); "
                     "resume with --resume"
                 ) from None
-            if free is None and time.monotonic() >= deadline:
+            if free is None and not answered and time.monotonic() >= deadline:
                 raise StallError(
                     f"the cutter stopped answering ESC.B at command {at + 1} of {len(self.job.commands)}; "
                     "resume with --resume"
                 )
             if free is not None:
+                answered = True
                 if free >= need:
                     return free
-                if time.monotonic() >= deadline:
-                    raise StallError(
-                        f"the cutter's buffer stayed full for {self.timeout:g} s at command {at + 1} of "
-                        f"{len(self.job.commands)}; resume with --resume"
-                    )
+            if answered and time.monotonic() >= deadline:
+                raise StallError(
+                    f"the cutter's buffer stayed full for {self.timeout:g} s at command {at + 1} of "
+                    f"{len(self.job.commands)}; resume with --resume"
+                )
             time.sleep(POLL)
 
     def _resume_point(self) -> tuple[int, int]:
