@@ -287,12 +287,25 @@ def _chromium():
     return sync_playwright
 
 
+def _preview_command(*args: str) -> list[str]:
+    """`python -m papercut_compiler preview ARGS`, with Ctrl-C handled as in a terminal. A
+    shell or a CI runner that starts the tests in the background has them ignore SIGINT, and
+    their children inherit that: the preview never stopped on the SIGINT these tests send
+    (Python leaves an ignored SIGINT ignored), and the test failed after its wait."""
+    start = (
+        "import runpy, signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+        "runpy.run_module('papercut_compiler', run_name='__main__', alter_sys=True)"
+    )
+    return [sys.executable, "-c", start, "preview", *args]
+
+
 class _Preview:
-    """`papercut preview` running in a subprocess; its URL, and its output read on a thread."""
+    """`papercut preview` running in a subprocess; its URL, and its output and its errors read
+    on threads (an unread pipe that fills stops the preview)."""
 
     def __init__(self, scene: Path, cache: Path):
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "papercut_compiler", "preview", scene.name, "--cache", str(cache), "--interval", "0.1"],
+            _preview_command(scene.name, "--cache", str(cache), "--interval", "0.1"),
             cwd=scene.parent,
             env={**os.environ, "PYTHONPATH": str(ROOT)},
             stdout=subprocess.PIPE,
@@ -301,17 +314,23 @@ class _Preview:
         )
         self.url = self.proc.stdout.readline().split()[2]
         self.lines: list[str] = []
-        self.reader = threading.Thread(target=self._read, daemon=True)
-        self.reader.start()
+        self.errors: list[str] = []
+        self.readers = [
+            threading.Thread(target=self._read, args=(self.proc.stdout, self.lines), daemon=True),
+            threading.Thread(target=self._read, args=(self.proc.stderr, self.errors), daemon=True),
+        ]
+        for reader in self.readers:
+            reader.start()
 
-    def _read(self) -> None:
-        for line in self.proc.stdout:
-            self.lines.append(line)
+    @staticmethod
+    def _read(stream, lines: list[str]) -> None:
+        for line in stream:
+            lines.append(line)
 
     def stop(self) -> int:
-        """Stop it (Ctrl-C) and wait for it; its exit status. `lines` then holds all it
-        printed: the reader is joined (it ends at the end of the output), not assumed to
-        have kept up."""
+        """Stop it (Ctrl-C) and wait for it; its exit status. `lines` and `errors` then
+        hold all it printed: the readers are joined (they end at the end of the output), not
+        assumed to have kept up."""
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGINT)
         try:
@@ -319,7 +338,8 @@ class _Preview:
         finally:
             if self.proc.poll() is None:
                 self.proc.kill()
-            self.reader.join(60)
+            for reader in self.readers:
+                reader.join(60)
 
 
 def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_path):
@@ -414,7 +434,7 @@ def test_the_page_redraws_on_save_and_shows_the_pieces_in_a_real_browser(tmp_pat
             browser.close()
     finally:
         code = preview.stop()
-    assert code == 0, preview.proc.stderr.read()
+    assert code == 0, "".join(preview.errors)
     assert any(f"invalid: falls apart into {len(fills)} pieces" in line for line in preview.lines)
 
 
@@ -425,7 +445,7 @@ def test_open_hands_the_url_to_the_web_browser(tmp_path):
     browser = tmp_path / "browser.py"  # what $BROWSER names gets the page's URL, as a browser would
     browser.write_text(f"import sys\nopen({str(opened)!r}, 'w').write(sys.argv[1])\n")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "papercut_compiler", "preview", str(scene), "--no-cache", "--open"],
+        _preview_command(str(scene), "--no-cache", "--open"),
         env={**os.environ, "PYTHONPATH": str(ROOT), "BROWSER": f"{sys.executable} {browser} %s"},
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
