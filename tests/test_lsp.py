@@ -435,3 +435,49 @@ def test_a_job_given_right_after_a_worker_was_stopped_goes_to_the_spare(tmp_path
         assert [a["final"] for a in answers if "final" in a] == [False, True, False, True]
 
     asyncio.run(go())
+
+
+def test_closing_the_evaluator_during_an_evaluation_starts_no_worker(tmp_path):
+    """The server's shutdown closes the evaluator while an evaluation may run (its figures
+    follow the whole check's notice). The evaluation that the close ended started a spare
+    worker as it finished; the server's exit then cancelled that start, and a subprocess start
+    cancelled so waits for ever in Python 3.11: the server never exited (a test's session
+    hung, in a loaded run). The close comes once the worker has the first job (the spare was
+    taken for it, so none is left), and no worker may be started after it."""
+    from papercut_compiler.lsp.evaluation import Evaluator
+
+    path = tmp_path / "scene.yaml"
+    path.write_text(_slow_photographs(1))
+    (tmp_path / "images").mkdir()
+    shutil.copy(SCENES / "images" / "astronaut.png", tmp_path / "images")
+    job = {"path": str(path), "text": path.read_text(), "allow_dirs": [], "checked": True}
+
+    async def go():
+        evaluator = Evaluator(None)
+        evaluator.start()
+        given: asyncio.Queue = asyncio.Queue()
+        running = asyncio.ensure_future(
+            evaluator.evaluate(str(path), 1, job, lambda answer: None, on_start=given.put_nowait)
+        )
+        pid = await asyncio.wait_for(given.get(), 120)
+        os.kill(pid, signal.SIGSTOP)  # it has the job and can finish none of it
+        worker = evaluator.current
+        try:
+            assert evaluator.spare is None  # taken for the first job
+            await evaluator.close()
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGCONT)
+        try:
+            assert await asyncio.wait_for(running, 120) is False  # ended by the close
+            assert evaluator.spare is None, "a worker was started after the close"
+            assert await evaluator.evaluate(str(path), 2, job, lambda answer: None) is False
+            assert evaluator.spare is None, "a worker was started after the close"
+        finally:
+            if evaluator.spare is not None:  # let it start, then end it: left starting, the
+                late = await evaluator.spare  # loop's end would cancel it and wait for ever
+                late.stop()
+                await late.proc.wait()
+            await worker.proc.wait()
+
+    asyncio.run(go())

@@ -10,6 +10,7 @@ wait for, where a clock would be a guess.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import sys
 from pathlib import Path
 from typing import Any
@@ -28,6 +29,10 @@ async def _forward(stream: asyncio.StreamReader | None, log: list[str] | None) -
         sys.stderr.write(text)
         if log is not None:
             log.append(text)
+
+
+BOUND = 60  # seconds: a server that does not answer its start or its shutdown by then never
+# will (a loaded machine takes seconds, not minutes)
 
 
 class SceneClient:
@@ -89,6 +94,14 @@ class SceneClient:
         # pygls's client pipes the server's standard error and never reads it: once the pipe
         # is full the server (and its workers, which share it) would block. Pass it on.
         self._stderr = asyncio.ensure_future(_forward(self.client._server.stderr, self.log))
+        try:
+            await asyncio.wait_for(self._initialize(), BOUND)
+        except BaseException:
+            await self._end(kill=True)
+            raise
+        return self
+
+    async def _initialize(self) -> None:
         await self.client.initialize_async(
             types.InitializeParams(
                 process_id=None,
@@ -107,16 +120,36 @@ class SceneClient:
             )
         )
         self.client.initialized(types.InitializedParams())
-        return self
 
     async def __aexit__(self, *exc: object) -> None:
         try:
-            # bounds a server that does not answer; a loaded machine can take seconds
-            await asyncio.wait_for(self.client.shutdown_async(None), 60)
+            await asyncio.wait_for(self.client.shutdown_async(None), BOUND)
             self.client.exit(None)
-        finally:
-            await self.client.stop()
-            self._stderr.cancel()
+        except BaseException:
+            await self._end(kill=True)  # it would wait for its exit notice for ever
+            raise
+        if not await self._end(kill=False):
+            raise TimeoutError(f"the language server did not end within {BOUND} s of its exit notice")
+
+    async def _end(self, kill: bool) -> bool:
+        """Wait up to BOUND for the server process to end (killed first if `kill`, or when it
+        has not ended by then), then close the session; whether it ended by itself. (pygls's
+        stop waits for the process without a bound.)"""
+        proc = self.client._server
+        if kill:
+            with contextlib.suppress(ProcessLookupError):
+                proc.kill()
+        try:
+            await asyncio.wait_for(proc.wait(), BOUND)
+            ended = True
+        except TimeoutError:
+            with contextlib.suppress(ProcessLookupError):
+                proc.kill()
+            await proc.wait()
+            ended = False
+        await self.client.stop()
+        self._stderr.cancel()
+        return ended
 
     def open(self, path: str | Path, text: str | None = None) -> str:
         """Open a scene (its text from disk unless given); its URI."""

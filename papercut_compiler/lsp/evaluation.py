@@ -95,15 +95,16 @@ class Evaluator:
         self.took: dict[str, float] = {}  # uri -> seconds its last evaluation took
         self.ids = itertools.count(1)
         self.cancelled = 0
+        self.closed = False  # no worker is started once the server shuts down
 
     def start(self) -> None:
         """Start the first worker, warming up while the editor opens its documents."""
-        if self.current is None and self.spare is None:
+        if self.current is None and self.spare is None and not self.closed:
             self.spare = asyncio.ensure_future(Worker.spawn(self.cache))
 
     def _keep_a_spare(self) -> None:
         """Start a spare worker (after the first evaluation, not to slow it down)."""
-        if self.spare is None:
+        if self.spare is None and not self.closed:
             self.spare = asyncio.ensure_future(Worker.spawn(self.cache))
 
     async def _worker(self) -> Worker:
@@ -138,6 +139,8 @@ class Evaluator:
         unless it is no longer `wanted` once its turn comes. False if it was not run, or was
         cancelled (or its worker died) before the end."""
         async with self.lock:
+            if self.closed:
+                return False
             worker = await self._worker()
             if not await worker.warmed() or not wanted():
                 return False
@@ -170,6 +173,11 @@ class Evaluator:
                 self._keep_a_spare()
 
     async def close(self) -> None:
+        """End the workers, and start none from now on. (An evaluation that the close ended
+        used to start a spare as it finished; the server's exit then cancelled that spare in
+        the middle of its start, and in Python 3.11 a subprocess start cancelled so waits for
+        ever: the server never exited.)"""
+        self.closed = True
         if self.current is not None:
             self.current.stop()
         if self.spare is not None:
