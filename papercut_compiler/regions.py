@@ -392,16 +392,35 @@ def overlapping_groups(parts, distance: float = 0.0) -> np.ndarray:
     """Labels 0.. of the groups of `parts` (an array of geometries) that intersect (or come
     within `distance`), directly or through others, numbered in the order of each group's
     first part."""
+    import numpy as np
     import shapely
 
     from .components import components
 
+    parts = np.asarray(parts, dtype=object)
     tree = shapely.STRtree(parts)
+    # The pairs whose boxes meet (grown by a little more than the distance), each tested once
+    # with the first part prepared: what the tree's query with the predicate tests, which
+    # tests every pair both ways round (GEOS's prepared intersects and distance-within give
+    # the same answer either way: exact predicates, and the same segment distances)
     if distance > 0:
-        i, j = tree.query(parts, predicate="dwithin", distance=distance)
+        x0, y0, x1, y1 = shapely.bounds(parts).T
+        grow = distance * (1 + 1e-9) + 1e-12 * float(np.nanmax(np.abs(shapely.bounds(parts)), initial=0))
+        i, j = tree.query(shapely.box(x0 - grow, y0 - grow, x1 + grow, y1 + grow))
     else:
-        i, j = tree.query(parts, predicate="intersects")
-    return components(len(parts), i, j)[1]
+        i, j = tree.query(parts)
+    once = i < j
+    i, j = i[once], j[once]
+    fresh = np.flatnonzero(~shapely.is_prepared(parts))
+    shapely.prepare(parts[fresh])
+    try:
+        if distance > 0:
+            hit = shapely.dwithin(parts[i], parts[j], distance)
+        else:
+            hit = shapely.intersects(parts[i], parts[j])
+    finally:
+        shapely.destroy_prepared(parts[fresh])
+    return components(len(parts), i[hit], j[hit])[1]
 
 
 def union_parts(geoms) -> BaseGeometry:

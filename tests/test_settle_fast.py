@@ -235,3 +235,52 @@ def test_polygons_of_order_as_tuples(cells):
     want = _tuple_sorted(geom)
     got = polygons_of(geom)
     assert [p.wkb for p in got] == [p.wkb for p in want]
+
+
+def _groups_both_ways(parts, distance: float = 0.0):
+    """overlapping_groups as it was: the tree's query with the predicate, every pair tested
+    both ways round (the reference for testing each pair once)."""
+    import numpy as np
+
+    from papercut_compiler.components import components
+
+    tree = shapely.STRtree(parts)
+    if distance > 0:
+        i, j = tree.query(parts, predicate="dwithin", distance=distance)
+    else:
+        i, j = tree.query(parts, predicate="intersects")
+    return components(len(parts), np.asarray(i), np.asarray(j))[1]
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.integers(0, 8), st.integers(0, 8), st.integers(1, 4), st.integers(1, 4), st.integers(0, 4)
+        ),
+        min_size=1,
+        max_size=40,
+    ),
+    st.sampled_from([0.0, 0.5, 1.0, 1.0 + 1e-12, 2.0]),
+)
+def test_overlapping_groups_test_each_pair_once(cells, distance):
+    """Boxes on a grid that overlap, share edges or corners, or stand exactly the distance
+    apart, some with a hole, some rotated a little, some empty: the same groups as testing
+    every pair both ways round."""
+    import numpy as np
+    from shapely import affinity
+
+    parts = []
+    for x, y, w, h, kind in cells:
+        g = box(x, y, x + w, y + h)
+        if kind == 1 and w > 2 and h > 2:
+            g = g.difference(box(x + 1, y + 1, x + w - 1, y + h - 1))
+        elif kind == 2:
+            g = affinity.rotate(g, 7, origin=(x, y))
+        elif kind == 3 and x == 0:
+            g = Polygon()
+        parts.append(g)
+    arr = np.asarray(parts, dtype=object)
+    got = regions.overlapping_groups(arr, distance)
+    assert got.tolist() == _groups_both_ways(arr, distance).tolist()
+    assert not shapely.is_prepared(arr).any()  # prepared for the tests only
