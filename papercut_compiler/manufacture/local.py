@@ -109,7 +109,7 @@ def thin_cuts(
         parts = _memo.get(key)
         if parts is None:
             geom = members[0] if len(members) == 1 else MultiPolygon(list(members))
-            parts = thin_parts(geom, r, backend, keep, tips=tips, rings=RINGS)
+            parts = thin_parts(geom, r, backend, keep, tips=tips, rings=RINGS, near=True)
             _remember(key, parts)
         else:
             _memo.move_to_end(key)

@@ -414,6 +414,7 @@ def thin_parts(
     tips: float = 0.0,
     rings: int = RINGS,
     apart: bool = False,
+    near: bool = False,
 ) -> list[ThinPart]:
     """Every part of `geom` narrower than 2r (that `keep` accepts), measured; sorted by position.
 
@@ -426,6 +427,8 @@ def thin_parts(
     more than `tips` beyond the opened shape (a corner's tip, for a rule that only counts
     longer ones) gets that bound as its reach instead of a measurement. Shapes with up to
     `rings` rings are offset and united by one GEOS call each, larger ones ring by ring.
+    With `near`, the closing that joins parts touching at points closes only the parts closer
+    than eps to another (`_closing_near`): closing every corner's tip was a fifth of a check.
 
     Pieces are the connected parts of the erosion by r (where a disc of radius r can travel).
     A part narrower than 2r lies outside the opening, or where two pieces' dilations overlap
@@ -440,7 +443,7 @@ def thin_parts(
         # no speck either: a part that ends on a speck's dilation alone meets no piece
         if len(polygons_of(eroded)) == 1:
             return []
-    return thin_parts_of(geom, r, eroded, pieces, backend, keep, contacts, tips, rings)
+    return thin_parts_of(geom, r, eroded, pieces, backend, keep, contacts, tips, rings, near=near)
 
 
 def thin_parts_of(
