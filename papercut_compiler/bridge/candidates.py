@@ -221,10 +221,8 @@ def rays_many(
     ok = np.isfinite(dist) & (hit >= 0) & (hit != own)
     dist, hit, origins, which, own = dist[ok], hit[ok], origins[ok], which[ok], own[ok]
     ends = origins + dirs[ok] * dist[:, None]
-    for d, h, o, e, w, k in zip(dist, hit, origins, ends, which, own, strict=True):
-        out[w].append(
-            Candidate(
-                float(d), int(k), int(h), (float(o[0]), float(o[1])), (float(e[0]), float(e[1]))
-            )
-        )
+    # as Python numbers first (tolist: the same floats and ints), not numpy scalars one by one
+    rows = zip(dist.tolist(), hit.tolist(), origins.tolist(), ends.tolist(), which.tolist(), own.tolist(), strict=True)
+    for d, h, (ox, oy), (ex, ey), w, k in rows:
+        out[w].append(Candidate(d, k, h, (ox, oy), (ex, ey)))
     return [_sorted(c) for c in out]
