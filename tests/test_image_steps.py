@@ -262,3 +262,26 @@ def test_widen_thin_makes_bridges_the_blade_can_leave():
     allowed = np.ones_like(paper)
     allowed[21:, :] = False
     assert not (widen_thin(paper, 5, allowed) & ~allowed & ~paper).any()
+
+
+def test_reading_an_image_holds_no_copy_of_its_file(tmp_path):
+    """The memory of decoded images is keyed by a digest of the file read a block at a time:
+    a small image followed by 24 MB of other data (a decoder stops at the image's end) is
+    read without the file's bytes in memory, once or twice."""
+    import tracemalloc
+
+    from PIL import Image
+
+    path = tmp_path / "padded.png"
+    Image.fromarray(data.coffee()[:40, :60]).save(path)
+    with path.open("ab") as f:
+        f.write(bytes(24_000_000))
+    tracemalloc.start()
+    try:
+        for _ in range(2):  # decoded, then from the memory of decoded images
+            rgb = read_image(path, 10**7)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert np.array_equal(rgb, data.coffee()[:40, :60])
+    assert peak < 4_000_000

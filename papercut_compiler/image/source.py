@@ -17,10 +17,7 @@ def read_image(path: Path, max_pixels: int) -> np.ndarray:
     layers of a depth stack, and scenes of one batch that cut the same photograph, decode it
     once.
     """
-    import hashlib
-
-    data = _bytes(path)
-    digest = hashlib.blake2b(data, digest_size=20).digest() if data is not None else None
+    digest = _digest(path)
     kept = _DECODED.get(digest) if digest is not None else None
     if kept is not None:
         h, w = kept.shape[:2]
@@ -31,7 +28,8 @@ def read_image(path: Path, max_pixels: int) -> np.ndarray:
             )
         return kept.copy()
     rgb = _decoded(path, max_pixels)
-    if digest is not None and rgb.nbytes <= DECODED_BYTES // DECODED_KEPT and _bytes(path) == data:
+    small = rgb.nbytes <= DECODED_BYTES // DECODED_KEPT
+    if digest is not None and small and _digest(path) == digest:
         _DECODED[digest] = rgb.copy()  # kept only if the file did not change while decoded
         while len(_DECODED) > DECODED_KEPT:
             del _DECODED[next(iter(_DECODED))]
@@ -46,12 +44,20 @@ DECODED_BYTES = 64_000_000
 _DECODED: dict[bytes, np.ndarray] = {}
 
 
-def _bytes(path: Path) -> bytes | None:
-    """The file's bytes, or None when it cannot be read (the decoder then says why)."""
+def _digest(path: Path) -> bytes | None:
+    """The digest of the file's bytes, read a block at a time (a file may be as large as the
+    file limit, and a decoder reads little of one with data after the image), or None when
+    it cannot be read (the decoder then says why)."""
+    import hashlib
+
+    h = hashlib.blake2b(digest_size=20)
     try:
-        return path.read_bytes()
+        with path.open("rb") as f:
+            while block := f.read(1 << 20):
+                h.update(block)
     except OSError:
         return None
+    return h.digest()
 
 
 def _decoded(path: Path, max_pixels: int) -> np.ndarray:
