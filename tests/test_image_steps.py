@@ -191,6 +191,9 @@ def test_reading_an_image_again_gives_a_copy_of_its_pixels(tmp_path):
     assert np.array_equal(first, second) and first is not second
     second[:] = 0  # a caller's change to its copy is not seen by the next read
     assert np.array_equal(read_image(path, 10**7), first)
+    kept, first[:] = first.copy(), 1  # nor a change to the array the decoding returned
+    assert np.array_equal(read_image(path, 10**7), kept)
+    first = kept
     with pytest.raises(StepError, match="has 600 x 400 = 240000 pixels, over the limit of 1000"):
         read_image(path, 1000)
     Image.fromarray(255 - data.coffee()).save(path)
