@@ -92,7 +92,7 @@ def test_pieces_that_join_outside_a_window_are_one_piece(monkeypatch):
     assert [len(t.pieces) for t in _thin(polygon, 20.0)] == [2]
 
 
-def test_a_long_strip_across_tiles_is_found_once():
+def test_a_long_strip_across_tiles_is_found_once(monkeypatch):
     # a strip of paper 0.5 mm wide and 60 mm long between two slots, across three tiles
     slots = [box(20, 40, 80, 43), box(20, 43.5, 80, 46)]
     polygon = as_region(
@@ -100,7 +100,21 @@ def test_a_long_strip_across_tiles_is_found_once():
     ).polygon
     whole = _whole(polygon)
     assert len(whole) == 1 and abs(whole[0].width - 0.5) < 0.01
+    seen = []
+    measured = paper._window
+
+    def window(polygon, cell, halo, *rest):
+        if rest[-1] is None:  # not measured again with its pieces labelled
+            seen.append((cell, halo))
+        return measured(polygon, cell, halo, *rest)
+
+    monkeypatch.setattr(paper, "_window", window)
     _same(_thin(polygon, 20.0), whole)
+    # the tiles it crosses grew their windows once, then took it from one window over the
+    # whole paper (not each a window as large)
+    assert sum(cell is None for cell, _ in seen) == 1
+    grown = [cell for cell, halo in seen if cell is not None and halo > 8 * R]
+    assert 0 < len(grown) == len(set(grown)) <= paper.GROWTHS * len({c for c, _ in seen})
 
 
 def test_a_local_edit_measures_only_the_windows_it_changed():

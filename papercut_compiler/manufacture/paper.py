@@ -57,6 +57,12 @@ UNITE = 16
 (measure.union_local, measure.buffer_rings): one GEOS call for hundreds of small separate
 polygons took longer than their number."""
 
+GROWTHS = 1
+"""How many times a tile's window is grown (its halo doubled) for a part too near its edge,
+before the tile takes its parts from one window over the whole paper, which every such tile
+shares: a part as long as the design (a border, a line drawing) would otherwise have each
+tile it crosses measure the whole paper."""
+
 SLACK = 1e-6
 """How far (mm) past its tile a tile reports a part whose box's corner lies there (`_once`)."""
 
@@ -124,31 +130,47 @@ def thin_paper(
         if got is not None:
             first[cell] = got
     classes: _Classes | None = None
-    found: list[ThinPart] = []
+    found: list[tuple[tuple[int, int], ThinPart]] = []
     eps = max(20 * GRID, 0.02 * r)
-    # a window reaching this far past its tile holds the whole paper with every part's margin
-    span = max(x1 - x0, y1 - y0) + math.hypot(x1 - x0, y1 - y0) + 3 * r + 6 * eps + 1.0
+    whole: Window | None = None
     for cell, (_, w) in first.items():
         reach = halo
-        while True:
+        for step in range(GROWTHS + 1):
             if w.pairs:
                 classes = classes or _Classes(first)
                 labels = classes.labels(w.pieces)
                 if any(labels[i] == labels[j] for i, j in w.pairs):
                     got = _window(polygon, cell, reach, salt, r, backend, keep, tips, labels)
                     w = got[1] if got is not None else w
-            if w.parts is not None or reach > span:
+            if w.parts is not None or step == GROWTHS:
                 break
             reach *= 2
             got = _window(polygon, cell, reach, salt, r, backend, keep, tips, None)
             if got is not None:  # always: the larger window holds the smaller one's paper
                 w = got[1]
         if w.parts is None:
-            raise GeometryFailure(f"the strip rule's tile {cell} found no window to measure it in")
-        found.extend((cell, t) for t in w.parts)
+            # a part longer than the windows: the tile's parts are the whole paper's
+            if whole is None:
+                # every part's box, less its margin (_inside), lies in the paper's box
+                margin = math.hypot(x1 - x0, y1 - y0) + 3 * r + 6 * eps + 1.0
+                got = _window(polygon, None, margin, salt, r, backend, keep, tips, None)
+                whole = got[1] if got is not None else Window([], [], frozenset(), 0)
+            if whole.parts is None:
+                raise GeometryFailure("the strip rule found a part too long for the whole paper")
+            found.extend((cell, t) for t in whole.parts if _owned(t, cell, polygon.origin))
+        else:
+            found.extend((cell, t) for t in w.parts)
     kept = _once(found, polygon.origin)
     kept.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return kept
+
+
+def _owned(t: ThinPart, cell: tuple[int, int], origin: tuple) -> bool:
+    """Whether the tile `cell` reports the part `t` (the corner of its box lies in it, or
+    within SLACK of it), as _measure picks them."""
+    bx, by = t.polygon.bounds[:2]
+    x, y = origin[0] + cell[0] * TILE, origin[1] + cell[1] * TILE
+    return x - SLACK <= bx < x + TILE + SLACK and y - SLACK <= by < y + TILE + SLACK
 
 
 def _once(found: list[tuple[tuple[int, int], ThinPart]], origin: tuple) -> list[ThinPart]:
@@ -179,7 +201,7 @@ def _once(found: list[tuple[tuple[int, int], ThinPart]], origin: tuple) -> list[
 
 def _window(
     polygon: _Paper,
-    cell: tuple[int, int],
+    cell: tuple[int, int] | None,
     halo: float,
     salt: bytes,
     r: float,
@@ -189,11 +211,16 @@ def _window(
     labels: list[int] | None,
 ) -> tuple[tuple, Window] | None:
     """The window of `cell` grown by `halo`, measured (or remembered); None when it holds
-    no paper."""
-    i, j = cell
-    x, y = polygon.origin
-    core = (x + i * TILE, y + j * TILE, x + (i + 1) * TILE, y + (j + 1) * TILE)
-    frame = (core[0] - halo, core[1] - halo, core[2] + halo, core[3] + halo)
+    no paper. The cell None is the whole paper: its box grown by `halo`, all of it owned."""
+    if cell is None:
+        i = j = -1
+        x0, y0, x1, y1 = polygon.bounds
+        core = frame = (x0 - halo, y0 - halo, x1 + halo, y1 + halo)
+    else:
+        i, j = cell
+        x, y = polygon.origin
+        core = (x + i * TILE, y + j * TILE, x + (i + 1) * TILE, y + (j + 1) * TILE)
+        frame = (core[0] - halo, core[1] - halo, core[2] + halo, core[3] + halo)
     geom = polygon.clip(frame)
     if geom is None:
         return None
@@ -318,6 +345,7 @@ class _Paper:
     """A polygon, clipped to windows."""
 
     def __init__(self, polygon: Polygon):
+        self.bounds = polygon.bounds
         self.origin = polygon.bounds[:2]
         self.exterior = polygon.exterior
         self.holes = np.asarray(polygon.interiors, dtype=object)
