@@ -106,3 +106,27 @@ def test_the_client_can_ask_for_the_preview_on_open(tmp_path):
             return await asyncio.wait_for(c.shown.get(), 60)
 
     assert asyncio.run(go()).uri.startswith("http://127.0.0.1:")
+
+
+def test_no_preview_is_started_once_the_previews_are_closed(tmp_path):
+    """The server closes its previews at shutdown; a preview asked for after that (a document
+    opened with `on-open` as the editor shut the server down) was started all the same, in a
+    session of its own, and outlived the server. It is refused now, and nothing is started."""
+    from papercut_compiler.lsp.preview import PreviewError, Previews
+
+    scene = _operators(tmp_path)
+    previews = Previews(None)
+    previews.close()
+    try:
+        previews.open(str(scene))
+    except PreviewError as exc:
+        assert "shutting down" in str(exc)
+    else:
+        raise AssertionError("a preview was started after the close")
+    finally:
+        started = list(previews.running.values())
+        previews.running.clear()
+        for proc, _ in started:
+            proc.kill()
+            proc.wait()
+    assert started == []

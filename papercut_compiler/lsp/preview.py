@@ -31,6 +31,7 @@ class Previews:
         self.allow_dirs = allow_dirs
         self.running: dict[str, tuple[subprocess.Popen, str]] = {}
         self.lock = threading.Lock()
+        self.closed = False  # the server shuts down: no preview is started any more
 
     def command(self, path: str) -> list[str]:
         args = [sys.executable, "-m", "papercut_compiler", "preview", path]
@@ -43,6 +44,9 @@ class Previews:
         """The page of `path`'s preview, started if it is not running (blocks until it
         listens: call it from a thread)."""
         with self.lock:
+            if self.closed:  # an open that came as the server shut down: its process, in a
+                # session of its own, would outlive the server
+                raise PreviewError(f"the preview of {path} was not started: the server is shutting down")
             found = self.running.get(path)
             if found is not None and found[0].poll() is None:
                 return found[1]
@@ -65,6 +69,7 @@ class Previews:
 
     def close(self) -> None:
         with self.lock:
+            self.closed = True
             for proc, _ in self.running.values():
                 _end(proc)
             self.running.clear()

@@ -332,6 +332,12 @@ def build_server(
         server.window_show_document(types.ShowDocumentParams(uri=url, external=True))
         return url
 
+    async def open_preview_on_open(uri: str) -> None:
+        """open_preview for a document just opened: no one awaits it, and its error has been
+        shown to the user already (left in the task, it was logged as never retrieved)."""
+        with contextlib.suppress(PreviewError):
+            await open_preview(uri)
+
     @server.command(PREVIEW)
     async def preview_command(*args: Any) -> str:  # pygls passes the command's arguments
         if len(args) != 1 or not isinstance(args[0], str):
@@ -371,7 +377,7 @@ def build_server(
     async def did_open(params: types.DidOpenTextDocumentParams) -> None:
         uri = params.text_document.uri
         if options.get("preview") == "on-open" and looks_like_scene(params.text_document.text):
-            asyncio.ensure_future(open_preview(uri))
+            asyncio.ensure_future(open_preview_on_open(uri))
         await refresh(uri)
 
     @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
