@@ -481,3 +481,36 @@ def test_closing_the_evaluator_during_an_evaluation_starts_no_worker(tmp_path):
             await worker.proc.wait()
 
     asyncio.run(go())
+
+
+def test_a_worker_that_dies_before_it_is_ready_is_replaced(tmp_path):
+    """A worker that ends while it warms up (killed here the moment it is started, a second
+    of imports before it can be ready) fails the job it was given, and the next job gets a
+    new worker. (The next job's turn found no spare, none having been started for a job that
+    never ran, and failed an assertion: no evaluation ran again in that server.)"""
+    from papercut_compiler.lsp.evaluation import Evaluator
+
+    path = tmp_path / "scene.yaml"
+    path.write_text(SCENE)
+    job = {"path": str(path), "text": SCENE, "allow_dirs": [], "checked": True}
+
+    async def go():
+        evaluator = Evaluator(None)
+        evaluator.start()
+        dead = await evaluator.spare
+        dead.proc.kill()
+        answers: list[dict] = []
+        try:
+            assert await asyncio.wait_for(evaluator.evaluate(str(path), 1, job, answers.append), 120) is False
+            assert await asyncio.wait_for(evaluator.evaluate(str(path), 2, job, answers.append), 120)
+            assert [a["final"] for a in answers if "final" in a] == [False, True]
+        finally:
+            workers = [dead, *(w for w in (evaluator.current,) if w is not None)]
+            spare = evaluator.spare
+            await evaluator.close()
+            if spare is not None:
+                workers.append(await spare)
+            for w in workers:
+                await w.proc.wait()
+
+    asyncio.run(go())

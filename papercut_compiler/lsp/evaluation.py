@@ -108,10 +108,12 @@ class Evaluator:
             self.spare = asyncio.ensure_future(Worker.spawn(self.cache))
 
     async def _worker(self) -> Worker:
+        """The worker for the next job: the current one while it lives, else the spare (one
+        started now if there is none: a worker that died before it was ready left none)."""
         if self.current is not None and self.current.alive:
             return self.current
-        self.start()
-        assert self.spare is not None
+        if self.spare is None:
+            self.spare = asyncio.ensure_future(Worker.spawn(self.cache))
         self.current, self.spare = await self.spare, None
         return self.current
 
