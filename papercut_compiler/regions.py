@@ -351,14 +351,18 @@ def _fill_dust_holes(polys: list, width: float) -> list:
     import shapely
     from shapely.geometry import MultiPolygon, Polygon
 
-    if not any(p.interiors for p in polys):
+    counts = shapely.get_num_interior_rings(polys).tolist() if polys else []
+    if not any(counts):
         return polys
     # a point inside each polygon, to find the polygons (islands) that lie in another's hole
     marks = shapely.STRtree(shapely.point_on_surface(polys)) if len(polys) > 1 else None
     out, islands_in = [], []
-    for k, poly in enumerate(polys):
+    for k, (poly, count) in enumerate(zip(polys, counts, strict=True)):
+        if not count:
+            out.append(poly)
+            continue
         keep = []
-        rings = list(poly.interiors)
+        rings = shapely.get_rings(poly)[1:].tolist()  # its holes, as poly.interiors gives them
         holes, dusts = _dust_holes(rings, width)
         within: dict[int, list] = {}
         if marks is not None and rings:
@@ -372,7 +376,7 @@ def _fill_dust_holes(polys: list, width: float) -> list:
             if h in within:
                 islands_in.append((hole, within[h]))
             keep.append(ring)
-        if len(keep) < len(poly.interiors):
+        if len(keep) < count:
             # the rings are on the grid already; the new polygon gets the grid's precision
             # model back, as every other value has it (later buffers snap to it)
             poly = shapely.set_precision(Polygon(poly.exterior, keep), GRID, mode="pointwise")
