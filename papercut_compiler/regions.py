@@ -500,7 +500,7 @@ def cut_holes(paper: BaseGeometry, holes: BaseGeometry) -> BaseGeometry:
     for poly in polys:
         outline = Polygon(poly.exterior)
         shapely.prepare(outline)
-        rings = list(poly.interiors)
+        rings = shapely.get_rings(poly)[1:].tolist()  # its holes, as poly.interiors gives them
         mine = hole_parts[np.sort(tree.query(poly))]
         direct = shapely.get_num_interior_rings(mine) == 0
         if rings:  # clear of the polygon's own holes

@@ -449,8 +449,10 @@ def image(node: Image, ctx: EvalContext):
         geom = run_image(node, ctx)
     except StepError as exc:
         ctx.fail(str(exc), *exc.loc)
-    rings = [geom.exterior, *geom.interiors] if geom.geom_type == "Polygon" else []
-    ctx.check_vertices(sum(len(r.coords) for r in rings))
+    import shapely
+
+    # every ring's vertices, closing ones included (as its rings' coordinate sequences count)
+    ctx.check_vertices(int(shapely.get_num_coordinates(geom)) if geom.geom_type == "Polygon" else 0)
     try:
         return as_region(geom)
     except NotOnePiece as exc:
