@@ -177,8 +177,8 @@ class Evaluator:
     async def close(self) -> None:
         """End the workers, and start none from now on. (An evaluation that the close ended
         used to start a spare as it finished; the server's exit then cancelled that spare in
-        the middle of its start, and in Python 3.11 a subprocess start cancelled so waits for
-        ever: the server never exited.)"""
+        the middle of its start, and the cancelled subprocess start was seen to wait for ever
+        under Python 3.11: the server never exited.)"""
         self.closed = True
         if self.current is not None:
             self.current.stop()
