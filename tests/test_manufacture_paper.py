@@ -8,6 +8,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+import pytest
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -42,7 +43,9 @@ def _thin(polygon, side: float) -> list:
 
 def _whole(polygon) -> list:
     """The strip rule's parts as measured on the whole paper at once (before the tiles)."""
-    return measure.thin_parts(polygon, R, keep=lambda p: _counts(p, LIMIT), tips=REACH * LIMIT)
+    return measure.thin_parts(
+        polygon, R, keep=lambda p: _counts(p, LIMIT), tips=REACH * LIMIT, necks=True
+    )
 
 
 def _same(a: list, b: list) -> None:
@@ -90,6 +93,30 @@ def test_pieces_that_join_outside_a_window_are_one_piece(monkeypatch):
     # the window of the waist sees two pieces: told they are two, it reports two
     monkeypatch.setattr(paper._Classes, "labels", lambda self, pieces: list(range(len(pieces))))
     assert [len(t.pieces) for t in _thin(polygon, 20.0)] == [2]
+
+
+def _bar_on_disc(x: float, width: float):
+    """A bar that a disc's top vertex meets 2 µm deep, across 0.04 mm (test_repair_missed_neck)."""
+    disc = Point(x, 40).buffer(2.1289, quad_segs=8)
+    return as_region(shapely.union(disc, box(x - width / 2, 42.127, x + width / 2, 60))).polygon
+
+
+@pytest.mark.parametrize("x", [60.0, 68.0, 68.5, 69.0])
+def test_a_short_neck_is_found_in_any_tile(x):
+    # at a tile's edge (tiles of 20 mm start at the paper's corner, x = 8) or inside one
+    polygon = _bar_on_disc(x, 3.0)
+    whole = _whole(polygon)
+    assert [(len(t.pieces), round(t.width, 3)) for t in whole] == [(2, 0.039)]
+    assert whole[0].location == pytest.approx((x, 42.127), abs=0.002)
+    _same(_thin(polygon, 20.0), whole)
+    _same(_thin(polygon, 1000.0), whole)
+
+
+def test_a_short_neck_beside_a_part_that_reports_it_is_not_found_again():
+    # a bar 1 mm wide: the slivers at its corners meet both pieces, measured across the neck
+    whole = _whole(_bar_on_disc(60.0, 1.0))
+    assert [(len(t.pieces), round(t.width, 3)) for t in whole] == [(2, 0.039)] * 2
+    assert all(t.polygon.area > 0.01 for t in whole)
 
 
 def test_a_long_strip_across_tiles_is_found_once(monkeypatch):

@@ -48,6 +48,11 @@ MANY = 2048
 """Segments keeps the edges near its boxes, not every edge of the rings near them, above this
 many edges (below, sorting them out costs more than the lines it spares)."""
 
+NECK = 0.01
+"""A short neck (`_short_necks`) is reported when the paper across it is narrower than 2r by
+more than this fraction of r, the tolerance of a width: where the paper is just 2r wide, the
+erosion may part by rounding, two pieces a hair apart."""
+
 BACKEND = "shapely"
 """shapely's buffer measured faster than manifold3d's offset here (bench/manufacture.py)."""
 
@@ -415,6 +420,7 @@ def thin_parts(
     rings: int = RINGS,
     apart: bool = False,
     near: bool = False,
+    necks: bool = False,
 ) -> list[ThinPart]:
     """Every part of `geom` narrower than 2r (that `keep` accepts), measured; sorted by position.
 
@@ -429,6 +435,7 @@ def thin_parts(
     `rings` rings are offset and united by one GEOS call each, larger ones ring by ring.
     With `near`, the closing that joins parts touching at points closes only the parts closer
     than eps to another (`_closing_near`): closing every corner's tip was a fifth of a check.
+    With `necks`, the shortest necks too (thin_parts_of).
 
     Pieces are the connected parts of the erosion by r (where a disc of radius r can travel).
     A part narrower than 2r lies outside the opening, or where two pieces' dilations overlap
@@ -443,7 +450,9 @@ def thin_parts(
         # no speck either: a part that ends on a speck's dilation alone meets no piece
         if len(polygons_of(eroded)) == 1:
             return []
-    return thin_parts_of(geom, r, eroded, pieces, backend, keep, contacts, tips, rings, near=near)
+    return thin_parts_of(
+        geom, r, eroded, pieces, backend, keep, contacts, tips, rings, near=near, necks=necks
+    )
 
 
 def thin_parts_of(
@@ -460,6 +469,7 @@ def thin_parts_of(
     inside: tuple[float, float, float, float] | None = None,
     owned: Callable[[np.ndarray], np.ndarray] | None = None,
     near: bool = False,
+    necks: bool = False,
 ) -> list[ThinPart]:
     """thin_parts of `geom`, given its erosion by r and the pieces of that erosion.
 
@@ -469,6 +479,13 @@ def thin_parts_of(
     of the tile's edge and dropped; and `owned` (an array of parts -> which to keep) picks
     the parts the tile reports before any of them is classified. With `near`, only the
     parts closer than eps to another are closed (`_closing_near`).
+
+    With `necks`, also the shortest necks (`_short_necks`): where two pieces come within
+    2r + 2 eps of each other but their dilations by r overlap nowhere wider than dust, or
+    not at all, the paper between them is a neck too short for the opening to remove more
+    than dust (a bar that a disc's vertex meets 2 µm deep, across 0.04 mm), and it is
+    reported when the paper across it is narrower than (2 - NECK) r. The paper rules ask
+    for them; a cut that short is no slit.
     """
     # The opened boundary lies on the original one wherever the shape is wide; without this
     # margin their float difference leaves hairline slivers along every edge.
@@ -486,26 +503,99 @@ def thin_parts_of(
     removed = _closing_near(removed, eps / 2, rings) if near else _closing(removed, eps / 2, rings)
     # parts nowhere wider than dust are artefacts of the overlay, not paper (regions.settle)
     parts = _wider_than_dust(polygons_of(removed), 4 * eps * eps)
-    if parts and owned is not None:
-        parts = [p for p, m in zip(parts, owned(np.asarray(parts, dtype=object)), strict=True) if m]
-    if not parts:
-        return []
-    # A part's classification looks at the pieces' edges within r + 3 eps of it, and its
-    # reach at the nearest from each of its points: no further than that plus its diagonal.
-    box = shapely.bounds(np.asarray(parts, dtype=object))
-    grow = r + 4 * eps + np.hypot(box[:, 2] - box[:, 0], box[:, 3] - box[:, 1])
-    edges = Segments(owners, r + 3 * eps, _grown(box, grow)) if pieces else None
-    found = _classify(parts, edges, eps, r, contacts, tips)
-    found = [t for t in found if keep is None or keep(t)]
-    if not found:
+    short = _short_necks(geom, pieces, owners, parts, r, eps, labels) if necks else []
+    if (parts or short) and owned is not None:
+        mine = owned(np.asarray([*parts, *(n.polygon for n in short)], dtype=object)).tolist()
+        k = len(parts)
+        parts = [p for p, m in zip(parts, mine[:k], strict=True) if m]
+        short = [n for n, m in zip(short, mine[k:], strict=True) if m]
+    found: list[ThinPart] = []
+    if parts:
+        # A part's classification looks at the pieces' edges within r + 3 eps of it, and its
+        # reach at the nearest from each of its points: no further than that plus its diagonal.
+        box = shapely.bounds(np.asarray(parts, dtype=object))
+        grow = r + 4 * eps + np.hypot(box[:, 2] - box[:, 0], box[:, 3] - box[:, 1])
+        edges = Segments(owners, r + 3 * eps, _grown(box, grow)) if pieces else None
+        found = _classify(parts, edges, eps, r, contacts, tips)
+        found = [t for t in found if keep is None or keep(t)]
+    # a short neck meets two pieces, each in one place
+    short = [replace(n, contacts=2 if contacts else 1) for n in short]
+    short = [n for n in short if keep is None or keep(n)]
+    if not found and not short:
         return []
     # a width is measured between the sides within 2r of the part
-    box = shapely.bounds(np.asarray([t.polygon for t in found], dtype=object))
-    sides = Segments([geom], near=_grown(box, np.full(len(found), 2.5 * r + eps)))
+    box = shapely.bounds(np.asarray([t.polygon for t in [*found, *short]], dtype=object))
+    sides = Segments([geom], near=_grown(box, np.full(len(box), 2.5 * r + eps)))
     shapely.prepare(geom)
     result = [_measure_width(t, sides, geom, r) for t in found]
+    for n in short:
+        width, where = _across(n.polygon, sides, geom, r)
+        if width is not None and width < (2 - NECK) * r:
+            result.append(replace(n, width=width, location=where))
     result.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return result
+
+
+def _short_necks(
+    geom: BaseGeometry,
+    pieces: list[Polygon],
+    owners: list[BaseGeometry],
+    parts: list[Polygon],
+    r: float,
+    eps: float,
+    labels: list[int] | None,
+) -> list[ThinPart]:
+    """The paper between two pieces within 2r + 2 eps of each other whose waist (`_waists`)
+    is nowhere wider than dust, or empty: where their dilations by r + eps overlap, each
+    polygon of it that meets both dilations by r (so the paper joins them through it), and
+    that no part of `parts` meeting both pieces comes within 2r of (that part's flanks are
+    the neck's: it reports the neck already). Unmeasured;
+    `pieces` holds the labels of the two pieces (their indices without `labels`).
+
+    Such a neck is so short that the slivers it leaves lie within the opening's margin eps,
+    and a disc of radius r from either side covers it, so thin_parts_of's parts miss it."""
+    if len(pieces) < 2:
+        return []
+    label = labels if labels is not None else list(range(len(pieces)))
+    d = 2 * r + 2 * eps
+    a, b = shapely.STRtree(pieces).query(pieces, predicate="dwithin", distance=d)
+    tree = shapely.STRtree(parts) if parts else None
+    none = (math.nan, math.nan)
+    out = []
+    for i, j in zip(a.tolist(), b.tolist(), strict=True):
+        if i >= j or label[i] == label[j]:
+            continue
+        ax0, ay0, ax1, ay1 = pieces[i].bounds
+        bx0, by0, bx1, by1 = pieces[j].bounds
+        clip = (max(ax0, bx0) - d, max(ay0, by0) - d, min(ax1, bx1) + d, min(ay1, by1) + d)
+        ci, cj = shapely.clip_by_rect(pieces[i], *clip), shapely.clip_by_rect(pieces[j], *clip)
+        near_i = shapely.buffer(ci, r, quad_segs=QUAD_SEGS)
+        near_j = shapely.buffer(cj, r, quad_segs=QUAD_SEGS)
+        waist = polygons_of(polygonal(_plain("intersection", near_i, near_j)))
+        if _wider_than_dust(waist, 4 * eps * eps):
+            continue  # a part of thin_parts_of
+        zone = polygonal(
+            _plain(
+                "intersection",
+                shapely.buffer(ci, r + eps, quad_segs=QUAD_SEGS),
+                shapely.buffer(cj, r + eps, quad_segs=QUAD_SEGS),
+            )
+        )
+        if zone.is_empty:
+            continue
+        paper = shapely.clip_by_rect(geom, *zone.bounds)
+        for p in polygons_of(polygonal(_plain("intersection", zone, paper))):
+            if not (p.intersects(near_i) and p.intersects(near_j)):
+                continue
+            if tree is not None and any(
+                parts[k].distance(owners[label[i]]) <= r + 3 * eps
+                and parts[k].distance(owners[label[j]]) <= r + 3 * eps
+                for k in tree.query(p, predicate="dwithin", distance=2 * r).tolist()
+            ):
+                continue
+            pair = frozenset((label[i], label[j]))
+            out.append(ThinPart(p, 1, pair, math.nan, math.nan, none))
+    return out
 
 
 def _grouped(pieces: list[Polygon], labels: list[int]) -> list[BaseGeometry]:

@@ -296,7 +296,20 @@ def _measure(
     inside += (frame[2] - 2 * r - 2 * eps, frame[3] - 2 * r - 2 * eps)
     try:
         parts = thin_parts_of(
-            geom, r, eroded, pieces, backend, noted, True, tips, UNITE, labels, inside, owned, True
+            geom,
+            r,
+            eroded,
+            pieces,
+            backend,
+            noted,
+            True,
+            tips,
+            UNITE,
+            labels,
+            inside,
+            owned,
+            near=True,
+            necks=True,
         )
     except _Unsure:
         return Window(pieces, None, frozenset(), _points(pieces))

@@ -130,7 +130,13 @@ def bridges(polygon, material, sheet, severity, backend) -> list[Violation]:
     limit = material.min_bridge
     out = []
     parts = thin_parts(
-        polygon, limit / 2, backend, lambda p: len(p.pieces) != 1, contacts=False, apart=True
+        polygon,
+        limit / 2,
+        backend,
+        lambda p: len(p.pieces) != 1,
+        contacts=False,
+        apart=True,
+        necks=True,
     )
     for p in parts:
         if p.contacts > 0:
