@@ -144,6 +144,21 @@ def test_a_long_strip_across_tiles_is_found_once(monkeypatch):
     assert 0 < len(grown) == len(set(grown)) <= paper.GROWTHS * len({c for c, _ in seen})
 
 
+def test_a_ring_whose_box_corner_is_far_from_it_is_found():
+    # a strip of paper 0.5 mm wide round a disc hole, joined to the paper at a gap in the
+    # slit outside it: the corner of its box lies in a tile whose window sees nothing of it,
+    # and the tiles it crosses take their parts from the whole paper (lost before)
+    ring = shapely.difference(Point(60, 60).buffer(51.5, 32), Point(60, 60).buffer(50.5, 32))
+    cut = shapely.union_all(
+        [Point(60, 60).buffer(50, quad_segs=32), shapely.difference(ring, box(58, 0, 62, 30))]
+    )
+    polygon = as_region(shapely.difference(box(0, 0, 120, 120), cut), 0.02).polygon
+    whole = _whole(polygon)
+    assert [(t.contacts, len(t.pieces)) for t in whole] == [(2, 1)]
+    for side in (10.0, 20.0):
+        _same(_thin(polygon, side), whole)
+
+
 def test_a_local_edit_measures_only_the_windows_it_changed():
     # square holes 0.5 mm apart in columns: a strip of paper between each two
     holes = [(15 + 9 * i, 15 + 7 * j, 3.25) for i in range(10) for j in range(9)]

@@ -133,7 +133,8 @@ def thin_paper(
     found: list[tuple[tuple[int, int], ThinPart]] = []
     eps = max(20 * GRID, 0.02 * r)
     whole: Window | None = None
-    for cell, (_, w) in first.items():
+    sure: dict[tuple[int, int], tuple] = {}  # the tiles measured in a window: its frame
+    for cell, (frame, w) in first.items():
         reach = halo
         for step in range(GROWTHS + 1):
             if w.pairs:
@@ -141,13 +142,13 @@ def thin_paper(
                 labels = classes.labels(w.pieces)
                 if any(labels[i] == labels[j] for i, j in w.pairs):
                     got = _window(polygon, cell, reach, salt, r, backend, keep, tips, labels)
-                    w = got[1] if got is not None else w
+                    frame, w = got if got is not None else (frame, w)
             if w.parts is not None or step == GROWTHS:
                 break
             reach *= 2
             got = _window(polygon, cell, reach, salt, r, backend, keep, tips, None)
             if got is not None:  # always: the larger window holds the smaller one's paper
-                w = got[1]
+                frame, w = got
         if w.parts is None:
             # a part longer than the windows: the tile's parts are the whole paper's
             if whole is None:
@@ -159,10 +160,46 @@ def thin_paper(
                 raise GeometryFailure("the strip rule found a part too long for the whole paper")
             found.extend((cell, t) for t in whole.parts if _owned(t, cell, polygon.origin))
         else:
+            sure[cell] = frame
             found.extend((cell, t) for t in w.parts)
+    if whole is not None and whole.parts:
+        fell = set(first) - set(sure)
+        found.extend(_unseen(whole.parts, sure, fell, polygon.origin, 3 * r + 6 * eps))
     kept = _once(found, polygon.origin)
     kept.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
     return kept
+
+
+def _unseen(
+    parts: list[ThinPart],
+    sure: dict[tuple[int, int], tuple],
+    fell: set[tuple[int, int]],
+    origin: tuple,
+    base: float,
+) -> list[tuple[tuple[int, int], ThinPart]]:
+    """The parts of the whole paper that no tile reported: those whose tiles (`_owned`)
+    neither took their parts from the whole paper (`fell`) nor were measured in a window
+    that holds them more than `base` inside (`sure`: the tile's window).
+
+    The corner of a part's box need not lie near the part (an arc, a spiral), so the window
+    of its tile may see nothing of it and report nothing, while the tiles the part crosses,
+    which took their parts from the whole paper, keep only those whose corner lies in them."""
+    x0, y0 = origin
+    out = []
+    for t in parts:
+        box = np.asarray([t.polygon.bounds])
+        near = [
+            (i, j)
+            for j in sorted({math.floor((box[0, 1] - y0 + d) / TILE) for d in (-SLACK, SLACK)})
+            for i in sorted({math.floor((box[0, 0] - x0 + d) / TILE) for d in (-SLACK, SLACK)})
+        ]
+        owners = [c for c in near if _owned(t, c, origin)]
+        if any(c in fell for c in owners):
+            continue
+        if any(c in sure and _inside(box, sure[c], base).all() for c in owners):
+            continue
+        out.append((owners[0] if owners else (-1, -1), t))
+    return out
 
 
 def _owned(t: ThinPart, cell: tuple[int, int], origin: tuple) -> bool:
