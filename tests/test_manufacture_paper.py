@@ -159,6 +159,28 @@ def test_a_ring_whose_box_corner_is_far_from_it_is_found():
         _same(_thin(polygon, side), whole)
 
 
+def test_tiles_after_the_whole_paper_take_their_parts_from_it(monkeypatch):
+    # the ring above crosses many tiles that stay unsure: once one has measured the whole
+    # paper, the others measure no window of their own (each grew its own before)
+    ring = shapely.difference(Point(60, 60).buffer(51.5, 32), Point(60, 60).buffer(50.5, 32))
+    cut = shapely.union_all(
+        [Point(60, 60).buffer(50, quad_segs=32), shapely.difference(ring, box(58, 0, 62, 30))]
+    )
+    polygon = as_region(shapely.difference(box(0, 0, 120, 120), cut), 0.02).polygon
+    seen = []
+    measured = paper._window
+
+    def window(polygon, cell, halo, *rest):
+        got = measured(polygon, cell, halo, *rest)
+        seen.append((cell, got is not None and got[1].parts is None))
+        return got
+
+    monkeypatch.setattr(paper, "_window", window)
+    _same(_thin(polygon, 20.0), _whole(polygon))
+    assert sum(unsure for _, unsure in seen) > 2
+    assert [cell for cell, _ in seen].count(None) == 1 and seen[-1][0] is None
+
+
 def test_a_local_edit_measures_only_the_windows_it_changed():
     # square holes 0.5 mm apart in columns: a strip of paper between each two
     holes = [(15 + 9 * i, 15 + 7 * j, 3.25) for i in range(10) for j in range(9)]

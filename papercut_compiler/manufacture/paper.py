@@ -135,6 +135,10 @@ def thin_paper(
     whole: Window | None = None
     sure: dict[tuple[int, int], tuple] = {}  # the tiles measured in a window: its frame
     for cell, (frame, w) in first.items():
+        if whole is not None and (w.parts is None or w.pairs):
+            # the whole paper is measured already: its parts are this tile's, at no cost
+            found.extend((cell, t) for t in whole.parts if _owned(t, cell, polygon.origin))
+            continue
         reach = halo
         for step in range(GROWTHS + 1):
             if w.pairs:
