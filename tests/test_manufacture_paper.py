@@ -181,6 +181,24 @@ def test_tiles_after_the_whole_paper_take_their_parts_from_it(monkeypatch):
     assert [cell for cell, _ in seen].count(None) == 1 and seen[-1][0] is None
 
 
+def test_a_design_as_wide_as_two_tiles_has_two_columns_of_them(monkeypatch):
+    # no tile starts at the paper's right or upper edge: no part's box can start there
+    slots = [box(5, 19, 35, 19.8), box(5, 20.3, 35, 21)]
+    polygon = as_region(
+        shapely.difference(box(0, 0, 40, 20.5 + 19.5), shapely.union_all(slots)), 0.02
+    ).polygon
+    cells = set()
+    measured = paper._window
+
+    def window(polygon, cell, halo, *rest):
+        cells.add(cell)
+        return measured(polygon, cell, halo, *rest)
+
+    monkeypatch.setattr(paper, "_window", window)
+    _same(_thin(polygon, 20.0), _whole(polygon))
+    assert cells <= {(0, 0), (1, 0), (0, 1), (1, 1), None} and len(cells - {None}) == 4
+
+
 def test_a_local_edit_measures_only_the_windows_it_changed():
     # square holes 0.5 mm apart in columns: a strip of paper between each two
     holes = [(15 + 9 * i, 15 + 7 * j, 3.25) for i in range(10) for j in range(9)]

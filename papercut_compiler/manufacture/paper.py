@@ -118,10 +118,11 @@ def thin_paper(
     polygon = shapely.normalize(polygon)  # its rings in a canonical order and orientation
     salt = struct.pack("<3d", r, tips, TILE) + f"{backend} {rule}".encode()
     halo = max(HALO, 8 * r)
+    # no tile from the paper's upper or right edge on: a part's box starts before it
     cells = [
         (i, j)
-        for j in range(math.floor((y1 - y0) / TILE) + 1)
-        for i in range(math.floor((x1 - x0) / TILE) + 1)
+        for j in range(max(1, math.ceil((y1 - y0) / TILE)))
+        for i in range(max(1, math.ceil((x1 - x0) / TILE)))
     ]
     first: dict[tuple[int, int], tuple[tuple, Window]] = {}
     polygon = _Paper(polygon)
