@@ -199,6 +199,41 @@ def test_a_design_as_wide_as_two_tiles_has_two_columns_of_them(monkeypatch):
     assert cells <= {(0, 0), (1, 0), (0, 1), (1, 1), None} and len(cells - {None}) == 4
 
 
+def test_a_window_is_the_paper_within_it(monkeypatch):
+    # windows inside the exterior are clipped with a box round the paper for a shell: the
+    # same bytes as the paper clipped, for windows inside, across and outside its edge,
+    # inside a hole, and across holes
+    monkeypatch.setattr(paper, "CHUNK", 3)
+    holes = [(15 + 9 * i, 15 + 7 * j, 3.25) for i in range(10) for j in range(9)]
+    disc = Point(60, 45).buffer(55, quad_segs=64)  # an exterior of short edges
+    outline = shapely.difference(disc, Point(60, 0).buffer(20, quad_segs=16))
+    cuts = shapely.union_all([Point(x, y).buffer(s, quad_segs=6) for x, y, s in holes])
+    polygon = as_region(shapely.difference(outline, cuts), 0.02).polygon
+    polygon = shapely.normalize(shapely.set_precision(polygon, 0.0, mode="pointwise"))
+    tiled = paper._Paper(polygon)
+    inside = 0
+    for x in range(-4, 120, 3):
+        for y in range(-14, 104, 5):
+            for side in (0.8, 4.0, 13.0):
+                clipped = shapely.clip_by_rect(polygon, x, y, x + side, y + side * 0.7)
+                got = tiled.clip((x, y, x + side, y + side * 0.7))
+                e = tiled.runs
+                inside += (
+                    shapely.intersects(polygon.envelope, box(x, y, x, y))
+                    and not (
+                        (e[:, 0] <= x + side)
+                        & (e[:, 2] >= x)
+                        & (e[:, 1] <= y + side * 0.7)
+                        & (e[:, 3] >= y)
+                    ).any()
+                )
+                if clipped.is_empty:
+                    assert got is None
+                else:
+                    assert shapely.to_wkb(got) == shapely.to_wkb(shapely.normalize(clipped))
+    assert inside > 300
+
+
 def test_a_local_edit_measures_only_the_windows_it_changed():
     # square holes 0.5 mm apart in columns: a strip of paper between each two
     holes = [(15 + 9 * i, 15 + 7 * j, 3.25) for i in range(10) for j in range(9)]

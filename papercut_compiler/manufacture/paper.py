@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely.geometry import Polygon
+from shapely.geometry import Polygon, box
 from shapely.geometry.base import BaseGeometry
 
 from ..components import components
@@ -65,6 +65,9 @@ tile it crosses measure the whole paper."""
 
 SLACK = 1e-6
 """How far (mm) past its tile a tile reports a part whose box's corner lies there (`_once`)."""
+
+CHUNK = 256
+"""Edges of the paper's exterior in a run whose box a window is tested against (`_Paper`)."""
 
 KEEP = 2048
 """Windows remembered (least recently used dropped first)."""
@@ -405,6 +408,18 @@ class _Paper:
         self.exterior = polygon.exterior
         self.holes = np.asarray(polygon.interiors, dtype=object)
         self.boxes = shapely.bounds(self.holes) if len(self.holes) else np.zeros((0, 4))
+        # the boxes of the exterior's runs of CHUNK edges: a window that none of them meets
+        # lies inside or outside the exterior, and is clipped without it
+        xy = shapely.get_coordinates(self.exterior)
+        starts = np.arange(0, len(xy) - 1, CHUNK)
+        last = xy[np.minimum(starts + CHUNK, len(xy) - 1)]
+        lo = np.minimum(np.minimum.reduceat(xy, starts), last)
+        hi = np.maximum(np.maximum.reduceat(xy, starts), last)
+        self.runs = np.hstack([lo, hi])
+        self.fill = Polygon(self.exterior)
+        shapely.prepare(self.fill)
+        x0, y0, x1, y1 = self.bounds
+        self.frame = shapely.get_exterior_ring(box(x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0))
 
     def clip(self, frame: tuple) -> BaseGeometry | None:
         """The polygon within the box `frame`, in a canonical form (normalized, off the
@@ -416,11 +431,15 @@ class _Paper:
         x0, y0, x1, y1 = frame
         b = self.boxes
         near = (b[:, 0] <= x1) & (b[:, 2] >= x0) & (b[:, 1] <= y1) & (b[:, 3] >= y0)
-        poly = (
-            shapely.polygons(self.exterior, self.holes[near])
-            if near.any()
-            else Polygon(self.exterior)
-        )
+        e = self.runs
+        exterior = self.exterior
+        if not ((e[:, 0] <= x1) & (e[:, 2] >= x0) & (e[:, 1] <= y1) & (e[:, 3] >= y0)).any():
+            # the window lies inside the exterior (or outside it, and holds no paper): the
+            # clipped shell is the window's box either way, made from a box round the paper
+            if not shapely.contains_xy(self.fill, x0, y0):
+                return None
+            exterior = self.frame
+        poly = shapely.polygons(exterior, self.holes[near]) if near.any() else Polygon(exterior)
         geom = shapely.clip_by_rect(poly, x0, y0, x1, y1)
         if not geom.is_valid:
             geom = shapely.make_valid(geom)
