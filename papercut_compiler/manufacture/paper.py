@@ -7,8 +7,10 @@ paper inside a window (the tile grown by a halo): erosion commutes with clipping
 erosion of paper ∩ window is the erosion of the paper within the window shrunk by r), so
 away from the window's edge the window sees what the whole paper shows. A tile reports the
 thin parts whose box's lower left corner lies in it, and only when each lies far enough
-inside the window (`_sure`) for its measurement to be the whole paper's; otherwise the tile
-is measured again in a window twice as wide, up to the whole paper.
+inside the window (`_inside`) for its measurement to be the whole paper's; otherwise the tile
+is measured again in a window twice as wide (GROWTHS), and then takes its parts from one
+window over the whole paper, shared by every such tile; a part of that window that no tile
+reported (its box's corner lies in a tile whose window does not hold it) is kept too.
 
 What a window cannot see is how its pieces of the erosion join outside it: two pieces of
 a window may be one piece of the paper. That matters only where a waist between two such
@@ -50,7 +52,7 @@ paper measured at once on its precision grid (as before the tiles), 60 mm tiles 
 
 HALO = 2.0
 """How far (mm, at least 8 r) a tile's window reaches past it: the parts of a tile that
-lie within that reach of its edge, less their margin (`_sure`), are measured in it."""
+lie within that reach of its edge, less their margin (`_inside`), are measured in it."""
 
 UNITE = 16
 """A window's slivers are united and closed group by group above this many
@@ -82,7 +84,7 @@ class Window:
     """What one window of a tile measured."""
 
     pieces: list[Polygon]  # the pieces of its erosion
-    parts: list[ThinPart] | None  # the tile's thin parts, None when one was not `_sure`
+    parts: list[ThinPart] | None  # the tile's thin parts, None when one was not `_inside`
     pairs: frozenset[tuple[int, int]]  # pieces whose being one piece would change `parts`
     points: int  # vertices held
 
