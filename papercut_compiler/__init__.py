@@ -9,7 +9,7 @@ and the paper's connectivity-preserving operators, checked at every step.
 
 from __future__ import annotations
 
-__version__ = "0.5.1"
+__version__ = "0.6.0"
 
 __all__ = [
     "compile_scene",
