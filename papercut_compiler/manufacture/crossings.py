@@ -22,6 +22,8 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
+from ..unmasked import median, sorted_unique
+
 TOUCH = 1e-9
 """Edges whose ends lie within about this fraction of their lengths of each other's line
 are too close to call: touching, nearly so, or overlapping."""
@@ -38,7 +40,7 @@ def meet_once(parts: np.ndarray, zone: np.ndarray, zones: np.ndarray) -> np.ndar
     sure &= shapely.is_valid(parts)
     # the zones' polygons, each zone once; a polygon of a zone that lies in the part (its box
     # in the part's box) is a place the part's boundary does not see
-    used = np.unique(zone)
+    used = sorted_unique(zone)
     invalid = used[~shapely.is_valid(zones[used])]
     sure &= ~np.isin(zone, invalid)
     polys, poly_zone = shapely.get_parts(zones[used], return_index=True)
@@ -127,11 +129,11 @@ def overlapping(
             )
             for k in range(top // block + 1)
         ]
-        pairs = np.unique(np.concatenate([i * len(blo) + j for i, j in found]))
+        pairs = sorted_unique(np.concatenate([i * len(blo) + j for i, j in found]))
         return pairs // len(blo), pairs % len(blo)
     alo, ahi, blo, bhi = alo - grow, ahi + grow, blo - grow, bhi + grow
     size = max(
-        float(np.median(np.max(ahi - alo, axis=1))), float(np.median(np.max(bhi - blo, axis=1)))
+        median(np.max(ahi - alo, axis=1)), median(np.max(bhi - blo, axis=1))
     )
     origin = np.minimum(alo.min(axis=0), blo.min(axis=0))
     extent = float(np.max(np.maximum(ahi.max(axis=0), bhi.max(axis=0)) - origin))
@@ -160,7 +162,7 @@ def overlapping(
         i4, j4 = _matches(gb[lb][order], lb[order], ga[la], ga[la], la)[::-1]
     i, j = np.concatenate([i1, i2, i3, i4]), np.concatenate([j1, j2, j3, j4])
     meet = np.all((alo[i] <= bhi[j]) & (blo[j] <= ahi[i]), axis=1) & (ga[i] == gb[j])
-    pairs = np.unique(i[meet] * len(blo) + j[meet])
+    pairs = sorted_unique(i[meet] * len(blo) + j[meet])
     return pairs // len(blo), pairs % len(blo)
 
 

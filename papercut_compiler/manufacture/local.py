@@ -32,6 +32,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon, box
 
 from ..regions import DUST_FLOOR, GRID, is_dust, overlapping_groups, polygons_of
+from ..unmasked import unique_rows
 from .measure import QUAD_SEGS, ThinPart, thin_parts
 
 TILE = 30.0
@@ -99,7 +100,7 @@ def thin_cuts(
     tile = np.floor(corner[label] / TILE).astype(np.int64)
     salt = struct.pack("<3d", r, tips, margin) + f"{backend} {rule}".encode()
     found: list[ThinPart] = []
-    for t in np.unique(tile, axis=0):
+    for t in unique_rows(tile):
         mine = np.flatnonzero((tile == t).all(axis=1))
         # members in a canonical order: by box, then by their bytes
         wkb = shapely.to_wkb(cuts[mine])

@@ -26,6 +26,7 @@ from ..regions import (
     polygonal,
     polygons_of,
 )
+from ..unmasked import sorted_unique
 from .crossings import meet_once, overlapping
 
 QUAD_SEGS = 8
@@ -306,7 +307,7 @@ class Segments:
             rings, poly = shapely.get_rings(np.asarray(polys, dtype=object), return_index=True)
             if near is not None:
                 boxes = shapely.box(near[:, 0], near[:, 1], near[:, 2], near[:, 3])
-                kept = np.unique(shapely.STRtree(rings).query(boxes)[1])
+                kept = sorted_unique(shapely.STRtree(rings).query(boxes)[1])
                 rings, poly = rings[kept], poly[kept]
             coords, ring = shapely.get_coordinates(rings, return_index=True)
             same = ring[:-1] == ring[1:]
@@ -317,7 +318,7 @@ class Segments:
                     # and of those rings (the main outline is most of them), the edges that
                     # meet a box, in their order
                     lo, hi = ends.min(axis=1), ends.max(axis=1)
-                    meet = np.unique(overlapping(near[:, :2], near[:, 2:], lo, hi, 0.0)[1])
+                    meet = sorted_unique(overlapping(near[:, :2], near[:, 2:], lo, hi, 0.0)[1])
                     ends, labels = ends[meet], labels[meet]
                 if len(ends):
                     self.lines, self.labels = shapely.linestrings(ends), labels
@@ -387,7 +388,7 @@ class Segments:
         for i, g in zip(at[~poly & ~multi].tolist(), one[~poly & ~multi], strict=True):
             out[i] = _count_polygons(g)
         # one that meets several: what it has in them together (in the order met)
-        for i in np.unique(owner[~alone]).tolist():
+        for i in sorted_unique(owner[~alone]).tolist():
             out[i] = _count_polygons(_plain_union(list(found[owner == i])))
         return out
 
@@ -612,7 +613,7 @@ def _holes_near(geom: BaseGeometry, parts: np.ndarray) -> BaseGeometry:
     if geom.geom_type != "Polygon":
         return geom
     holes = np.asarray(geom.interiors, dtype=object)
-    near = np.unique(shapely.STRtree(holes).query(parts)[1])
+    near = sorted_unique(shapely.STRtree(holes).query(parts)[1])
     if len(near) == len(holes):
         return geom
     kept = Polygon(geom.exterior, holes[near].tolist())

@@ -20,6 +20,7 @@ from shapely.geometry import Polygon
 
 from ..context import Sheet
 from ..regions import GRID, GeometryFailure, Region, dust_width, is_dust
+from ..unmasked import sorted_unique, unique_rows
 from .local import thin_cuts
 from .measure import BACKEND, ThinPart, thin_parts
 from .paper import thin_paper
@@ -297,7 +298,7 @@ def _edge_webs(
     x, y = coords[:, 0], coords[:, 1]
     to_edge = np.minimum.reduce([x, y, sheet.width - x, sheet.height - y])
     out = []
-    for k in np.unique(owner[to_edge < limit]):
+    for k in sorted_unique(owner[to_edge < limit]):
         mine = np.flatnonzero(owner == k)
         v = mine[np.argmin(to_edge[mine])]
         d = float(to_edge[v])
@@ -308,7 +309,7 @@ def _edge_webs(
         )
         ties = ties[side == edge]
         # the middle of the nearest stretch of the hole, halfway to the edge
-        at = np.unique(np.stack([x[ties], y[ties]], axis=1), axis=0).mean(axis=0)
+        at = unique_rows(np.stack([x[ties], y[ties]], axis=1)).mean(axis=0)
         at[edge % 2] = (
             at[edge % 2] + (0.0 if edge < 2 else (sheet.width, sheet.height)[edge % 2])
         ) / 2
