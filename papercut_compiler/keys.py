@@ -38,24 +38,44 @@ SHAPING_PACKAGES = (
 def versions() -> dict[str, str]:
     """Versions of the compiler, Python and every library that shapes outputs."""
     import platform
-    from importlib.metadata import PackageNotFoundError, version
+    from importlib.metadata import PackageNotFoundError
 
     from . import __version__
 
     found = {"python": platform.python_version()}
     for name in SHAPING_PACKAGES:
+        if name == "papercut_compiler":
+            # our own from the code that runs: an editable install's metadata keeps the
+            # version it was installed at, and a cache keyed on that would serve the old
+            # code's values
+            found[name] = __version__
+            continue
         try:
-            found[name] = version(name)
+            found[name] = installed_version(name)
         except PackageNotFoundError:
             found[name] = "absent"
-    # our own from the code that runs: an editable install's metadata keeps the version it
-    # was installed at, and a cache keyed on that would serve the old code's values
-    found["papercut_compiler"] = __version__
     # Without the compiled connectivity kernel images are connected by `paper` (other pixels)
     from importlib.util import find_spec
 
     found["connect kernel"] = "c" if find_spec("papercut_compiler.image._greedy") else "absent"
     return found
+
+
+def installed_version(name: str) -> str | None:
+    """`importlib.metadata.version(name)`, read from the metadata's header lines alone: the
+    library parses the whole file (long descriptions included) as an e-mail message, about
+    13 ms of every build for the packages above. Metadata whose header has no plain
+    `Version:` line goes to the library's own parse."""
+    from importlib.metadata import distribution
+
+    dist = distribution(name)
+    text = dist.read_text("METADATA") or dist.read_text("PKG-INFO") or ""
+    for line in text.split("\n\n", 1)[0].splitlines():
+        if line[:8].lower() == "version:":
+            return line[8:].strip()
+        if not line.strip():
+            break
+    return dist.version
 
 
 def digest(data: Any) -> str:
