@@ -148,7 +148,12 @@ def child(scene: str) -> None:
     machinery.ExtensionFileLoader.create_module = wrap(create_so, "imports")
     machinery.ExtensionFileLoader.exec_module = wrap(exec_so, "imports")
 
+    import gc
+
     t, c = time.perf_counter(), time.process_time()
+    from papercut_compiler.cli import GC_THRESHOLD
+
+    gc.set_threshold(*GC_THRESHOLD)  # as `papercut` does (cli.run), before its imports
     from papercut_compiler.pipeline import compile_scene
 
     build = compile_scene(scene)
@@ -167,8 +172,6 @@ def child(scene: str) -> None:
         png(job)
         preview = (time.perf_counter() - t, time.process_time() - c)
     print(json.dumps({"build": total, "spans": spans, "preview": preview}))
-    import gc
-
     gc.freeze()  # as `papercut` does (cli.run): its exit does not free the build's objects
 
 

@@ -819,17 +819,27 @@ def main(argv: list[str] | None = None) -> int:
     return code
 
 
+GC_THRESHOLD = (10_000, 10, 10)
+"""The collector's thresholds for a run of the command line (Python's are 700, 10, 10).
+Imports and pydantic's schema building allocate a few hundred thousand objects that live
+until the exit, and at 700 the collector walks them again and again: about 180 collections
+and 60-75 ms of CPU in a cold build of an example scene; at 10,000, about 9 and 17 ms. Cyclic
+garbage waits for at most 10,000 allocations more before it is freed."""
+
+
 def run() -> int:
-    """The command line's entry point (`papercut`, `python -m papercut_compiler`): `main()`,
+    """The command line's entry point (`papercut`, `python -m papercut_compiler`): the
+    collector's thresholds raised (GC_THRESHOLD), `main()`,
     then the process's objects are frozen out of the garbage collector, so that the
     interpreter's exit does not walk and free the tens of thousands of objects a build leaves
     (pydantic's validators, numpy's and shapely's modules, the design): a tenth of a second of
     CPU per run, for memory the process is about to give back anyway. Atexit handlers still
     run and the standard streams are still flushed; outputs are written and closed before
     `main()` returns. `main()` itself leaves the collector alone (tests call it in-process)."""
-    code = main()
     import gc
 
+    gc.set_threshold(*GC_THRESHOLD)
+    code = main()
     gc.freeze()
     return code
 
