@@ -8,6 +8,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+import numpy as np
 import pytest
 import shapely
 from hypothesis import given, settings
@@ -266,3 +267,51 @@ def test_the_memory_holds_a_bounded_number_of_points(monkeypatch):
         for _ in range(2):
             assert paper.thin_paper(polygon, R, "shapely", keep, REACH * LIMIT, "t") == cold
             assert sum(w.points for w in paper._memo.values()) == paper._held[0] <= 3 * most
+
+
+def _lattice(lo: float, hi: float):
+    """Square holes on a 4 mm grid, each with webs of a random width in [lo, hi) mm beside it
+    (review-b's hostile design, /tmp/review-b/hostile.py, at 16 x 16 holes): with most webs
+    thinner than the limit, thin parts run on across the tiles."""
+    rng = np.random.default_rng(1)
+    holes = []
+    for i in range(16):
+        for j in range(16):
+            s = (4.0 - rng.uniform(lo, hi)) / 2
+            holes.append(box(6 + 4 * i - s, 6 + 4 * j - s, 6 + 4 * i + s, 6 + 4 * j + s))
+    cuts = shapely.union_all(holes)
+    return as_region(shapely.difference(box(0, 0, 72, 72), cuts), 0.02).polygon
+
+
+@pytest.mark.parametrize("webs", [(0.3, 1.0), (1.2, 1.6)])
+def test_a_design_thin_across_its_tiles_is_measured_whole_at_once(monkeypatch, webs):
+    # webs mostly too thin: the first windows of two of the four tiles are unsure, and the
+    # whole paper is measured at once, before any window is grown or the last tile measured;
+    # webs wide enough: every tile is sure and the whole paper is not measured
+    polygon = _lattice(*webs)
+    seen = []
+    measured = paper._window
+
+    def window(polygon, cell, halo, *rest):
+        got = measured(polygon, cell, halo, *rest)
+        seen.append((cell, halo, got is not None and got[1].parts is None))
+        return got
+
+    monkeypatch.setattr(paper, "_window", window)
+    found = _thin(polygon, 36.0)
+    cells = [(cell, unsure) for cell, halo, unsure in seen if cell is not None]
+    assert all(halo == max(paper.HALO, 8 * R) for cell, halo, _ in seen if cell is not None)
+    monkeypatch.setattr(paper, "_window", measured)
+    # what one window over the whole paper finds (the windows that stay unsure take their
+    # parts from it), to the bit, and as many parts as the whole paper measured at once
+    whole = _thin(polygon, 1000.0)
+    assert [(t.width, t.location, t.contacts, t.polygon.wkb) for t in found] == [
+        (t.width, t.location, t.contacts, t.polygon.wkb) for t in whole
+    ]
+    assert len(_whole(polygon)) == len(found)
+    if webs[0] < LIMIT:
+        assert len(whole) > 100
+        assert [cell for cell, _, _ in seen].count(None) == 1 and seen[-1][0] is None
+        assert sum(u for _, u in cells) == 2 and len(cells) < 4
+    else:
+        assert whole == [] and len(cells) == 4 and not any(u for _, u in cells)

@@ -65,6 +65,14 @@ before the tile takes its parts from one window over the whole paper, which ever
 shares: a part as long as the design (a border, a line drawing) would otherwise have each
 tile it crosses measure the whole paper."""
 
+EARLY = 0.5
+"""The share of the tiles whose first windows are unsure (at least two) from which the whole
+paper is measured at once, before any window is grown: thin parts that run across the design
+(a lattice whose webs are all too thin) leave every tile unsure, and each would grow its
+window and then take its parts from the whole paper anyway, so tiles and growth cost about
+as much again as the whole paper. The first windows decide, so the decision depends only on
+the geometry: a cold check and one that reuses remembered windows take the same path."""
+
 SLACK = 1e-6
 """How far (mm) past its tile a tile reports a part whose box's corner lies there (`_once`)."""
 
@@ -131,13 +139,20 @@ def thin_paper(
     ]
     first: dict[tuple[int, int], tuple[tuple, Window]] = {}
     polygon = _Paper(polygon)
+    eps = max(20 * GRID, 0.02 * r)
+    # every part's box, less its margin (_inside), lies in the paper's box
+    margin = math.hypot(x1 - x0, y1 - y0) + 3 * r + 6 * eps + 1.0
+    unsure = 0
     for cell in cells:
         got = _window(polygon, cell, halo, salt, r, backend, keep, tips, None)
         if got is not None:
             first[cell] = got
+            unsure += got[1].parts is None
+            if unsure >= max(2, EARLY * len(cells)):
+                # thin parts run across the design: the whole paper at once is the cheaper way
+                return _sorted(_whole(polygon, margin, salt, r, backend, keep, tips).parts)
     classes: _Classes | None = None
     found: list[tuple[tuple[int, int], ThinPart]] = []
-    eps = max(20 * GRID, 0.02 * r)
     whole: Window | None = None
     sure: dict[tuple[int, int], tuple] = {}  # the tiles measured in a window: its frame
     for cell, (frame, w) in first.items():
@@ -162,12 +177,7 @@ def thin_paper(
         if w.parts is None:
             # a part longer than the windows: the tile's parts are the whole paper's
             if whole is None:
-                # every part's box, less its margin (_inside), lies in the paper's box
-                margin = math.hypot(x1 - x0, y1 - y0) + 3 * r + 6 * eps + 1.0
-                got = _window(polygon, None, margin, salt, r, backend, keep, tips, None)
-                whole = got[1] if got is not None else Window([], [], frozenset(), 0)
-            if whole.parts is None:
-                raise GeometryFailure("the strip rule found a part too long for the whole paper")
+                whole = _whole(polygon, margin, salt, r, backend, keep, tips)
             found.extend((cell, t) for t in whole.parts if _owned(t, cell, polygon.origin))
         else:
             sure[cell] = frame
@@ -175,9 +185,29 @@ def thin_paper(
     if whole is not None and whole.parts:
         fell = set(first) - set(sure)
         found.extend(_unseen(whole.parts, sure, fell, polygon.origin, 3 * r + 6 * eps))
-    kept = _once(found, polygon.origin)
-    kept.sort(key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
-    return kept
+    return _sorted(_once(found, polygon.origin))
+
+
+def _sorted(parts: list[ThinPart]) -> list[ThinPart]:
+    """`parts` in the order of their locations, row by row."""
+    return sorted(parts, key=lambda t: (round(t.location[1], 6), round(t.location[0], 6)))
+
+
+def _whole(
+    polygon: _Paper,
+    margin: float,
+    salt: bytes,
+    r: float,
+    backend: str,
+    keep: Callable[[ThinPart], bool],
+    tips: float,
+) -> Window:
+    """The window over the whole paper (its box grown by `margin`), measured or remembered."""
+    got = _window(polygon, None, margin, salt, r, backend, keep, tips, None)
+    whole = got[1] if got is not None else Window([], [], frozenset(), 0)
+    if whole.parts is None:
+        raise GeometryFailure("the strip rule found a part too long for the whole paper")
+    return whole
 
 
 def _unseen(
@@ -361,8 +391,11 @@ def _measure(
     except _Unsure:
         return Window(pieces, None, frozenset(), _points(pieces))
     # a waist between two open pieces is one only if they are two pieces of the paper
-    for a, b in _waist_pairs(pieces, r):
-        if wide[local[a]] and wide[local[b]] and local[a] != local[b]:
+    # (only pieces of open labels can make one: the whole paper's window has none)
+    ends = [k for k in range(len(pieces)) if wide[local[k]]]
+    for a, b in _waist_pairs([pieces[k] for k in ends], r):
+        a, b = ends[a], ends[b]
+        if local[a] != local[b]:
             pairs.add((first[local[a]], first[local[b]]))
     points = _points(pieces) + _points([t.polygon for t in parts])
     return Window(pieces, parts, frozenset(pairs), points)
