@@ -7,6 +7,9 @@
   bench/editor.py does: the stage's CPU seconds for the edited design with what the first
   check remembered (manufacture/local.py), against the issue's target and a cold check.
 - disc: the stage on bench/scaling.py's disc of N holes, cold.
+- hostile: review-b's lattice of N square holes on a 4 mm grid whose webs are mostly too
+  thin (0.5-1.2 mm for a 0.8 mm limit), thin parts running across every tile: the strip rule
+  tile by tile, cold, against the whole paper measured at once, as a ratio (target 1.15x).
 - strips: the strip rule on every example scene's design and on its repaired design, as the
   rounds of repair check them: measured on the whole paper at once (as before
   manufacture/paper.py), and tile by tile, cold, then the repaired design with what the first
@@ -14,7 +17,8 @@
 
 Times are CPU seconds (the machine is shared: wall time measures the others too), printed
 with the load average.
-Run: python bench/manufacture.py [--only large,edit,disc,strips] [--holes 2000,8000]
+Run: python bench/manufacture.py [--only large,edit,disc,hostile,strips] [--holes 2000,8000]
+     [--lattice 2000,8000]
 """
 
 from __future__ import annotations
@@ -144,8 +148,11 @@ def disc(folder: Path, sizes: list[int]) -> None:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--only", default="large,edit,disc,strips", help="which parts, comma-separated")
+    p.add_argument(
+        "--only", default="large,edit,disc,hostile,strips", help="which parts, comma-separated"
+    )
     p.add_argument("--holes", default="2000,8000", help="the disc's sizes, comma-separated")
+    p.add_argument("--lattice", default="2000", help="the hostile lattice's sizes (8000: 80 s)")
     ns = p.parse_args()
     parts = set(ns.only.split(","))
     if "large" in parts:
@@ -155,8 +162,52 @@ def main() -> None:
             edit(Path(tmp))
         if "disc" in parts:
             disc(Path(tmp), [int(n) for n in ns.holes.split(",")])
+    if "hostile" in parts:
+        hostile([int(n) for n in ns.lattice.split(",")])
     if "strips" in parts:
         strips()
+
+
+def lattice(n: int):
+    """review-b's hostile design (/tmp/review-b/hostile.py): n square holes on a 4 mm grid,
+    each with webs of a random width in 0.5-1.2 mm, on the floating-point grid."""
+    rng = np.random.default_rng(1)
+    k = int(np.sqrt(n))
+    holes = []
+    for i in range(k):
+        for j in range(n // k):
+            s = (4.0 - rng.uniform(0.5, 1.2)) / 2
+            c = (5 + i * 4.0, 5 + j * 4.0)
+            holes.append(box(c[0] - s, c[1] - s, c[0] + s, c[1] + s))
+    paper = box(0, 0, 10 + k * 4.0, 10 + (n // k) * 4.0)
+    polygon = as_region(paper.difference(shapely.union_all(holes)), 0.02).polygon
+    return shapely.set_precision(polygon, 0.0, mode="pointwise")
+
+
+def hostile(sizes: list[int]) -> None:
+    from papercut_compiler.manufacture import paper
+
+    limit = 0.8
+
+    def keep(p):
+        return rules._counts(p, limit)
+
+    print(f"\nthe strip rule on a lattice of thin webs (load {os.getloadavg()[0]:.1f}), CPU s:")
+    for n in sizes:
+        polygon = lattice(n)
+        paper.clear()
+        t, tiled = timed(
+            paper.thin_paper, polygon, limit / 2, "shapely", keep, rules.REACH * limit, "b"
+        )
+        paper.clear()
+        w, found = timed(
+            measure.thin_parts, polygon, limit / 2, "shapely", keep, True, rules.REACH * limit
+        )
+        ratio = t / w
+        print(
+            f"  {n} holes: tiles {t:.2f} s, whole paper {w:.2f} s: {ratio:.2f}x (target 1.15x:"
+            f" {'met' if ratio <= 1.15 else 'MISSED'}), {len(tiled)} parts ({len(found)} whole)"
+        )
 
 
 def strips() -> None:
