@@ -70,8 +70,13 @@ EARLY = 0.5
 paper is measured at once, before any window is grown: thin parts that run across the design
 (a lattice whose webs are all too thin) leave every tile unsure, and each would grow its
 window and then take its parts from the whole paper anyway, so tiles and growth cost about
-as much again as the whole paper. The first windows decide, so the decision depends only on
-the geometry: a cold check and one that reuses remembered windows take the same path."""
+as much again as the whole paper (review-b's lattice of 8,000 holes: 65.6 s against 36.5 s).
+Half, not a quarter: a design of long strips that grown windows do measure (columns of
+holes, test_a_local_edit_measures_only_the_windows_it_changed) has from a quarter to half of
+its first windows unsure, and measured whole it would be measured whole again after any
+local edit. No example scene has an unsure first window. The first windows decide, so the
+decision depends only on the geometry: a cold check and one that reuses remembered windows
+take the same path."""
 
 SLACK = 1e-6
 """How far (mm) past its tile a tile reports a part whose box's corner lies there (`_once`)."""
