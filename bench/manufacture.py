@@ -9,7 +9,9 @@
 - disc: the stage on bench/scaling.py's disc of N holes, cold.
 - hostile: review-b's lattice of N square holes on a 4 mm grid whose webs are mostly too
   thin (0.5-1.2 mm for a 0.8 mm limit), thin parts running across every tile: the strip rule
-  tile by tile, cold, against the whole paper measured at once, as a ratio (target 1.15x).
+  tile by tile, cold, against the whole paper measured at once, as a ratio (target 1.15x),
+  and against the whole paper with its short necks (measure.thin_parts(necks=True), as the
+  strip rule measures them).
 - strips: the strip rule on every example scene's design and on its repaired design, as the
   rounds of repair check them: measured on the whole paper at once (as before
   manufacture/paper.py), and tile by tile, cold, then the repaired design with what the first
@@ -203,10 +205,14 @@ def hostile(sizes: list[int]) -> None:
         w, found = timed(
             measure.thin_parts, polygon, limit / 2, "shapely", keep, True, rules.REACH * limit
         )
+        # the strip rule looks for short necks too (thin_paper's windows, necks=True)
+        args = (polygon, limit / 2, "shapely", keep, True, rules.REACH * limit)
+        w2, _ = timed(measure.thin_parts, *args, measure.RINGS, False, False, True)
         ratio = t / w
         print(
             f"  {n} holes: tiles {t:.2f} s, whole paper {w:.2f} s: {ratio:.2f}x (target 1.15x:"
-            f" {'met' if ratio <= 1.15 else 'MISSED'}), {len(tiled)} parts ({len(found)} whole)"
+            f" {'met' if ratio <= 1.15 else 'MISSED'}), {len(tiled)} parts ({len(found)} whole);"
+            f" the whole paper with its short necks {w2:.2f} s: {t / w2:.2f}x"
         )
 
 
