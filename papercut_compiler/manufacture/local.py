@@ -74,8 +74,13 @@ def cuts_of(polygon: Polygon, margin: float) -> np.ndarray:
     frame = Polygon(
         box(x0 - margin, y0 - margin, x1 + margin, y1 + margin).exterior, [polygon.exterior]
     )
+    return np.concatenate([[shapely.normalize(frame)], holes_of(polygon)])
+
+
+def holes_of(polygon: Polygon) -> np.ndarray:
+    """The holes of `polygon` as polygons in a canonical form (equal holes have equal bytes)."""
     holes = shapely.polygons(np.asarray(polygon.interiors, dtype=object))
-    return shapely.normalize(np.concatenate([[frame], np.atleast_1d(holes)]))
+    return shapely.normalize(np.atleast_1d(holes))
 
 
 def thin_cuts(

@@ -664,16 +664,20 @@ def _closing_near(geom: BaseGeometry, d: float, rings: int = RINGS) -> BaseGeome
     return _collect([*arr[~together].tolist(), *closed])
 
 
+def waist_pairs(pieces: list[Polygon], r: float) -> list[tuple[int, int]]:
+    """The pairs (i < j) of pieces whose dilations by r may overlap: within 2r."""
+    if len(pieces) < 2:
+        return []
+    a, b = shapely.STRtree(pieces).query(pieces, predicate="dwithin", distance=2 * r)
+    return [(i, j) for i, j in zip(a.tolist(), b.tolist(), strict=True) if i < j]
+
+
 def _waists(pieces: list[Polygon], r: float, labels: list[int] | None = None) -> list[BaseGeometry]:
     """Where the dilations by r of two different pieces overlap, worked out locally (pieces
     of one label are parts of one piece)."""
-    if len(pieces) < 2:
-        return []
-    tree = shapely.STRtree(pieces)
-    a, b = tree.query(pieces, predicate="dwithin", distance=2 * r)
     out = []
-    for i, j in zip(a.tolist(), b.tolist(), strict=True):
-        if i >= j or (labels is not None and labels[i] == labels[j]):
+    for i, j in waist_pairs(pieces, r):
+        if labels is not None and labels[i] == labels[j]:
             continue
         ax0, ay0, ax1, ay1 = pieces[i].bounds
         bx0, by0, bx1, by1 = pieces[j].bounds

@@ -41,7 +41,7 @@ from shapely.geometry.base import BaseGeometry
 
 from ..components import components
 from ..regions import GRID, GeometryFailure, polygons_of
-from .measure import RINGS, ThinPart, _wider_than_dust, offset, thin_parts_of
+from .measure import RINGS, ThinPart, _wider_than_dust, offset, thin_parts_of, waist_pairs
 
 TILE = 100.0
 """Side of a tile in mm, from the lower left corner of the paper's box. Smaller tiles are
@@ -398,7 +398,7 @@ def _measure(
     # a waist between two open pieces is one only if they are two pieces of the paper
     # (only pieces of open labels can make one: the whole paper's window has none)
     ends = [k for k in range(len(pieces)) if wide[local[k]]]
-    for a, b in _waist_pairs([pieces[k] for k in ends], r):
+    for a, b in waist_pairs([pieces[k] for k in ends], r):
         a, b = ends[a], ends[b]
         if local[a] != local[b]:
             pairs.add((first[local[a]], first[local[b]]))
@@ -429,14 +429,6 @@ def _inside(b: np.ndarray, frame: tuple, margin: float) -> np.ndarray:
         & (b[:, 2] + margin < frame[2])
         & (b[:, 3] + margin < frame[3])
     )
-
-
-def _waist_pairs(pieces: list[Polygon], r: float) -> list[tuple[int, int]]:
-    """The pairs of pieces whose dilations by r may overlap (measure._waists' pairs)."""
-    if len(pieces) < 2:
-        return []
-    a, b = shapely.STRtree(pieces).query(pieces, predicate="dwithin", distance=2 * r)
-    return [(i, j) for i, j in zip(a.tolist(), b.tolist(), strict=True) if i < j]
 
 
 class _Paper:

@@ -27,6 +27,7 @@ from ..regions import (
     overlay_all,
     polygons_of,
 )
+from .local import holes_of
 from .measure import QUAD_SEGS
 from .rules import check_manufacturable
 from .settings import Material
@@ -157,10 +158,10 @@ def _split(
     so a hole measured alone is measured as in the whole design). Anything else the
     additions did is left to the next whole check.
     """
-    holes = _holes(after)
+    holes = holes_of(after)
     if len(holes) == 0:
         return []
-    old = set(shapely.to_wkb(_holes(before)).tolist())
+    old = set(shapely.to_wkb(holes_of(before)).tolist())
     changed = [
         h for h, b in zip(holes, shapely.to_wkb(holes).tolist(), strict=True) if b not in old
     ]
@@ -202,12 +203,6 @@ def _alone(
         tolerance=tolerance,
     )
     return [v for v in found if v.kind == kind]
-
-
-def _holes(polygon: Polygon) -> np.ndarray:
-    """The holes of `polygon` as polygons in a canonical form (so that equal holes compare
-    equal by their bytes)."""
-    return shapely.normalize(shapely.polygons(np.asarray(polygon.interiors, dtype=object)))
 
 
 Fix = tuple[BaseGeometry, bool, str] | None
